@@ -1,0 +1,35 @@
+#version 460
+// Hair (premultiplied, linear) over the background, encoded to sRGB; counts hair pixels.
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(set = 0, binding = 0, rgba16f) uniform readonly image2D hair_color;
+layout(set = 0, binding = 1, rgba8) uniform writeonly image2D output_image;
+layout(set = 0, binding = 2, std430) buffer Counters { uint hair_pixels; };
+
+layout(push_constant) uniform Push {
+    vec4 background;  // linear rgb
+    uvec2 size;
+} push;
+
+shared uint group_hair_pixels;
+
+vec3 linear_to_srgb(vec3 c) {
+    c = clamp(c, 0.0, 1.0);
+    bvec3 low = lessThanEqual(c, vec3(0.0031308));
+    return mix(1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, c * 12.92, vec3(low));
+}
+
+void main() {
+    if (gl_LocalInvocationIndex == 0) group_hair_pixels = 0;
+    barrier();
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (all(lessThan(gl_GlobalInvocationID.xy, push.size))) {
+        vec4 hair = imageLoad(hair_color, p);
+        vec3 color = hair.rgb + push.background.rgb * (1.0 - hair.a);
+        imageStore(output_image, p, vec4(linear_to_srgb(color), 1.0));
+        if (hair.a > 0.0) atomicAdd(group_hair_pixels, 1u);
+    }
+    barrier();
+    // One global atomic per group keeps the counter cheap in host-visible memory.
+    if (gl_LocalInvocationIndex == 0 && group_hair_pixels > 0) atomicAdd(hair_pixels, group_hair_pixels);
+}

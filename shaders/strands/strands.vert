@@ -1,0 +1,23 @@
+#version 460
+// Strand vertices are pulled from storage buffers so that compute passes (animation,
+// voxelization) read and write the very same data.
+#include "common/frame.glsl"
+#include "common/color.glsl"
+
+layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[]; };  // xyz, w thickness
+layout(set = 0, binding = 2, std430) readonly buffer Tangents { vec4 tangents[]; };
+layout(set = 0, binding = 3, std430) readonly buffer Colors { uint colors[]; };        // RGBA8, sRGB rgb
+
+layout(location = 0) out vec3 world_position;
+layout(location = 1) out vec3 world_tangent;
+layout(location = 2) out vec4 base_color;   // linear rgb, alpha
+
+void main() {
+    vec4 p = positions[gl_VertexIndex];
+    vec4 packed = unpackUnorm4x8(colors[gl_VertexIndex]);
+    vec3 srgb = frame.hair_tint.w > 0.5 ? frame.hair_tint.rgb : packed.rgb;
+    world_position = p.xyz;
+    world_tangent = tangents[gl_VertexIndex].xyz;
+    base_color = vec4(srgb_to_linear(srgb), packed.a);
+    gl_Position = frame.view_proj * vec4(p.xyz, 1.0);
+}

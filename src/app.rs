@@ -1,0 +1,154 @@
+//! The program: load, render headless, write what was asked for. Errors are classified so
+//! that `main` maps them to exit codes (2 for bad input or usage, 1 otherwise).
+
+use crate::cli::Cli;
+use crate::gpu::context::GpuChoiceError;
+use crate::gpu::{ContextOptions, GpuContext};
+use crate::hair::{self, LoadError};
+use crate::render::camera::Camera;
+use crate::render::{Renderer, Submission};
+use crate::settings::{RenderSettings, RendererKind, SettingError};
+use crate::stats::{self, LoadStats, Stats};
+use anyhow::{Context as _, Result};
+use std::sync::Arc;
+
+/// A mistake in how the program was called: exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
+/// Exit code for an error: 2 for the user's input, 1 for anything else.
+pub fn exit_code(error: &anyhow::Error) -> i32 {
+    let user = error.chain().any(|e| {
+        e.is::<UsageError>() || e.is::<LoadError>() || e.is::<SettingError>() || e.is::<GpuChoiceError>()
+    });
+    if user {
+        2
+    } else {
+        1
+    }
+}
+
+/// The settings the command line asks for: defaults, then `--renderer`, then each `--set`.
+pub fn settings_from(cli: &Cli) -> Result<RenderSettings> {
+    let mut settings = RenderSettings::default();
+    if let Some(kind) = cli.renderer {
+        settings.renderer = kind;
+    }
+    for assignment in &cli.set {
+        settings.apply(assignment)?;
+    }
+    Ok(settings)
+}
+
+pub fn run(cli: &Cli) -> Result<()> {
+    let settings = settings_from(cli)?;
+    if settings.renderer != RendererKind::Raster {
+        let name = crate::settings::SettingValue::show_setting(&settings.renderer);
+        return Err(UsageError(format!("renderer {name} is not available yet (use raster)")).into());
+    }
+    if cli.input.to_ascii_lowercase().ends_with(".ron") {
+        return Err(UsageError(format!("{}: scene files (.ron) are not available yet", cli.input)).into());
+    }
+    if let Some(d) = cli.camera_distance {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(UsageError(format!("--camera-distance must be a positive number of radii, got {d}")).into());
+        }
+    }
+
+    let (style, report) = hair::load(&cli.input)?;
+    for note in &report.notes {
+        log::info!("{}: {note}", cli.input);
+    }
+    if report.dropped_strands > 0 {
+        eprintln!("vkhr: {}: dropped {} strands with non-finite points", cli.input, report.dropped_strands);
+    }
+
+    if let Some(path) = &cli.export {
+        hair::yuksel::write_file(&style, path)?;
+        println!(
+            "wrote {} ({} strands, {} points)",
+            path.display(),
+            style.strands(),
+            style.points.len()
+        );
+        return Ok(());
+    }
+
+    if !cli.headless {
+        eprintln!("vkhr: the interactive viewer is not available yet; rendering headless");
+    }
+    let prepared = hair::prepare::prepare(&style);
+    let options = ContextOptions { gpu: cli.gpu.clone(), validate: cli.validate, ..Default::default() }.with_env();
+    let ctx = Arc::new(GpuContext::new(&options)?);
+    let validation = ctx.validation.clone();
+    let device = ctx.device_name.clone();
+
+    let (width, height) = (cli.width, cli.height);
+    let aspect = width as f32 / height as f32;
+    let camera = Camera::framing(prepared.center, prepared.radius, cli.camera_distance, &settings, aspect);
+    let submission = if cli.stats.is_some() { Submission::PerPass } else { Submission::Single };
+
+    let mut renderer = Renderer::new(ctx, &prepared, &style.shading, width, height)?;
+    let mut output = None;
+    for frame in 0..cli.frames {
+        let last = frame + 1 == cli.frames;
+        output = Some(renderer.render(&settings, &camera, submission, last && cli.screenshot.is_some())?);
+    }
+    let output = output.expect("at least one frame");
+    let memory = renderer.memory();
+    drop(renderer);
+
+    if let Some(path) = &cli.screenshot {
+        let pixels = output.pixels.as_deref().expect("read back");
+        crate::image_io::write_png(path, width, height, pixels)?;
+    }
+    let errors = validation.errors();
+    if let Some(path) = &cli.stats {
+        let stats = Stats {
+            device: device.clone(),
+            input: cli.input.clone(),
+            renderer: "raster".into(),
+            strands: prepared.strands,
+            segments: prepared.segments,
+            width,
+            height,
+            frames: cli.frames,
+            camera_distance: (camera.eye - camera.target).length() / prepared.radius,
+            frame_ms: output.frame_ms,
+            passes: stats::ordered_ms(&output.passes),
+            memory: stats::ordered_bytes(&memory),
+            memory_total: memory.iter().map(|(_, b)| b).sum(),
+            hair_pixels: output.hair_pixels,
+            validation_errors: errors,
+            validation_warnings: validation.warnings(),
+            load: LoadStats { dropped_strands: report.dropped_strands, notes: report.notes.clone() },
+            settings: settings_json(&settings),
+        };
+        let text = serde_json::to_string_pretty(&stats)?;
+        std::fs::write(path, text + "\n").with_context(|| format!("{}: cannot write the stats", path.display()))?;
+    }
+    println!(
+        "vkhr: {} ({} strands, {} segments) at {width}x{height} on {device}: {:.1} ms GPU, {:.1}% hair pixels{}",
+        cli.input,
+        prepared.strands,
+        prepared.segments,
+        output.frame_ms,
+        100.0 * output.hair_pixels as f64 / (width as f64 * height as f64),
+        cli.screenshot.as_ref().map(|p| format!(" -> {}", p.display())).unwrap_or_default()
+    );
+    if errors > 0 {
+        anyhow::bail!("the validation layer reported {errors} errors (first: {:?})", validation.messages().first());
+    }
+    Ok(())
+}
+
+fn settings_json(settings: &RenderSettings) -> serde_json::Map<String, serde_json::Value> {
+    RenderSettings::names()
+        .into_iter()
+        .map(|name| (name.to_string(), serde_json::Value::from(settings.get(name).unwrap_or_default())))
+        .collect()
+}
+
+
+

@@ -1,0 +1,76 @@
+//! Every command-line flag, in one place, with its help text.
+
+use crate::settings::{RenderSettings, RendererKind, SettingValue};
+use clap::Parser;
+use std::path::PathBuf;
+
+fn parse_renderer(text: &str) -> Result<RendererKind, String> {
+    RendererKind::parse_setting(text)
+}
+
+fn after_help() -> String {
+    format!(
+        "{}\nINPUT is a .hair (Cem Yuksel), .tfx (AMD TressFX 3/4) or .tfxproj file, a .ron scene, or builtin:NAME \
+         with NAME one of: {}.\n\nExit codes: 0 success, 2 bad input or usage, 1 any other failure \
+         (for example no Vulkan device).\nEnvironment: VKHR_VALIDATE=1 enables the validation layer; RUST_LOG=info shows progress.",
+        RenderSettings::help_text(),
+        crate::hair::builtin_names().join(", ")
+    )
+}
+
+#[derive(Parser, Debug, Clone)]
+#[command(name = "vkhr", version, about = "Real-time hybrid hair rendering on Vulkan: strands close up, volumes far away.")]
+#[command(after_help = after_help())]
+pub struct Cli {
+    /// Hair to render: .hair | .tfx | .tfxproj | .ron | builtin:NAME
+    #[arg(value_name = "INPUT", default_value = "builtin:straight")]
+    pub input: String,
+
+    /// Render offscreen, no window (the only mode until the viewer lands).
+    #[arg(long)]
+    pub headless: bool,
+
+    /// Write the last frame to this PNG, then exit.
+    #[arg(long, value_name = "PATH.png")]
+    pub screenshot: Option<PathBuf>,
+
+    /// Frames to render.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub frames: u32,
+
+    /// View width in pixels.
+    #[arg(long, value_name = "W", default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub width: u32,
+
+    /// View height in pixels.
+    #[arg(long, value_name = "H", default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub height: u32,
+
+    /// raster | raymarch | hybrid (the same as --set renderer=...).
+    #[arg(long, value_name = "KIND", value_parser = parse_renderer)]
+    pub renderer: Option<RendererKind>,
+
+    /// Camera distance in bounding-sphere radii [default: the hair fills about 60% of the view height].
+    #[arg(long, value_name = "D")]
+    pub camera_distance: Option<f32>,
+
+    /// Set any render setting (repeatable); see the list below.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+
+    /// Write the frame's report (GPU times per pass, memory, counts) as JSON.
+    #[arg(long, value_name = "PATH.json")]
+    pub stats: Option<PathBuf>,
+
+    /// Write the loaded hair (follow strands included) as .hair and exit.
+    #[arg(long, value_name = "PATH.hair")]
+    pub export: Option<PathBuf>,
+
+    /// Enable the Khronos validation layer (errors make the run fail).
+    #[arg(long)]
+    pub validate: bool,
+
+    /// Use the first Vulkan device whose name contains this text.
+    #[arg(long, value_name = "SUBSTRING")]
+    pub gpu: Option<String>,
+}

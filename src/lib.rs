@@ -1,0 +1,13 @@
+//! vkhr: real-time hybrid hair rendering on Vulkan (a port of Jansson et al., EGSR 2019).
+//!
+//! Data flows one way: file → [`hair::HairStyle`] → [`hair::PreparedHair`] → GPU buffers →
+//! passes ([`render`]) → image.
+
+pub mod app;
+pub mod cli;
+pub mod gpu;
+pub mod hair;
+pub mod image_io;
+pub mod render;
+pub mod settings;
+pub mod stats;

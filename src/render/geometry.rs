@@ -1,0 +1,64 @@
+//! The hair's GPU buffers, built from a `PreparedHair` and rebuildable from it.
+
+use crate::gpu::{Buffer, GpuContext};
+use crate::hair::PreparedHair;
+use anyhow::{bail, Result};
+use ash::vk;
+
+pub struct HairGeometry {
+    pub positions: Buffer,
+    pub tangents: Buffer,
+    pub colors: Buffer,
+    pub indices: Buffer,
+    pub index_count: u32,
+    pub strands: usize,
+    pub segments: usize,
+}
+
+impl HairGeometry {
+    pub fn new(ctx: &GpuContext, hair: &PreparedHair) -> Result<HairGeometry> {
+        let limit = ctx.properties.limits.max_storage_buffer_range as u64;
+        let position_bytes = std::mem::size_of_val(hair.positions.as_slice()) as u64;
+        if position_bytes > limit {
+            bail!(
+                "the hair has {} points ({position_bytes} bytes per attribute), more than one storage buffer binding holds on {} ({limit} bytes)",
+                hair.positions.len(),
+                ctx.device_name
+            );
+        }
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let positions = Buffer::with_data(ctx, "hair positions", bytemuck::cast_slice(&hair.positions), storage)?;
+        let tangents = Buffer::with_data(ctx, "hair tangents", bytemuck::cast_slice(&hair.tangents), storage)?;
+        let colors = Buffer::with_data(ctx, "hair colors", bytemuck::cast_slice(&hair.colors), storage)?;
+        let indices = Buffer::with_data(
+            ctx,
+            "hair indices",
+            bytemuck::cast_slice(&hair.indices),
+            vk::BufferUsageFlags::INDEX_BUFFER | storage,
+        )?;
+        Ok(HairGeometry {
+            positions,
+            tangents,
+            colors,
+            indices,
+            index_count: hair.indices.len() as u32,
+            strands: hair.strands,
+            segments: hair.segments,
+        })
+    }
+
+    pub fn memory(&self) -> Vec<(&'static str, u64)> {
+        vec![
+            ("hair_positions", self.positions.size),
+            ("hair_tangents", self.tangents.size),
+            ("hair_colors", self.colors.size),
+            ("hair_indices", self.indices.size),
+        ]
+    }
+
+    pub fn destroy(&mut self, ctx: &GpuContext) {
+        for b in [&mut self.positions, &mut self.tangents, &mut self.colors, &mut self.indices] {
+            b.destroy(ctx);
+        }
+    }
+}

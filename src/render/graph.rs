@@ -1,0 +1,313 @@
+//! Frame assembly: passes declare the resources they read and write, the recorder places
+//! the barriers (and image layout transitions) between them, and wraps each pass in a
+//! timestamp pair. Passes never write barriers themselves.
+//!
+//! Two submission modes: one command buffer per frame (normal), or one submission per pass
+//! (`Submission::PerPass`, used by `--stats`), because lavapipe misplaces timestamps inside
+//! one command buffer; with per-pass submission the per-pass times are right everywhere.
+
+use crate::gpu::{Buffer, GpuContext, Image, Profiler};
+use anyhow::Result;
+use ash::vk::{self, Handle};
+use std::collections::HashMap;
+
+/// Where in the pipeline a shader access happens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    Vertex,
+    Fragment,
+    Compute,
+}
+
+impl Stage {
+    fn flags(self) -> vk::PipelineStageFlags2 {
+        match self {
+            Stage::Vertex => vk::PipelineStageFlags2::VERTEX_SHADER,
+            Stage::Fragment => vk::PipelineStageFlags2::FRAGMENT_SHADER,
+            Stage::Compute => vk::PipelineStageFlags2::COMPUTE_SHADER,
+        }
+    }
+}
+
+/// How a pass uses a resource.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Use {
+    ColorAttachment,
+    DepthAttachment,
+    /// Depth test without depth writes.
+    DepthTest,
+    Sampled(Stage),
+    StorageRead(Stage),
+    /// Storage write (or read-modify-write, atomics).
+    StorageWrite(Stage),
+    Uniform(Stage),
+    IndexInput,
+    TransferSrc,
+    TransferDst,
+    HostRead,
+}
+
+impl Use {
+    fn writes(self) -> bool {
+        matches!(self, Use::ColorAttachment | Use::DepthAttachment | Use::StorageWrite(_) | Use::TransferDst)
+    }
+
+    fn info(self) -> (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout) {
+        use vk::AccessFlags2 as A;
+        use vk::ImageLayout as L;
+        use vk::PipelineStageFlags2 as S;
+        let tests = S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS;
+        match self {
+            Use::ColorAttachment => (
+                S::COLOR_ATTACHMENT_OUTPUT,
+                A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE,
+                L::COLOR_ATTACHMENT_OPTIMAL,
+            ),
+            Use::DepthAttachment => (
+                tests,
+                A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                L::DEPTH_ATTACHMENT_OPTIMAL,
+            ),
+            Use::DepthTest => (tests, A::DEPTH_STENCIL_ATTACHMENT_READ, L::DEPTH_READ_ONLY_OPTIMAL),
+            Use::Sampled(s) => (s.flags(), A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
+            Use::StorageRead(s) => (s.flags(), A::SHADER_STORAGE_READ, L::GENERAL),
+            Use::StorageWrite(s) => (s.flags(), A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE, L::GENERAL),
+            Use::Uniform(s) => (s.flags(), A::UNIFORM_READ, L::UNDEFINED),
+            Use::IndexInput => (S::INDEX_INPUT, A::INDEX_READ, L::UNDEFINED),
+            Use::TransferSrc => (S::ALL_TRANSFER, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL),
+            Use::TransferDst => (S::ALL_TRANSFER, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL),
+            Use::HostRead => (S::HOST, A::HOST_READ, L::UNDEFINED),
+        }
+    }
+}
+
+/// A resource a pass touches.
+#[derive(Clone, Copy)]
+pub enum Resource<'a> {
+    Image(&'a Image),
+    Buffer(&'a Buffer),
+}
+
+pub fn image(image: &Image, how: Use) -> (Resource<'_>, Use) {
+    (Resource::Image(image), how)
+}
+
+pub fn buffer(buffer: &Buffer, how: Use) -> (Resource<'_>, Use) {
+    (Resource::Buffer(buffer), how)
+}
+
+/// What the GPU last did to a resource, enough to order the next access after it.
+#[derive(Clone, Copy, Debug)]
+struct State {
+    layout: vk::ImageLayout,
+    write_stages: vk::PipelineStageFlags2,
+    write_access: vk::AccessFlags2,
+    /// Stages already ordered after the last write.
+    read_stages: vk::PipelineStageFlags2,
+}
+
+impl Default for State {
+    fn default() -> Self {
+        State {
+            layout: vk::ImageLayout::UNDEFINED,
+            write_stages: vk::PipelineStageFlags2::NONE,
+            write_access: vk::AccessFlags2::NONE,
+            read_stages: vk::PipelineStageFlags2::NONE,
+        }
+    }
+}
+
+/// Synchronisation state of every resource, kept across frames.
+#[derive(Default)]
+pub struct ResourceStates {
+    states: HashMap<u64, State>,
+}
+
+impl ResourceStates {
+    /// Drop the state of a destroyed resource (its handle may be reused).
+    pub fn forget_image(&mut self, image: &Image) {
+        self.states.remove(&image.raw.as_raw());
+    }
+    pub fn forget_buffer(&mut self, buffer: &Buffer) {
+        self.states.remove(&buffer.raw.as_raw());
+    }
+
+    /// The barrier that orders `how` after whatever came before, if one is needed; updates state.
+    fn transition(
+        &mut self,
+        key: u64,
+        is_image: bool,
+        how: Use,
+    ) -> Option<(vk::PipelineStageFlags2, vk::AccessFlags2, vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout, vk::ImageLayout)> {
+        let state = self.states.entry(key).or_default();
+        let (stages, access, layout) = how.info();
+        let layout = if is_image { layout } else { vk::ImageLayout::UNDEFINED };
+        let layout_change = is_image && layout != state.layout;
+        if how.writes() || layout_change {
+            let barrier = (state.write_stages | state.read_stages, state.write_access, stages, access, state.layout, layout);
+            state.layout = layout;
+            if how.writes() {
+                state.write_stages = stages;
+                state.write_access = access;
+                state.read_stages = vk::PipelineStageFlags2::NONE;
+            } else {
+                // The layout transition is the last write; this read is ordered after it.
+                state.write_stages = stages;
+                state.write_access = vk::AccessFlags2::NONE;
+                state.read_stages = stages;
+            }
+            return Some(barrier);
+        }
+        if state.write_stages == vk::PipelineStageFlags2::NONE || state.read_stages.contains(stages) {
+            state.read_stages |= stages;
+            return None;
+        }
+        state.read_stages |= stages;
+        Some((state.write_stages, state.write_access, stages, access, state.layout, state.layout))
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Submission {
+    /// The whole frame in one command buffer (normal frames).
+    Single,
+    /// One submission per pass, waited on, so timestamps are right on every driver.
+    PerPass,
+}
+
+/// Records one frame's passes.
+pub struct FrameRecorder<'a> {
+    ctx: &'a GpuContext,
+    profiler: &'a mut Profiler,
+    states: &'a mut ResourceStates,
+    submission: Submission,
+    cmd: Option<vk::CommandBuffer>,
+}
+
+impl<'a> FrameRecorder<'a> {
+    pub fn new(
+        ctx: &'a GpuContext,
+        profiler: &'a mut Profiler,
+        states: &'a mut ResourceStates,
+        submission: Submission,
+    ) -> FrameRecorder<'a> {
+        profiler.begin_frame(ctx);
+        FrameRecorder { ctx, profiler, states, submission, cmd: None }
+    }
+
+    fn command_buffer(&mut self) -> Result<vk::CommandBuffer> {
+        if let Some(cmd) = self.cmd {
+            return Ok(cmd);
+        }
+        let cmd = self.ctx.allocate_command_buffer()?;
+        unsafe {
+            self.ctx.device.begin_command_buffer(
+                cmd,
+                &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )?;
+        }
+        self.cmd = Some(cmd);
+        Ok(cmd)
+    }
+
+    fn submit(&mut self) -> Result<()> {
+        if let Some(cmd) = self.cmd.take() {
+            let result = unsafe { self.ctx.device.end_command_buffer(cmd) }
+                .map_err(anyhow::Error::from)
+                .and_then(|_| self.ctx.submit_wait(cmd));
+            unsafe { self.ctx.device.free_command_buffers(self.ctx.command_pool, &[cmd]) };
+            result?;
+        }
+        Ok(())
+    }
+
+    /// Add a pass: barriers for `uses`, a timestamp pair named `name`, then `record`.
+    pub fn pass(
+        &mut self,
+        name: &'static str,
+        uses: &[(Resource<'_>, Use)],
+        record: impl FnOnce(&GpuContext, vk::CommandBuffer),
+    ) -> Result<()> {
+        let cmd = self.command_buffer()?;
+        self.emit_barriers(cmd, uses);
+        let ctx = self.ctx;
+        self.profiler.begin(ctx, cmd, name);
+        record(ctx, cmd);
+        self.profiler.end(ctx, cmd);
+        if self.submission == Submission::PerPass {
+            self.submit()?;
+        }
+        Ok(())
+    }
+
+    /// Order later accesses (`uses`) after earlier ones without a pass of their own, e.g. a
+    /// host read of a readback buffer after the frame.
+    pub fn barrier(&mut self, uses: &[(Resource<'_>, Use)]) -> Result<()> {
+        let cmd = self.command_buffer()?;
+        self.emit_barriers(cmd, uses);
+        if self.submission == Submission::PerPass {
+            self.submit()?;
+        }
+        Ok(())
+    }
+
+    fn emit_barriers(&mut self, cmd: vk::CommandBuffer, uses: &[(Resource<'_>, Use)]) {
+        let mut image_barriers = Vec::new();
+        let mut memory_barriers = Vec::new();
+        for (resource, how) in uses {
+            match resource {
+                Resource::Image(img) => {
+                    if let Some((ss, sa, ds, da, old, new)) = self.states.transition(img.raw.as_raw(), true, *how) {
+                        image_barriers.push(
+                            vk::ImageMemoryBarrier2::default()
+                                .src_stage_mask(ss)
+                                .src_access_mask(sa)
+                                .dst_stage_mask(ds)
+                                .dst_access_mask(da)
+                                .old_layout(old)
+                                .new_layout(new)
+                                .image(img.raw)
+                                .subresource_range(crate::gpu::memory::full_range(img.aspect)),
+                        );
+                    }
+                }
+                Resource::Buffer(buf) => {
+                    if let Some((ss, sa, ds, da, _, _)) = self.states.transition(buf.raw.as_raw(), false, *how) {
+                        memory_barriers.push(
+                            vk::MemoryBarrier2::default()
+                                .src_stage_mask(ss)
+                                .src_access_mask(sa)
+                                .dst_stage_mask(ds)
+                                .dst_access_mask(da),
+                        );
+                    }
+                }
+            }
+        }
+        if !image_barriers.is_empty() || !memory_barriers.is_empty() {
+            let dependency =
+                vk::DependencyInfo::default().image_memory_barriers(&image_barriers).memory_barriers(&memory_barriers);
+            unsafe { self.ctx.device.cmd_pipeline_barrier2(cmd, &dependency) };
+        }
+    }
+
+    /// Submit what is left and wait; returns (pass, ms) and the frame's GPU time.
+    pub fn finish(mut self) -> Result<(Vec<(&'static str, f64)>, f64)> {
+        self.submit()?;
+        let passes = self.profiler.results(self.ctx)?;
+        let total = passes.iter().map(|(_, ms)| ms).sum();
+        Ok((passes, total))
+    }
+}
+
+impl Drop for FrameRecorder<'_> {
+    fn drop(&mut self) {
+        // A frame abandoned by an error still must not leak its command buffer.
+        if let Some(cmd) = self.cmd.take() {
+            unsafe {
+                let _ = self.ctx.device.end_command_buffer(cmd);
+                self.ctx.device.free_command_buffers(self.ctx.command_pool, &[cmd]);
+            }
+        }
+    }
+}

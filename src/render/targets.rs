@@ -1,0 +1,81 @@
+//! The frame's images: a linear premultiplied hair colour target, depth, the sRGB output
+//! and its host-visible readback copy. Sized to the view.
+
+use crate::gpu::{Buffer, GpuContext, Image};
+use anyhow::Result;
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+pub const COLOR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+pub const OUTPUT_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+
+pub struct Targets {
+    pub width: u32,
+    pub height: u32,
+    /// Hair over transparent black, premultiplied, linear.
+    pub color: Image,
+    pub depth: Image,
+    /// sRGB-encoded RGBA8 after compositing over the background.
+    pub output: Image,
+    pub readback: Buffer,
+    /// Small host-visible counters written by the composite pass (hair pixels).
+    pub counters: Buffer,
+}
+
+impl Targets {
+    pub fn new(ctx: &GpuContext, width: u32, height: u32) -> Result<Targets> {
+        let extent = vk::Extent3D { width, height, depth: 1 };
+        let color = Image::new(
+            ctx,
+            "hair color",
+            extent,
+            COLOR_FORMAT,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED,
+        )?;
+        let depth = Image::new(
+            ctx,
+            "depth",
+            extent,
+            DEPTH_FORMAT,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
+        )?;
+        let output = Image::new(
+            ctx,
+            "output",
+            extent,
+            OUTPUT_FORMAT,
+            vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
+        )?;
+        let readback = Buffer::new(
+            ctx,
+            "readback",
+            width as u64 * height as u64 * 4,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let counters = Buffer::new(ctx, "counters", 16, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
+        Ok(Targets { width, height, color, depth, output, readback, counters })
+    }
+
+    pub fn extent(&self) -> vk::Extent2D {
+        vk::Extent2D { width: self.width, height: self.height }
+    }
+
+    pub fn memory(&self) -> Vec<(&'static str, u64)> {
+        vec![
+            ("color_target", self.color.bytes),
+            ("depth_target", self.depth.bytes),
+            ("output_image", self.output.bytes),
+            ("readback_buffer", self.readback.size),
+        ]
+    }
+
+    pub fn destroy(&mut self, ctx: &GpuContext) {
+        for image in [&mut self.color, &mut self.depth, &mut self.output] {
+            image.destroy(ctx);
+        }
+        self.readback.destroy(ctx);
+        self.counters.destroy(ctx);
+    }
+}

@@ -1,0 +1,304 @@
+//! One `RenderSettings` for everything: the CLI's `--set KEY=VALUE`, scene files and the
+//! panel all read and write this struct, under the same names.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which renderer draws the hair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RendererKind {
+    Raster,
+    Raymarch,
+    Hybrid,
+}
+
+/// A value that can be set from text (`--set key=value`) and shown back.
+pub trait SettingValue: Sized {
+    fn parse_setting(text: &str) -> Result<Self, String>;
+    fn show_setting(&self) -> String;
+    /// A short description of the accepted text, for `--help`.
+    fn kind() -> &'static str;
+}
+
+impl SettingValue for bool {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "true" | "on" | "yes" | "1" => Ok(true),
+            "false" | "off" | "no" | "0" => Ok(false),
+            _ => Err(format!("expected on/off (true/false), got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        if *self { "on".into() } else { "off".into() }
+    }
+    fn kind() -> &'static str {
+        "on|off"
+    }
+}
+
+impl SettingValue for f32 {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        let v: f32 = text.trim().parse().map_err(|_| format!("expected a number, got {text:?}"))?;
+        if v.is_finite() { Ok(v) } else { Err(format!("expected a finite number, got {text:?}")) }
+    }
+    fn show_setting(&self) -> String {
+        format!("{self}")
+    }
+    fn kind() -> &'static str {
+        "number"
+    }
+}
+
+impl SettingValue for u32 {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        text.trim().parse().map_err(|_| format!("expected a whole number ≥ 0, got {text:?}"))
+    }
+    fn show_setting(&self) -> String {
+        format!("{self}")
+    }
+    fn kind() -> &'static str {
+        "integer"
+    }
+}
+
+impl SettingValue for [f32; 3] {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = text.split(',').collect();
+        if parts.len() != 3 {
+            return Err(format!("expected three numbers R,G,B or X,Y,Z, got {text:?}"));
+        }
+        let mut out = [0.0; 3];
+        for (slot, part) in out.iter_mut().zip(parts) {
+            *slot = f32::parse_setting(part)?;
+        }
+        Ok(out)
+    }
+    fn show_setting(&self) -> String {
+        format!("{},{},{}", self[0], self[1], self[2])
+    }
+    fn kind() -> &'static str {
+        "x,y,z"
+    }
+}
+
+/// `auto` (take it from the hair file) or an explicit colour.
+impl SettingValue for Option<[f32; 3]> {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        if text.eq_ignore_ascii_case("auto") { Ok(None) } else { <[f32; 3]>::parse_setting(text).map(Some) }
+    }
+    fn show_setting(&self) -> String {
+        self.map_or_else(|| "auto".into(), |v| v.show_setting())
+    }
+    fn kind() -> &'static str {
+        "auto|r,g,b"
+    }
+}
+
+impl SettingValue for Option<f32> {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        if text.eq_ignore_ascii_case("auto") { Ok(None) } else { f32::parse_setting(text).map(Some) }
+    }
+    fn show_setting(&self) -> String {
+        self.map_or_else(|| "auto".into(), |v| v.show_setting())
+    }
+    fn kind() -> &'static str {
+        "auto|number"
+    }
+}
+
+impl SettingValue for RendererKind {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "raster" => Ok(RendererKind::Raster),
+            "raymarch" => Ok(RendererKind::Raymarch),
+            "hybrid" => Ok(RendererKind::Hybrid),
+            _ => Err(format!("expected raster, raymarch or hybrid, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            RendererKind::Raster => "raster",
+            RendererKind::Raymarch => "raymarch",
+            RendererKind::Hybrid => "hybrid",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "raster|raymarch|hybrid"
+    }
+}
+
+/// Declares the settings once: field, type, default and help. Generates the struct, its
+/// `Default`, `set`/`get` by name and the table printed by `--help`.
+macro_rules! render_settings {
+    ($( $(#[doc = $doc:literal])* $name:ident : $ty:ty = $default:expr ),* $(,)?) => {
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct RenderSettings {
+            $( $(#[doc = $doc])* pub $name: $ty, )*
+        }
+
+        impl Default for RenderSettings {
+            fn default() -> Self {
+                RenderSettings { $( $name: $default, )* }
+            }
+        }
+
+        impl RenderSettings {
+            /// Every setting: (name, accepted values, default, help).
+            pub fn table() -> Vec<(&'static str, &'static str, String, String)> {
+                let defaults = RenderSettings::default();
+                vec![ $( (stringify!($name), <$ty as SettingValue>::kind(),
+                          defaults.$name.show_setting(),
+                          [$($doc),*].join(" ").trim().to_string()), )* ]
+            }
+
+            /// Set one setting by name from text.
+            pub fn set(&mut self, key: &str, value: &str) -> Result<(), SettingError> {
+                let mut next = self.clone();
+                match key {
+                    $( stringify!($name) => {
+                        next.$name = <$ty as SettingValue>::parse_setting(value)
+                            .map_err(|problem| SettingError { key: key.to_string(), problem })?;
+                    } )*
+                    _ => return Err(SettingError {
+                        key: key.to_string(),
+                        problem: format!("unknown setting (known: {})", Self::names().join(", ")),
+                    }),
+                }
+                next.check()?;
+                *self = next;
+                Ok(())
+            }
+
+            /// Read one setting by name as text.
+            pub fn get(&self, key: &str) -> Option<String> {
+                match key {
+                    $( stringify!($name) => Some(self.$name.show_setting()), )*
+                    _ => None,
+                }
+            }
+
+            pub fn names() -> Vec<&'static str> {
+                vec![ $( stringify!($name), )* ]
+            }
+        }
+    };
+}
+
+render_settings! {
+    /// Which renderer draws the hair (raymarch and hybrid come with the volume and LOD work).
+    renderer: RendererKind = RendererKind::Raster,
+    /// Background colour (sRGB).
+    background: [f32; 3] = [0.08, 0.08, 0.09],
+    /// Hair colour (sRGB); auto takes it from the file or the built-in style.
+    hair_color: Option<[f32; 3]> = None,
+    /// Kajiya-Kay specular exponent; auto takes the file's (TressFX Ex1) or 80.
+    specular_exponent: Option<f32> = None,
+    /// Direction towards the light (world space, normalised when used).
+    light_direction: [f32; 3] = [1.0, 2.0, 1.0],
+    /// Light intensity (linear RGB) scaling the specular term.
+    light_intensity: [f32; 3] = [0.43, 0.38, 0.28],
+    /// Strand width on screen, in pixels.
+    strand_width: f32 = 1.0,
+    /// Camera orbit angle about the hair's up (Y) axis, in degrees; 0 looks along -Z.
+    camera_yaw: f32 = 0.0,
+    /// Camera elevation in degrees, positive looks down on the hair.
+    camera_pitch: f32 = 10.0,
+    /// Vertical field of view, in degrees.
+    fov: f32 = 45.0,
+}
+
+/// A setting that could not be applied: names the key and the problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettingError {
+    pub key: String,
+    pub problem: String,
+}
+
+impl fmt::Display for SettingError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "setting {}: {}", self.key, self.problem)
+    }
+}
+
+impl std::error::Error for SettingError {}
+
+impl RenderSettings {
+    /// Apply `KEY=VALUE`.
+    pub fn apply(&mut self, assignment: &str) -> Result<(), SettingError> {
+        let Some((key, value)) = assignment.split_once('=') else {
+            return Err(SettingError { key: assignment.to_string(), problem: "expected KEY=VALUE".into() });
+        };
+        self.set(key.trim(), value.trim())
+    }
+
+    /// Range checks that the types alone cannot express.
+    fn check(&self) -> Result<(), SettingError> {
+        let fail = |key: &str, problem: &str| Err(SettingError { key: key.into(), problem: problem.into() });
+        if !(self.fov > 1.0 && self.fov < 179.0) {
+            return fail("fov", "must lie between 1 and 179 degrees");
+        }
+        if !(self.strand_width >= 1.0 && self.strand_width <= 64.0) {
+            return fail("strand_width", "must lie between 1 and 64 pixels");
+        }
+        if let Some(e) = self.specular_exponent {
+            if !(0.0..=10_000.0).contains(&e) {
+                return fail("specular_exponent", "must lie between 0 and 10000");
+            }
+        }
+        if glam::Vec3::from(self.light_direction).length() < 1e-6 {
+            return fail("light_direction", "must not be the zero vector");
+        }
+        Ok(())
+    }
+
+    /// The settings table as help text.
+    pub fn help_text() -> String {
+        let mut out = String::from("Settings (--set KEY=VALUE; the same names in scene files and the panel):\n");
+        for (name, kind, default, help) in Self::table() {
+            out.push_str(&format!("  {name:<18} {kind:<24} default {default:<16} {help}\n"));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_and_get_round_trip_every_setting() {
+        let defaults = RenderSettings::default();
+        for name in RenderSettings::names() {
+            let shown = defaults.get(name).unwrap();
+            let mut s = RenderSettings::default();
+            s.set(name, &shown).unwrap();
+            assert_eq!(s, defaults, "{name} did not round-trip through text");
+        }
+    }
+
+    #[test]
+    fn bad_values_name_the_key() {
+        let mut s = RenderSettings::default();
+        let e = s.apply("fov=abc").unwrap_err();
+        assert_eq!(e.key, "fov");
+        assert!(s.apply("nonsense=1").unwrap_err().problem.contains("unknown setting"));
+        assert!(s.apply("noequals").is_err());
+        assert!(s.apply("fov=0").is_err());
+        s.apply("background=1,0,0").unwrap();
+        assert_eq!(s.background, [1.0, 0.0, 0.0]);
+        s.apply("hair_color=auto").unwrap();
+        assert_eq!(s.hair_color, None);
+    }
+
+    #[test]
+    fn ron_round_trip() {
+        let mut s = RenderSettings::default();
+        s.apply("hair_color=0.2,0.3,0.4").unwrap();
+        let text = ron::to_string(&s).unwrap();
+        let back: RenderSettings = ron::from_str(&text).unwrap();
+        assert_eq!(back, s);
+    }
+}

@@ -1,0 +1,44 @@
+//! The frame report written by `--stats PATH.json`.
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+#[derive(Clone, Debug, Serialize)]
+pub struct LoadStats {
+    pub dropped_strands: usize,
+    pub notes: Vec<String>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Stats {
+    pub device: String,
+    pub input: String,
+    pub renderer: String,
+    pub strands: usize,
+    pub segments: usize,
+    pub width: u32,
+    pub height: u32,
+    pub frames: u32,
+    /// Camera distance in bounding-sphere radii.
+    pub camera_distance: f32,
+    /// GPU time of the last frame: the sum of its passes (each submitted on its own).
+    pub frame_ms: f64,
+    /// Pass name → GPU ms, in execution order.
+    pub passes: Map<String, Value>,
+    /// Resource → bytes of GPU memory.
+    pub memory: Map<String, Value>,
+    pub memory_total: u64,
+    pub hair_pixels: u64,
+    pub validation_errors: u32,
+    pub validation_warnings: u32,
+    pub load: LoadStats,
+    pub settings: Map<String, Value>,
+}
+
+pub fn ordered_ms(passes: &[(&'static str, f64)]) -> Map<String, Value> {
+    passes.iter().map(|(name, ms)| (name.to_string(), Value::from(*ms))).collect()
+}
+
+pub fn ordered_bytes(memory: &[(&'static str, u64)]) -> Map<String, Value> {
+    memory.iter().map(|(name, bytes)| (name.to_string(), Value::from(*bytes))).collect()
+}

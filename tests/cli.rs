@@ -1,0 +1,105 @@
+//! The command line as a user meets it: flags, exit codes, one-line errors, outputs.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn vkhr(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vkhr"))
+        .args(args)
+        .env("VKHR_VALIDATE", "1")
+        .output()
+        .expect("run vkhr")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit code 2, and an error that is one line naming `what`.
+fn assert_user_error(o: &Output, what: &str) {
+    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
+    let err = stderr(o);
+    let line = err.lines().find(|l| l.contains("error")).unwrap_or_else(|| panic!("no error line in {err:?}"));
+    assert!(line.contains(what), "{line:?} does not name {what:?}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn help_lists_every_flag_and_setting_with_defaults() {
+    let o = vkhr(&["--help"]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for flag in [
+        "--headless", "--screenshot", "--frames", "--width", "--height", "--renderer", "--camera-distance", "--set",
+        "--stats", "--export", "--validate", "--gpu",
+    ] {
+        assert!(text.contains(flag), "--help lacks {flag}");
+    }
+    for (name, _, default, _) in vkhr::settings::RenderSettings::table() {
+        let line = text.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_else(|| panic!("--help lacks {name}"));
+        assert!(line.contains(&format!("default {default}")), "{line:?} does not show the default {default}");
+    }
+    assert!(text.contains("builtin:straight"));
+}
+
+#[test]
+fn bad_input_is_a_one_line_error_with_exit_code_2() {
+    let bad = scratch("bad.hair");
+    std::fs::write(&bad, b"HAIR\x01\x00").unwrap();
+    assert_user_error(&vkhr(&["--headless", bad.to_str().unwrap()]), "bad.hair");
+    assert_user_error(&vkhr(&["--headless", "/nonexistent/x.tfx"]), "x.tfx");
+    assert_user_error(&vkhr(&["--headless", "builtin:nope"]), "builtin:nope");
+    assert_user_error(&vkhr(&["--headless", "--set", "nonsense=1"]), "nonsense");
+    assert_user_error(&vkhr(&["--headless", "--set", "fov=abc"]), "fov");
+    assert_user_error(&vkhr(&["--headless", "--renderer", "raymarch"]), "not available yet");
+    assert_user_error(&vkhr(&["--headless", "scene.ron"]), "scene.ron");
+    assert_user_error(&vkhr(&["--headless", "--gpu", "no-such-gpu-name"]), "no-such-gpu-name");
+    assert_eq!(vkhr(&["--width", "0"]).status.code(), Some(2));
+}
+
+#[test]
+fn screenshot_and_stats_describe_the_frame() {
+    let png = scratch("shot.png");
+    let json = scratch("stats.json");
+    let o = vkhr(&[
+        "--headless", "--validate", "builtin:curly", "--width", "200", "--height", "120", "--frames", "2",
+        "--screenshot", png.to_str().unwrap(), "--stats", json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&png).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (200, 120));
+    let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in ["device", "strands", "segments", "width", "height", "frame_ms", "passes", "memory", "hair_pixels", "validation_errors"] {
+        assert!(stats.get(key).is_some(), "stats lack {key}");
+    }
+    assert_eq!(stats["validation_errors"], 0);
+    assert_eq!(stats["width"], 200);
+    let passes = stats["passes"].as_object().unwrap();
+    assert!(passes.contains_key("strands") && passes.contains_key("composite"));
+    let sum: f64 = passes.values().map(|v| v.as_f64().unwrap()).sum();
+    assert!((sum - stats["frame_ms"].as_f64().unwrap()).abs() < 1e-6);
+    assert!(stats["frame_ms"].as_f64().unwrap() > 0.0);
+    // The PNG shows what the stats count: pixels that differ from the background.
+    let bg = [20u8, 20, 23];
+    let hair = img.pixels().filter(|p| p.0[..3] != bg).count() as u64;
+    assert_eq!(hair, stats["hair_pixels"].as_u64().unwrap());
+    assert!(stats["memory"]["hair_positions"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn export_writes_hair_that_loads_back_with_every_strand() {
+    let out = scratch("ponytail.hair");
+    let project = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/tressfx/ponytail/ponytail.tfxproj");
+    let o = vkhr(&[project.to_str().unwrap(), "--export", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (original, _) = vkhr::hair::load(project.to_str().unwrap()).unwrap();
+    let (back, _) = vkhr::hair::load(out.to_str().unwrap()).unwrap();
+    assert_eq!(back.strands(), 24_665);
+    assert_eq!(back.points, original.points);
+}

@@ -1,0 +1,106 @@
+//! Shared test plumbing: every test renders real frames through Vulkan on lavapipe with the
+//! validation layer on, and fails on any validation error (teardown included).
+#![allow(dead_code)]
+
+use glam::Vec3;
+use std::path::PathBuf;
+use std::sync::Arc;
+use vkhr::gpu::{ContextOptions, GpuContext, ValidationCounts};
+use vkhr::hair::{prepare::prepare, HairStyle, PreparedHair};
+use vkhr::render::camera::Camera;
+use vkhr::render::{FrameOutput, Renderer, Submission};
+use vkhr::settings::RenderSettings;
+
+pub fn shared_assets() -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/tressfx");
+    assert!(dir.is_dir(), "the TressFX test assets are missing at {}", dir.display());
+    dir
+}
+
+/// A validated context on lavapipe (unless VK_DRIVER_FILES says otherwise).
+pub fn context() -> Arc<GpuContext> {
+    let options = ContextOptions { validate: true, ..Default::default() };
+    Arc::new(GpuContext::new(&options).expect("a Vulkan device with the validation layer"))
+}
+
+/// Everything a render test needs to look at afterwards.
+pub struct Rendered {
+    pub output: FrameOutput,
+    pub pixels: Vec<u8>,
+    pub width: u32,
+    pub height: u32,
+    pub camera: Camera,
+    pub prepared: PreparedHair,
+}
+
+impl Rendered {
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = ((y * self.width + x) * 4) as usize;
+        self.pixels[i..i + 4].try_into().unwrap()
+    }
+
+    /// Pixels whose colour differs from `background` (8-bit sRGB).
+    pub fn count_not(&self, background: [u8; 3]) -> u64 {
+        self.pixels.chunks_exact(4).filter(|p| p[..3] != background).count() as u64
+    }
+}
+
+/// Render `style` once per settings entry on one renderer and check validation at the end.
+pub fn render_many(
+    style: &HairStyle,
+    settings: &[RenderSettings],
+    width: u32,
+    height: u32,
+    distance_radii: Option<f32>,
+) -> Vec<Rendered> {
+    let ctx = context();
+    let validation: Arc<ValidationCounts> = ctx.validation.clone();
+    let prepared = prepare(style);
+    let mut results = Vec::new();
+    {
+        let mut renderer = Renderer::new(ctx, &prepared, &style.shading, width, height).expect("renderer");
+        for s in settings {
+            let camera = Camera::framing(prepared.center, prepared.radius, distance_radii, s, width as f32 / height as f32);
+            let output = renderer.render(s, &camera, Submission::PerPass, true).expect("frame");
+            let pixels = output.pixels.clone().unwrap();
+            results.push(Rendered { output, pixels, width, height, camera, prepared: prepared.clone() });
+        }
+    }
+    assert_no_validation_errors(&validation);
+    results
+}
+
+pub fn render(style: &HairStyle, settings: &RenderSettings, width: u32, height: u32) -> Rendered {
+    render_many(style, std::slice::from_ref(settings), width, height, None).pop().unwrap()
+}
+
+pub fn assert_no_validation_errors(validation: &ValidationCounts) {
+    assert_eq!(validation.errors(), 0, "validation errors: {:#?}", validation.messages());
+}
+
+pub fn background_u8(settings: &RenderSettings) -> [u8; 3] {
+    settings.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+}
+
+/// A style of straight single-segment strands, each with its own colour.
+pub fn segments_style(segments: &[(Vec3, Vec3, Vec3)]) -> HairStyle {
+    let mut points = Vec::new();
+    let mut colors = Vec::new();
+    for &(a, b, c) in segments {
+        points.extend([a, b]);
+        colors.extend([c, c]);
+    }
+    HairStyle {
+        name: "test".into(),
+        strand_segments: vec![1; segments.len()],
+        points,
+        thickness: None,
+        transparency: None,
+        colors: Some(colors),
+        default_thickness: vkhr::hair::DEFAULT_THICKNESS,
+        default_transparency: 0.0,
+        default_color: vkhr::hair::DEFAULT_COLOR,
+        info: String::new(),
+        shading: Default::default(),
+    }
+}

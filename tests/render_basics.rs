@@ -1,0 +1,184 @@
+//! The first strand pass on lavapipe: coverage, the shared assets, lighting, determinism,
+//! and a three-strand scene against a CPU evaluation of projection + Kajiya-Kay.
+
+mod common;
+
+use common::*;
+use glam::{Mat4, Vec3, Vec4};
+use vkhr::hair;
+use vkhr::settings::RenderSettings;
+
+#[test]
+fn default_style_covers_a_plausible_fraction_of_the_view() {
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    assert!(style.strands() >= 50_000);
+    let settings = RenderSettings::default();
+    let r = render(&style, &settings, 320, 180);
+    let total = (r.width * r.height) as f64;
+    let fraction = r.output.hair_pixels as f64 / total;
+    // Framed at ~60% of the view height, long hair covers a good part of the view but not all.
+    assert!((0.08..0.6).contains(&fraction), "hair covers {:.1}% of the view", fraction * 100.0);
+    // The GPU's count of covered pixels agrees with the image itself (opaque strands).
+    assert_eq!(r.output.hair_pixels, r.count_not(background_u8(&settings)));
+    assert!(r.output.passes.iter().any(|(name, _)| *name == "strands"));
+}
+
+#[test]
+fn every_shared_tressfx_asset_loads_and_renders() {
+    let dir = shared_assets();
+    let cases = [
+        ("ponytail/ponytail.tfxproj", Some(24_665)),
+        ("bear/bear.tfx", Some(48_113)),
+        ("testhair1/TestHair1.tfx", Some(10_027)),
+        ("ratboy/Ratboy_mohawk.tfx", Some(2_228)),
+    ];
+    for (file, strands) in cases {
+        let path = dir.join(file);
+        let (style, _) = hair::load(path.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+        if let Some(n) = strands {
+            assert_eq!(style.strands(), n, "{file}");
+        }
+        let settings = RenderSettings::default();
+        let r = render(&style, &settings, 256, 144);
+        let fraction = r.output.hair_pixels as f64 / (256.0 * 144.0);
+        assert!(fraction > 0.02, "{file}: hair covers only {:.2}% of the view", fraction * 100.0);
+        assert!(fraction < 0.9, "{file}: hair covers {:.2}% of the view", fraction * 100.0);
+    }
+}
+
+/// Brightness-weighted centroid (x, y) of the pixels brighter than `threshold` (0..255).
+fn highlight_centroid(r: &Rendered, threshold: f32) -> Option<(f32, f32)> {
+    let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
+    for y in 0..r.height {
+        for x in 0..r.width {
+            let p = r.pixel(x, y);
+            let l = 0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32;
+            if l > threshold {
+                sx += x as f32 * l;
+                sy += y as f32 * l;
+                sw += l;
+            }
+        }
+    }
+    (sw > 0.0).then(|| (sx / sw, sy / sw))
+}
+
+#[test]
+fn moving_the_light_moves_the_specular_highlight() {
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    let mut base = RenderSettings::default();
+    // Dark hair and a strong light, so that bright pixels are specular highlights.
+    base.apply("hair_color=0.05,0.05,0.05").unwrap();
+    base.apply("light_intensity=2,2,2").unwrap();
+    let mut above = base.clone();
+    above.apply("light_direction=0,1,0.3").unwrap();
+    let mut below = base.clone();
+    below.apply("light_direction=0,-1,0.3").unwrap();
+    let r = render_many(&style, &[above, below], 320, 180, None);
+    let a = highlight_centroid(&r[0], 60.0).expect("a highlight with the light above");
+    let b = highlight_centroid(&r[1], 60.0).expect("a highlight with the light below");
+    let shift = ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
+    assert!(shift > 10.0, "the highlight moved only {shift:.1} px: {a:?} vs {b:?}");
+    assert_ne!(r[0].pixels, r[1].pixels);
+}
+
+#[test]
+fn the_same_input_renders_bit_identically_twice() {
+    let (style, _) = hair::load("builtin:curly").unwrap();
+    let settings = RenderSettings::default();
+    let first = render(&style, &settings, 320, 180);
+    let second = render(&style, &settings, 320, 180);
+    assert!(first.output.hair_pixels > 0);
+    assert!(first.pixels == second.pixels, "two renders of the same input differ");
+}
+
+fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+}
+fn linear_to_srgb(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.0031308 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 }
+}
+
+/// Kajiya-Kay written out independently of the shader (REFERENCE.md §5).
+fn kajiya_kay(color: Vec3, intensity: Vec3, p: f32, t: Vec3, l: Vec3, v: Vec3) -> Vec3 {
+    let (ctl, ctv) = (t.dot(l), t.dot(v));
+    let (stl, stv) = ((1.0 - ctl * ctl).max(0.0).sqrt(), (1.0 - ctv * ctv).max(0.0).sqrt());
+    color * stl + intensity * (ctl * ctv + stl * stv).max(0.0).powf(p)
+}
+
+/// World → pixel with a hand-built look-at and Vulkan perspective (not the renderer's code).
+fn cpu_project(eye: Vec3, target: Vec3, fov_y: f32, aspect: f32, near: f32, far: f32, p: Vec3, w: u32, h: u32) -> Vec3 {
+    let f = (target - eye).normalize();
+    let s = f.cross(Vec3::Y).normalize();
+    let u = s.cross(f);
+    let rel = p - eye;
+    let view = Vec3::new(rel.dot(s), rel.dot(u), -rel.dot(f));
+    let g = 1.0 / (fov_y * 0.5).tan();
+    let clip = Vec4::new(g / aspect * view.x, -g * view.y, far / (near - far) * view.z + near * far / (near - far), -view.z);
+    let _ = Mat4::IDENTITY;
+    Vec3::new((clip.x / clip.w + 1.0) * 0.5 * w as f32, (clip.y / clip.w + 1.0) * 0.5 * h as f32, clip.z / clip.w)
+}
+
+#[test]
+fn three_strands_match_a_cpu_projection_and_kajiya_kay() {
+    let red = Vec3::new(0.8, 0.2, 0.1);
+    let green = Vec3::new(0.2, 0.7, 0.3);
+    let blue = Vec3::new(0.2, 0.3, 0.9);
+    // Three separated strands with different directions, so each has its own shading.
+    let strands = [
+        (Vec3::new(-3.0, -4.0, 0.0), Vec3::new(-2.0, 4.0, 0.5), red),
+        (Vec3::new(0.0, -4.0, 1.0), Vec3::new(0.5, 4.0, -1.0), green),
+        (Vec3::new(2.5, -3.0, -0.5), Vec3::new(4.0, 3.5, 0.0), blue),
+    ];
+    let style = segments_style(&strands);
+    let mut settings = RenderSettings::default();
+    settings.apply("light_direction=0.3,0.8,0.5").unwrap();
+    settings.apply("light_intensity=0.6,0.6,0.6").unwrap();
+    settings.apply("specular_exponent=20").unwrap();
+    let (w, h) = (320, 240);
+    let r = render(&style, &settings, w, h);
+    let cam = r.camera;
+    let light = Vec3::from(settings.light_direction).normalize();
+    let intensity = Vec3::from(settings.light_intensity);
+    let bg = background_u8(&settings);
+
+    let mut checked = 0;
+    for &(a, b, color) in &strands {
+        let tangent = (b - a).normalize();
+        let linear = Vec3::new(srgb_to_linear(color.x), srgb_to_linear(color.y), srgb_to_linear(color.z));
+        for i in 1..10 {
+            let t = i as f32 / 10.0;
+            let world = a.lerp(b, t);
+            let p = cpu_project(cam.eye, cam.target, cam.fov_y, cam.aspect, cam.near, cam.far, world, w, h);
+            // The strand is mostly vertical: its pixel in this row lies within a pixel of the
+            // projected centre (line rasterisation rules pick one of the neighbours).
+            let (px, py) = (p.x.floor() as i64, p.y.floor() as i64);
+            let hit = (px - 1..=px + 1)
+                .filter(|&x| x >= 0 && x < w as i64)
+                .map(|x| r.pixel(x as u32, py as u32))
+                .find(|pix| pix[..3] != bg)
+                .unwrap_or_else(|| panic!("no hair pixel near the projection ({:.1}, {:.1})", p.x, p.y));
+            let v = (world - cam.eye).normalize();
+            let shaded = kajiya_kay(linear, intensity, 20.0, tangent, light, v);
+            let expected = [shaded.x, shaded.y, shaded.z].map(|c| linear_to_srgb(c) * 255.0);
+            for c in 0..3 {
+                let diff = (hit[c] as f32 - expected[c]).abs();
+                assert!(diff <= 3.0, "channel {c} at ({px},{py}): GPU {} vs CPU {:.1}", hit[c], expected[c]);
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 27);
+    // Nothing but the three lines is drawn: covered pixels ≈ the lines' projected lengths.
+    let expected_pixels: f32 = strands
+        .iter()
+        .map(|&(a, b, _)| {
+            let pa = cpu_project(cam.eye, cam.target, cam.fov_y, cam.aspect, cam.near, cam.far, a, w, h);
+            let pb = cpu_project(cam.eye, cam.target, cam.fov_y, cam.aspect, cam.near, cam.far, b, w, h);
+            (pa.x - pb.x).abs().max((pa.y - pb.y).abs())
+        })
+        .sum();
+    let got = r.output.hair_pixels as f32;
+    assert!((got - expected_pixels).abs() <= 6.0, "{got} hair pixels, lines project to {expected_pixels:.1}");
+}
