@@ -1,5 +1,5 @@
 //! Hair loading benchmarks: parse throughput (MB/s) of `.hair` and `.tfx`, and the time to
-//! grow TressFX follow strands. Run with `cargo bench --bench parse`.
+//! grow TressFX follow strands and the built-in styles, and to prepare a style for the GPU. Run with `cargo bench --bench parse`.
 //!
 //! Prints a table and writes `bench-parse.csv` to `$CARGO_TARGET_DIR` (or `./target`).
 //! Rows that need the shared TressFX assets (`../shared/assets/tressfx`, or
@@ -8,7 +8,7 @@
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
-use vkhr::hair::{procedural, tfx, tfxproj, yuksel, HairStyle};
+use vkhr::hair::{prepare, procedural, tfx, tfxproj, yuksel, HairStyle};
 
 /// Each case repeats until it has this many samples and has run at least `MIN_TIME`.
 const MIN_SAMPLES: usize = 7;
@@ -27,12 +27,21 @@ fn main() {
     let mut rows = Vec::new();
     let assets = assets_dir();
 
+    for name in procedural::NAMES {
+        rows.push(builtin_generation(name));
+    }
     let straight = procedural::generate("straight").expect("built-in style");
     rows.push(hair_throughput("builtin:straight → .hair", &straight));
+    rows.push(preparation(
+        "builtin:fur",
+        &procedural::generate("fur").expect("built-in style"),
+    ));
 
     match &assets {
         Some(dir) => asset_rows(dir, &mut rows),
-        None => println!("skipping the TressFX rows: no assets at ../shared/assets/tressfx (set VKHR_ASSETS)"),
+        None => println!(
+            "skipping the TressFX rows: no assets at ../shared/assets/tressfx (set VKHR_ASSETS)"
+        ),
     }
 
     print_table(&rows);
@@ -59,7 +68,9 @@ fn asset_rows(dir: &Path, rows: &mut Vec<Row>) {
             Err(e) => println!("skipping {project}: {e}"),
         }
     }
-    if let Ok((ponytail, _)) = vkhr::hair::load(dir.join("ponytail/ponytail.tfxproj").to_str().unwrap_or("")) {
+    if let Ok((ponytail, _)) =
+        vkhr::hair::load(dir.join("ponytail/ponytail.tfxproj").to_str().unwrap_or(""))
+    {
         rows.push(hair_throughput("ponytail.tfxproj → .hair", &ponytail));
     }
 }
@@ -69,7 +80,8 @@ fn measure(mut f: impl FnMut()) -> (f64, usize) {
     f(); // warm caches and the allocator
     let start = Instant::now();
     let mut samples = Vec::new();
-    while samples.len() < MIN_SAMPLES || (start.elapsed() < MIN_TIME && samples.len() < MAX_SAMPLES) {
+    while samples.len() < MIN_SAMPLES || (start.elapsed() < MIN_TIME && samples.len() < MAX_SAMPLES)
+    {
         let t = Instant::now();
         f();
         samples.push(t.elapsed().as_secs_f64());
@@ -79,7 +91,13 @@ fn measure(mut f: impl FnMut()) -> (f64, usize) {
 }
 
 fn throughput_row(case: String, bytes: usize, seconds: f64, samples: usize, detail: String) -> Row {
-    Row { case, unit: "MB/s", median: bytes as f64 / 1e6 / seconds, samples, detail }
+    Row {
+        case,
+        unit: "MB/s",
+        median: bytes as f64 / 1e6 / seconds,
+        samples,
+        detail,
+    }
 }
 
 fn hair_throughput(case: &str, style: &HairStyle) -> Row {
@@ -88,8 +106,18 @@ fn hair_throughput(case: &str, style: &HairStyle) -> Row {
     let (seconds, samples) = measure(|| {
         black_box(yuksel::read(path, black_box(&bytes)).expect("parses"));
     });
-    let detail = format!("{} strands, {:.1} MB", style.strands(), bytes.len() as f64 / 1e6);
-    throughput_row(format!("parse {case}"), bytes.len(), seconds, samples, detail)
+    let detail = format!(
+        "{} strands, {:.1} MB",
+        style.strands(),
+        bytes.len() as f64 / 1e6
+    );
+    throughput_row(
+        format!("parse {case}"),
+        bytes.len(),
+        seconds,
+        samples,
+        detail,
+    )
 }
 
 fn tfx_throughput(file: &str, bytes: &[u8]) -> Row {
@@ -98,7 +126,41 @@ fn tfx_throughput(file: &str, bytes: &[u8]) -> Row {
         black_box(tfx::read(path, black_box(bytes)).expect("parses"));
     });
     let detail = format!("{:.1} MB", bytes.len() as f64 / 1e6);
-    throughput_row(format!("parse {file}"), bytes.len(), seconds, samples, detail)
+    throughput_row(
+        format!("parse {file}"),
+        bytes.len(),
+        seconds,
+        samples,
+        detail,
+    )
+}
+
+fn builtin_generation(name: &str) -> Row {
+    let mut strands = 0;
+    let (seconds, samples) = measure(|| {
+        strands = black_box(procedural::generate(name).expect("built-in style")).strands();
+    });
+    Row {
+        case: format!("generate builtin:{name}"),
+        unit: "ms",
+        median: seconds * 1e3,
+        samples,
+        detail: format!("{strands} strands"),
+    }
+}
+
+/// `prepare` (tangents, colours, indices, bounds) on a large style.
+fn preparation(case: &str, style: &HairStyle) -> Row {
+    let (seconds, samples) = measure(|| {
+        black_box(prepare::prepare(black_box(style)));
+    });
+    Row {
+        case: format!("prepare {case}"),
+        unit: "ms",
+        median: seconds * 1e3,
+        samples,
+        detail: format!("{} points", style.points.len()),
+    }
 }
 
 /// Times only the follow-strand growth of every section (the guides are parsed up front).
@@ -119,7 +181,13 @@ fn follow_generation(dir: &Path, project: &str) -> Result<Row, String> {
         strands = 0;
         for (i, (guides, s)) in sections.iter().enumerate() {
             let seed = tfxproj::FOLLOW_SEED + i as u64;
-            let grown = tfxproj::generate_follow_strands(guides, s.follow_per_guide, s.radius, s.tip_separation, seed);
+            let grown = tfxproj::generate_follow_strands(
+                guides,
+                s.follow_per_guide,
+                s.radius,
+                s.tip_separation,
+                seed,
+            );
             strands += black_box(grown).strands();
         }
     });
@@ -134,17 +202,28 @@ fn follow_generation(dir: &Path, project: &str) -> Result<Row, String> {
 
 fn print_table(rows: &[Row]) {
     let width = rows.iter().map(|r| r.case.len()).max().unwrap_or(4);
-    println!("{:<width$}  {:>10}  {:<5} {:>7}  detail", "case", "median", "unit", "samples");
+    println!(
+        "{:<width$}  {:>10}  {:<5} {:>7}  detail",
+        "case", "median", "unit", "samples"
+    );
     for r in rows {
-        println!("{:<width$}  {:>10.1}  {:<5} {:>7}  {}", r.case, r.median, r.unit, r.samples, r.detail);
+        println!(
+            "{:<width$}  {:>10.1}  {:<5} {:>7}  {}",
+            r.case, r.median, r.unit, r.samples, r.detail
+        );
     }
 }
 
 fn write_csv(rows: &[Row]) {
-    let dir = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from("target"));
+    let dir = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("target"));
     let mut csv = String::from("case,median,unit,samples,detail\n");
     for r in rows {
-        csv.push_str(&format!("\"{}\",{:.3},{},{},\"{}\"\n", r.case, r.median, r.unit, r.samples, r.detail));
+        csv.push_str(&format!(
+            "\"{}\",{:.3},{},{},\"{}\"\n",
+            r.case, r.median, r.unit, r.samples, r.detail
+        ));
     }
     let path = dir.join("bench-parse.csv");
     match std::fs::create_dir_all(&dir).and_then(|_| std::fs::write(&path, csv)) {

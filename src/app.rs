@@ -89,7 +89,7 @@ pub fn run(cli: &Cli) -> Result<()> {
     let camera = Camera::framing(prepared.center, prepared.radius, cli.camera_distance, &settings, aspect);
     let submission = if cli.stats.is_some() { Submission::PerPass } else { Submission::Single };
 
-    let mut renderer = Renderer::new(ctx, &prepared, &style.shading, width, height)?;
+    let mut renderer = Renderer::new(ctx, &prepared, &style.shading, &settings, &camera, width, height)?;
     let mut output = None;
     for frame in 0..cli.frames {
         let last = frame + 1 == cli.frames;
@@ -120,6 +120,8 @@ pub fn run(cli: &Cli) -> Result<()> {
             memory: stats::ordered_bytes(&memory),
             memory_total: memory.iter().map(|(_, b)| b).sum(),
             hair_pixels: output.hair_pixels,
+            ppll: output.ppll,
+            reference_ppll_bytes: crate::render::ppll::reference_bytes(width, height),
             validation_errors: errors,
             validation_warnings: validation.warnings(),
             load: LoadStats { dropped_strands: report.dropped_strands, notes: report.notes.clone() },

@@ -13,6 +13,15 @@ pub enum RendererKind {
     Hybrid,
 }
 
+/// How strands are shadowed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShadowMode {
+    None,
+    /// Approximate deep shadow maps (a shadow map and (1 - alpha)^occluders).
+    Adsm,
+}
+
 /// A value that can be set from text (`--set key=value`) and shown back.
 pub trait SettingValue: Sized {
     fn parse_setting(text: &str) -> Result<Self, String>;
@@ -129,6 +138,26 @@ impl SettingValue for RendererKind {
     }
 }
 
+impl SettingValue for ShadowMode {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "none" | "off" => Ok(ShadowMode::None),
+            "adsm" => Ok(ShadowMode::Adsm),
+            _ => Err(format!("expected none or adsm, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            ShadowMode::None => "none",
+            ShadowMode::Adsm => "adsm",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "none|adsm"
+    }
+}
+
 /// Declares the settings once: field, type, default and help. Generates the struct, its
 /// `Default`, `set`/`get` by name and the table printed by `--help`.
 macro_rules! render_settings {
@@ -202,8 +231,29 @@ render_settings! {
     light_intensity: [f32; 3] = [0.43, 0.38, 0.28],
     /// Strand width on screen, in pixels.
     strand_width: f32 = 1.0,
-    /// Camera orbit angle about the hair's up (Y) axis, in degrees; 0 looks along -Z.
-    camera_yaw: f32 = 0.0,
+    /// Line-coverage anti-aliasing: coverage from the pixel's distance to the strand's centre.
+    antialiasing: bool = true,
+    /// Sorted transparency through a per-pixel linked list; off draws opaque depth-tested lines.
+    transparency: bool = true,
+    /// Opacity of one strand (multiplied by coverage and the tip fade).
+    hair_alpha: f32 = 0.5,
+    /// Fragments per pixel kept and sorted exactly; the rest are merged order-independently.
+    k_buffer: u32 = 16,
+    /// Initial linked-list pool in fragments; 0 estimates it from the projected strands.
+    ppll_nodes: u32 = 0,
+    /// Self-shadowing technique.
+    shadows: ShadowMode = ShadowMode::Adsm,
+    /// Shadow map resolution (square), in texels.
+    shadow_map_size: u32 = 1024,
+    /// ADSM occluding strands per bounding radius of depth behind the first one.
+    shadow_density: f32 = 2.0,
+    /// ADSM Gaussian filter width in taps (odd).
+    shadow_kernel: u32 = 3,
+    /// ADSM texels between filter taps.
+    shadow_stride: f32 = 4.0,
+    /// Camera orbit about the up (Y) axis in degrees: 0 sits on +Z (the face of the built-in
+    /// styles), 180 behind; the default is a three-quarter view from behind.
+    camera_yaw: f32 = 150.0,
     /// Camera elevation in degrees, positive looks down on the hair.
     camera_pitch: f32 = 10.0,
     /// Vertical field of view, in degrees.
@@ -240,13 +290,31 @@ impl RenderSettings {
         if !(self.fov > 1.0 && self.fov < 179.0) {
             return fail("fov", "must lie between 1 and 179 degrees");
         }
-        if !(self.strand_width >= 1.0 && self.strand_width <= 64.0) {
-            return fail("strand_width", "must lie between 1 and 64 pixels");
+        if !(self.strand_width >= 0.1 && self.strand_width <= 64.0) {
+            return fail("strand_width", "must lie between 0.1 and 64 pixels");
         }
         if let Some(e) = self.specular_exponent {
             if !(0.0..=10_000.0).contains(&e) {
                 return fail("specular_exponent", "must lie between 0 and 10000");
             }
+        }
+        if !(0.0..=1.0).contains(&self.hair_alpha) {
+            return fail("hair_alpha", "must lie between 0 and 1");
+        }
+        if !(1..=64).contains(&self.k_buffer) {
+            return fail("k_buffer", "must lie between 1 and 64");
+        }
+        if !(16..=8192).contains(&self.shadow_map_size) {
+            return fail("shadow_map_size", "must lie between 16 and 8192");
+        }
+        if self.shadow_kernel % 2 == 0 || self.shadow_kernel > 15 {
+            return fail("shadow_kernel", "must be odd and at most 15");
+        }
+        if !(self.shadow_density >= 0.0) {
+            return fail("shadow_density", "must not be negative");
+        }
+        if !(self.shadow_stride > 0.0 && self.shadow_stride <= 64.0) {
+            return fail("shadow_stride", "must lie in (0, 64]");
         }
         if glam::Vec3::from(self.light_direction).length() < 1e-6 {
             return fail("light_direction", "must not be the zero vector");

@@ -29,6 +29,10 @@ pub struct Stats {
     pub memory: Map<String, Value>,
     pub memory_total: u64,
     pub hair_pixels: u64,
+    /// Linked-list figures (null when transparency is off).
+    pub ppll: Option<crate::render::PpllStats>,
+    /// What the reference would allocate for its fixed pool at this size (32 nodes/pixel).
+    pub reference_ppll_bytes: u64,
     pub validation_errors: u32,
     pub validation_warnings: u32,
     pub load: LoadStats,

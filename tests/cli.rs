@@ -88,7 +88,10 @@ fn screenshot_and_stats_describe_the_frame() {
     // The PNG shows what the stats count: pixels that differ from the background.
     let bg = [20u8, 20, 23];
     let hair = img.pixels().filter(|p| p.0[..3] != bg).count() as u64;
-    assert_eq!(hair, stats["hair_pixels"].as_u64().unwrap());
+    let counted = stats["hair_pixels"].as_u64().unwrap();
+    assert!(hair <= counted && hair * 100 >= counted * 97, "{hair} visible vs {counted} counted");
+    assert_eq!(stats["ppll"]["dropped"], 0);
+    assert!(stats["ppll"]["fragments"].as_u64().unwrap() > 0);
     assert!(stats["memory"]["hair_positions"].as_u64().unwrap() > 0);
 }
 

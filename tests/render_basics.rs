@@ -18,8 +18,10 @@ fn default_style_covers_a_plausible_fraction_of_the_view() {
     let fraction = r.output.hair_pixels as f64 / total;
     // Framed at ~60% of the view height, long hair covers a good part of the view but not all.
     assert!((0.08..0.6).contains(&fraction), "hair covers {:.1}% of the view", fraction * 100.0);
-    // The GPU's count of covered pixels agrees with the image itself (opaque strands).
-    assert_eq!(r.output.hair_pixels, r.count_not(background_u8(&settings)));
+    // The GPU's count of covered pixels agrees with the image: a few faint fragments may
+    // round to the background colour, none may appear where no hair is.
+    let visible = r.count_not(background_u8(&settings));
+    assert!(visible <= r.output.hair_pixels && visible * 100 >= r.output.hair_pixels * 97, "{visible} vs {}", r.output.hair_pixels);
     assert!(r.output.passes.iter().any(|(name, _)| *name == "strands"));
 }
 
@@ -70,6 +72,8 @@ fn moving_the_light_moves_the_specular_highlight() {
     // Dark hair and a strong light, so that bright pixels are specular highlights.
     base.apply("hair_color=0.05,0.05,0.05").unwrap();
     base.apply("light_intensity=2,2,2").unwrap();
+    // Unshadowed: this is about where Kajiya-Kay puts the highlight.
+    base.apply("shadows=none").unwrap();
     let mut above = base.clone();
     above.apply("light_direction=0,1,0.3").unwrap();
     let mut below = base.clone();
@@ -133,6 +137,10 @@ fn three_strands_match_a_cpu_projection_and_kajiya_kay() {
     ];
     let style = segments_style(&strands);
     let mut settings = RenderSettings::default();
+    // Opaque, aliased, unshadowed lines: each pixel is exactly the shaded strand colour.
+    for s in ["transparency=off", "antialiasing=off", "shadows=none"] {
+        settings.apply(s).unwrap();
+    }
     settings.apply("light_direction=0.3,0.8,0.5").unwrap();
     settings.apply("light_intensity=0.6,0.6,0.6").unwrap();
     settings.apply("specular_exponent=20").unwrap();

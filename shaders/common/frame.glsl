@@ -1,10 +1,17 @@
 // Per-frame constants shared by every pass (matches `FrameUniforms` in src/render/uniforms.rs).
 layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     mat4 view_proj;
+    mat4 light_view_proj;  // world -> light clip space (orthographic), depth 0..1
     vec4 eye;              // xyz camera position
     vec4 light_direction;  // xyz unit vector towards the light
     vec4 light_intensity;  // rgb specular intensity
     vec4 hair_tint;        // rgb override colour (sRGB); w = 1 to use it instead of the file's
-    vec4 shading;          // x specular exponent, y strand width (px), z hair alpha
+    vec4 shading;          // x specular exponent, y strand width (px), z hair alpha, w 1 / base thickness
     vec4 viewport;         // width, height, 1/width, 1/height
+    vec4 shadow;           // x map size, y occluders per unit of light depth, z kernel taps, w tap stride (texels)
+    uvec4 flags;           // x antialiasing, y shadow mode (0 none, 1 adsm), z k-buffer size, w pool capacity
+    uvec4 pool;            // x nodes per storage chunk
 } frame;
+
+const uint SHADOWS_NONE = 0u;
+const uint SHADOWS_ADSM = 1u;

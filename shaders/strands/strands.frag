@@ -1,18 +1,17 @@
 #version 460
+// Opaque strands (transparency off): depth-tested and written; coverage still
+// anti-aliases through blending, without sorting.
 #include "common/frame.glsl"
-#include "common/kajiya_kay.glsl"
-
-layout(location = 0) in vec3 world_position;
-layout(location = 1) in vec3 world_tangent;
-layout(location = 2) in vec4 base_color;
+#include "strand_shading.glsl"
 
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    // Interpolated unit tangents shorten between vertices; renormalise for shading.
-    vec3 tangent = normalize(world_tangent);
-    vec3 from_eye = normalize(world_position - frame.eye.xyz);
-    vec3 shaded = kajiya_kay(base_color.rgb, frame.light_intensity.rgb, frame.shading.x,
-                             tangent, frame.light_direction.xyz, from_eye);
-    out_color = vec4(shaded, 1.0);
+    vec4 c = strand_fragment(1.0);
+    if (frame.flags.x == 0u) {
+        out_color = vec4(c.rgb, 1.0);
+    } else {
+        if (c.a <= 0.0) discard;
+        out_color = vec4(c.rgb * c.a, c.a);
+    }
 }

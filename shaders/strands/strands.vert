@@ -4,13 +4,18 @@
 #include "common/frame.glsl"
 #include "common/color.glsl"
 
+layout(set = 0, binding = 4) uniform sampler2D shadow_map;
+#include "common/adsm.glsl"
+
 layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[]; };  // xyz, w thickness
 layout(set = 0, binding = 2, std430) readonly buffer Tangents { vec4 tangents[]; };
 layout(set = 0, binding = 3, std430) readonly buffer Colors { uint colors[]; };        // RGBA8, sRGB rgb
 
 layout(location = 0) out vec3 world_position;
 layout(location = 1) out vec3 world_tangent;
-layout(location = 2) out vec4 base_color;   // linear rgb, alpha
+layout(location = 2) out vec4 base_color;   // linear rgb, alpha = 1 - transparency
+layout(location = 3) out float thickness;   // relative to the style's base thickness (tip fade)
+layout(location = 4) out float light_visibility;
 
 void main() {
     vec4 p = positions[gl_VertexIndex];
@@ -19,5 +24,7 @@ void main() {
     world_position = p.xyz;
     world_tangent = tangents[gl_VertexIndex].xyz;
     base_color = vec4(srgb_to_linear(srgb), packed.a);
+    thickness = min(p.w * frame.shading.w, 1.0);
+    light_visibility = frame.flags.y == SHADOWS_ADSM ? adsm_visibility(p.xyz, frame.shading.z) : 1.0;
     gl_Position = frame.view_proj * vec4(p.xyz, 1.0);
 }

@@ -50,7 +50,8 @@ pub fn compute(ctx: &GpuContext, shader: &str, layout: vk::PipelineLayout) -> Re
 /// What differs between the graphics pipelines of the passes.
 pub struct GraphicsDesc<'a> {
     pub vertex: &'a str,
-    pub fragment: &'a str,
+    /// None for depth-only pipelines.
+    pub fragment: Option<&'a str>,
     pub topology: vk::PrimitiveTopology,
     pub color_formats: &'a [vk::Format],
     pub depth_format: Option<vk::Format>,
@@ -62,14 +63,17 @@ pub struct GraphicsDesc<'a> {
 
 pub fn graphics(ctx: &GpuContext, desc: &GraphicsDesc, layout: vk::PipelineLayout) -> Result<Pipeline> {
     let vertex = shaders::create_module(ctx, desc.vertex)?;
-    let fragment = shaders::create_module(ctx, desc.fragment)?;
-    let stages = [
-        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vertex).name(c"main"),
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::FRAGMENT)
-            .module(fragment)
-            .name(c"main"),
-    ];
+    let fragment = match desc.fragment {
+        Some(path) => Some(shaders::create_module(ctx, path)?),
+        None => None,
+    };
+    let mut stages =
+        vec![vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vertex).name(c"main")];
+    if let Some(module) = fragment {
+        stages.push(
+            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(module).name(c"main"),
+        );
+    }
     // Vertices are pulled from storage buffers, so there is no vertex input state.
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
     let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(desc.topology);
@@ -119,10 +123,12 @@ pub fn graphics(ctx: &GpuContext, desc: &GraphicsDesc, layout: vk::PipelineLayou
     let result = unsafe { ctx.device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
     unsafe {
         ctx.device.destroy_shader_module(vertex, None);
-        ctx.device.destroy_shader_module(fragment, None);
+        if let Some(module) = fragment {
+            ctx.device.destroy_shader_module(module, None);
+        }
     }
     let raw = result
         .map_err(|(_, e)| e)
-        .with_context(|| format!("cannot build the graphics pipeline {} + {}", desc.vertex, desc.fragment))?[0];
+        .with_context(|| format!("cannot build the graphics pipeline {} + {:?}", desc.vertex, desc.fragment))?[0];
     Ok(Pipeline { raw, layout, bind_point: vk::PipelineBindPoint::GRAPHICS })
 }

@@ -11,15 +11,29 @@ use glam::Vec3;
 #[derive(Debug, Clone, PartialEq)]
 pub enum ReadError {
     /// `what` needs `needed` bytes at `offset` but only `available` are left.
-    Truncated { what: &'static str, offset: usize, needed: u64, available: usize },
-    /// `count × size` does not fit in 64 bits (or in this machine's address space).
-    Overflow { what: &'static str, count: u64, size: u64 },
+    Truncated {
+        what: &'static str,
+        offset: usize,
+        needed: u64,
+        available: usize,
+    },
+    /// `count × size` does not fit in 64 bits.
+    Overflow {
+        what: &'static str,
+        count: u64,
+        size: u64,
+    },
 }
 
 impl std::fmt::Display for ReadError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ReadError::Truncated { what, offset, needed, available } => write!(
+            ReadError::Truncated {
+                what,
+                offset,
+                needed,
+                available,
+            } => write!(
                 f,
                 "truncated: {what} needs {} bytes at offset {} but only {} remain",
                 thousands(*needed),
@@ -37,7 +51,9 @@ impl std::fmt::Display for ReadError {
 
 /// `count * size` in u64, or an overflow error naming `what`.
 pub fn array_bytes(what: &'static str, count: u64, size: u64) -> Result<u64, ReadError> {
-    count.checked_mul(size).ok_or(ReadError::Overflow { what, count, size })
+    count
+        .checked_mul(size)
+        .ok_or(ReadError::Overflow { what, count, size })
 }
 
 /// A cursor over little-endian data.
@@ -63,7 +79,12 @@ impl<'a> Reader<'a> {
     /// Takes the next `len` bytes (u64 so callers can pass unchecked products safely).
     pub fn take(&mut self, what: &'static str, len: u64) -> Result<&'a [u8], ReadError> {
         let available = self.remaining();
-        let truncated = ReadError::Truncated { what, offset: self.pos, needed: len, available };
+        let truncated = ReadError::Truncated {
+            what,
+            offset: self.pos,
+            needed: len,
+            available,
+        };
         let len = usize::try_from(len).map_err(|_| truncated.clone())?;
         if len > available {
             return Err(truncated);
@@ -74,7 +95,12 @@ impl<'a> Reader<'a> {
     }
 
     /// Takes `count` records of `size` bytes each, checking the product first.
-    pub fn take_array(&mut self, what: &'static str, count: u64, size: u64) -> Result<&'a [u8], ReadError> {
+    pub fn take_array(
+        &mut self,
+        what: &'static str,
+        count: u64,
+        size: u64,
+    ) -> Result<&'a [u8], ReadError> {
         let len = array_bytes(what, count, size)?;
         self.take(what, len)
     }
@@ -94,20 +120,20 @@ impl<'a> Reader<'a> {
         self.array::<4>(what).map(f32::from_le_bytes)
     }
 
-    pub fn vec3(&mut self, what: &'static str) -> Result<Vec3, ReadError> {
-        let b = self.take(what, 12)?;
-        Ok(vec3_at(b, 0))
-    }
-
     /// `count` u16 values, widened to u32.
     pub fn u16_vec(&mut self, what: &'static str, count: u64) -> Result<Vec<u32>, ReadError> {
         let bytes = self.take_array(what, count, 2)?;
-        Ok(bytes.chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]]) as u32).collect())
+        Ok(bytes
+            .chunks_exact(2)
+            .map(|c| u16::from_le_bytes([c[0], c[1]]) as u32)
+            .collect())
     }
 
     pub fn f32_vec(&mut self, what: &'static str, count: u64) -> Result<Vec<f32>, ReadError> {
         let bytes = self.take_array(what, count, 4)?;
-        Ok(pod_from_le(bytes, |c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])))
+        Ok(pod_from_le(bytes, |c| {
+            f32::from_le_bytes([c[0], c[1], c[2], c[3]])
+        }))
     }
 
     /// `count` packed f32 triples.
@@ -168,8 +194,10 @@ pub fn put_vec3(out: &mut Vec<u8>, v: Vec3) {
 pub fn thousands(n: u64) -> String {
     let digits = n.to_string();
     let mut out = String::with_capacity(digits.len() + digits.len() / 3);
+    // A comma goes before every digit whose distance from the end is a multiple of three.
+    let lead = digits.len() % 3;
     for (i, ch) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && i % 3 == lead {
             out.push(',');
         }
         out.push(ch);
@@ -200,7 +228,14 @@ mod tests {
         let mut r = Reader::new(&data);
         r.u32("a").unwrap();
         let err = r.u32("b").unwrap_err();
-        assert!(matches!(err, ReadError::Truncated { needed: 4, available: 2, .. }));
+        assert!(matches!(
+            err,
+            ReadError::Truncated {
+                needed: 4,
+                available: 2,
+                ..
+            }
+        ));
         // A failed read does not move the cursor.
         assert_eq!(r.remaining(), 2);
     }
@@ -209,8 +244,14 @@ mod tests {
     fn huge_counts_fail_before_allocating() {
         let data = [0u8; 16];
         let mut r = Reader::new(&data);
-        assert!(matches!(r.vec3_vec("p", u64::MAX), Err(ReadError::Overflow { .. })));
-        assert!(matches!(r.f32_vec("p", u32::MAX as u64), Err(ReadError::Truncated { .. })));
+        assert!(matches!(
+            r.vec3_vec("p", u64::MAX),
+            Err(ReadError::Overflow { .. })
+        ));
+        assert!(matches!(
+            r.f32_vec("p", u32::MAX as u64),
+            Err(ReadError::Truncated { .. })
+        ));
         let mut past = Reader::at(&data, 100);
         assert_eq!(past.remaining(), 0);
         assert!(past.u32("x").is_err());

@@ -114,7 +114,10 @@ pub fn load(input: &str) -> Result<(HairStyle, LoadReport), LoadError> {
         return load_builtin(input, name);
     }
     let path = Path::new(input);
-    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
     match extension.as_deref() {
         Some("hair") => yuksel::read(path, &read_file(path)?),
         Some("tfx") => tfx::read(path, &read_file(path)?),
@@ -124,17 +127,30 @@ pub fn load(input: &str) -> Result<(HairStyle, LoadReport), LoadError> {
             // project unreadable, so decode lossily and let the line parser judge.
             tfxproj::read(path, &String::from_utf8_lossy(&bytes))
         }
-        _ => Err(LoadError::new(path, "unknown format (expected .hair, .tfx, .tfxproj or builtin:NAME)")),
+        _ => Err(LoadError::new(
+            path,
+            "unknown format (expected .hair, .tfx, .tfxproj or builtin:NAME)",
+        )),
     }
 }
 
 fn load_builtin(input: &str, name: &str) -> Result<(HairStyle, LoadReport), LoadError> {
     let style = procedural::generate(name).ok_or_else(|| {
-        LoadError::new(input, format!("unknown built-in style (valid: {})", builtin_names().join(", ")))
+        LoadError::new(
+            input,
+            format!(
+                "unknown built-in style (valid: {})",
+                builtin_names().join(", ")
+            ),
+        )
     })?;
     let report = LoadReport {
         dropped_strands: 0,
-        notes: vec![format!("procedural style: {} strands, {} segments", style.strands(), style.segments())],
+        notes: vec![format!(
+            "procedural style: {} strands, {} segments",
+            style.strands(),
+            style.segments()
+        )],
     };
     Ok((style, report))
 }
@@ -166,7 +182,9 @@ pub fn validate(style: &HairStyle) -> Result<(), String> {
     ];
     for (what, len) in lengths {
         if let Some(len) = len.filter(|&len| len != n) {
-            return Err(format!("{what} array has {len} entries but there are {n} points"));
+            return Err(format!(
+                "{what} array has {len} entries but there are {n} points"
+            ));
         }
     }
     if let Some(i) = style.points.iter().position(|p| !p.is_finite()) {
@@ -200,14 +218,18 @@ pub(crate) fn finish(
     let dropped = drop_non_finite_strands(&mut style);
     if dropped > 0 {
         report.dropped_strands += dropped;
-        report.notes.push(format!("dropped {dropped} strands with NaN or infinite points"));
+        report.notes.push(format!(
+            "dropped {dropped} strands with NaN or infinite points"
+        ));
     }
     if style.strand_segments.is_empty() {
         return Err(LoadError::new(path, "no finite strands"));
     }
     let replaced = sanitize_attributes(&mut style);
     if replaced > 0 {
-        report.notes.push(format!("replaced {replaced} NaN or infinite attribute values by defaults"));
+        report.notes.push(format!(
+            "replaced {replaced} NaN or infinite attribute values by defaults"
+        ));
     }
     validate(&style).map_err(|problem| LoadError::new(path, problem))?;
     Ok((style, report))
@@ -236,7 +258,9 @@ fn drop_non_finite_strands(style: &mut HairStyle) -> usize {
     }
     let before = style.strand_segments.len();
     let mut flags = keep.iter();
-    style.strand_segments.retain(|_| *flags.next().unwrap_or(&false));
+    style
+        .strand_segments
+        .retain(|_| *flags.next().unwrap_or(&false));
     before - style.strand_segments.len()
 }
 

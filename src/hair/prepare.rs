@@ -64,7 +64,9 @@ pub fn prepare(style: &HairStyle) -> PreparedHair {
         let mut previous_tangent = None;
         for (k, &p) in points.iter().enumerate() {
             let global = first + k;
-            let tangent = tangent_at(points, k).or(previous_tangent).unwrap_or(FALLBACK_TANGENT);
+            let tangent = tangent_at(points, k)
+                .or(previous_tangent)
+                .unwrap_or(FALLBACK_TANGENT);
             previous_tangent = Some(tangent);
             let thickness = match &style.thickness {
                 Some(t) => t[global],
@@ -89,7 +91,11 @@ pub fn prepare(style: &HairStyle) -> PreparedHair {
     }
     out.center = (out.bounds_min + out.bounds_max) * 0.5;
     // The sphere needs the centre, hence this second (cheap, read-only) pass.
-    let max_sq = style.points.iter().map(|p| p.distance_squared(out.center)).fold(0.0f32, f32::max);
+    let max_sq = style
+        .points
+        .iter()
+        .map(|p| p.distance_squared(out.center))
+        .fold(0.0f32, f32::max);
     out.radius = max_sq.sqrt().max(MIN_RADIUS);
     out
 }
@@ -111,7 +117,9 @@ fn point_color(style: &HairStyle, i: usize, default: u32) -> u32 {
         (None, None) => default,
         (colors, transparency) => {
             let rgb = colors.as_ref().map_or(style.default_color, |c| c[i]);
-            let t = transparency.as_ref().map_or(style.default_transparency, |t| t[i]);
+            let t = transparency
+                .as_ref()
+                .map_or(style.default_transparency, |t| t[i]);
             pack_color(rgb, 1.0 - t)
         }
     }
@@ -161,7 +169,16 @@ mod tests {
 
     #[test]
     fn tangents_thickness_indices_and_bounds() {
-        let s = style(vec![2, 1], vec![v(0., 0., 0.), v(1., 0., 0.), v(1., 2., 0.), v(5., 5., 5.), v(5., 5., 7.)]);
+        let s = style(
+            vec![2, 1],
+            vec![
+                v(0., 0., 0.),
+                v(1., 0., 0.),
+                v(1., 2., 0.),
+                v(5., 5., 5.),
+                v(5., 5., 7.),
+            ],
+        );
         let p = prepare(&s);
         assert_eq!(p.strands, 2);
         assert_eq!(p.segments, 3);
@@ -194,7 +211,10 @@ mod tests {
     fn degenerate_strands_reuse_tangents() {
         // Root and second point coincide: no previous tangent, so +Y; then a real segment,
         // then a repeated tip that reuses the previous tangent.
-        let s = style(vec![3], vec![v(0., 0., 0.), v(0., 0., 0.), v(0., 0., 3.), v(0., 0., 3.)]);
+        let s = style(
+            vec![3],
+            vec![v(0., 0., 0.), v(0., 0., 0.), v(0., 0., 3.), v(0., 0., 3.)],
+        );
         let p = prepare(&s);
         assert_eq!(p.tangents[0], [0.0, 1.0, 0.0, 0.0]);
         assert_eq!(p.tangents[1], [0.0, 0.0, 1.0, 0.0]);

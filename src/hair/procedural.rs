@@ -34,12 +34,24 @@ fn straight() -> HairStyle {
     const STRANDS: usize = 50_000;
     const POINTS: usize = 13;
     let mut rng = Rng::new(0x5717_A16E);
-    let mut style = empty("straight", STRANDS, POINTS, Vec3::new(0.36, 0.22, 0.12), 0.042);
+    let mut style = empty(
+        "straight",
+        STRANDS,
+        POINTS,
+        Vec3::new(0.36, 0.22, 0.12),
+        0.042,
+    );
     for _ in 0..STRANDS {
         let normal = scalp_normal(&mut rng);
         let length = 27.5 * rng.range(0.9, 1.1);
         let shell = HEAD_RADIUS * rng.range(1.005, 1.04);
-        let grow = Growth { gravity: 0.38, jitter: 0.025, segment: length / (POINTS - 1) as f32, shell, combed: true };
+        let grow = Growth {
+            gravity: 0.38,
+            jitter: 0.025,
+            segment: length / (POINTS - 1) as f32,
+            shell,
+            combed: true,
+        };
         grow.strand(&mut rng, normal, POINTS, &mut style.points);
         style.strand_segments.push(POINTS as u32 - 1);
     }
@@ -59,13 +71,26 @@ fn curly() -> HairStyle {
         let normal = scalp_normal(&mut rng);
         let length = 16.0 * rng.range(0.9, 1.1);
         let shell = HEAD_RADIUS * rng.range(1.01, 1.05);
-        let grow = Growth { gravity: 0.22, jitter: 0.03, segment: length / (POINTS - 1) as f32, shell, combed: true };
+        let grow = Growth {
+            gravity: 0.22,
+            jitter: 0.03,
+            segment: length / (POINTS - 1) as f32,
+            shell,
+            combed: true,
+        };
         centre.clear();
         grow.strand(&mut rng, normal, POINTS, &mut centre);
         let curl_radius = rng.range(0.45, 0.75);
         let phase = rng.range(0.0, std::f32::consts::TAU);
         let spin = if rng.next_f32() < 0.5 { 1.0 } else { -1.0 };
-        add_helix(&centre, curl_radius, phase, spin * std::f32::consts::TAU / POINTS_PER_TURN, shell, &mut style.points);
+        add_helix(
+            &centre,
+            curl_radius,
+            phase,
+            spin * std::f32::consts::TAU / POINTS_PER_TURN,
+            shell,
+            &mut style.points,
+        );
         style.strand_segments.push(POINTS as u32 - 1);
     }
     style
@@ -81,7 +106,13 @@ fn fur() -> HairStyle {
         let normal = uniform_sphere(&mut rng);
         let length = 1.5 * rng.range(0.9, 1.1);
         let shell = HEAD_RADIUS * 1.002;
-        let grow = Growth { gravity: 0.12, jitter: 0.06, segment: length / (POINTS - 1) as f32, shell, combed: false };
+        let grow = Growth {
+            gravity: 0.12,
+            jitter: 0.06,
+            segment: length / (POINTS - 1) as f32,
+            shell,
+            combed: false,
+        };
         grow.strand(&mut rng, normal, POINTS, &mut style.points);
         style.strand_segments.push(POINTS as u32 - 1);
     }
@@ -125,18 +156,28 @@ impl Growth {
         let mut p = normal * HEAD_RADIUS;
         // Leave the scalp along the normal; combed hair leans into its flow right away, as
         // a first segment (a tenth of the strand) straight out would look like a spike.
-        let mut direction = if self.combed { (normal * 0.35 + scalp_flow(normal)).normalize() } else { normal };
+        let mut direction = if self.combed {
+            (normal * 0.35 + scalp_flow(normal)).normalize()
+        } else {
+            normal
+        };
         let mut on_scalp = self.combed && normal.y > 0.0;
         out.push(p);
         for _ in 1..points {
-            let wobble = Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+            let wobble = Vec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
             let next = if on_scalp {
-                direction = (scalp_flow(p.normalize_or(normal)) + wobble * self.jitter).normalize_or(DOWN);
+                direction =
+                    (scalp_flow(p.normalize_or(normal)) + wobble * self.jitter).normalize_or(DOWN);
                 let next = (p + direction * self.segment).normalize_or(normal) * self.shell;
                 on_scalp = next.y > 0.0;
                 next
             } else {
-                direction = (direction + DOWN * self.gravity + wobble * self.jitter).normalize_or(DOWN);
+                direction =
+                    (direction + DOWN * self.gravity + wobble * self.jitter).normalize_or(DOWN);
                 push_outside(p + direction * self.segment, self.shell)
             };
             // Follow the actual step, so a strand sliding over the head keeps sliding.
@@ -171,7 +212,10 @@ fn add_helix(centre: &[Vec3], radius: f32, phase: f32, step: f32, shell: f32, ou
     // A parallel-transported frame: it turns with the centre line without the sudden flips
     // a per-point "any orthogonal vector" would give, which would kink the curl.
     let tangent = |k: usize| {
-        let (a, b) = (centre[k.saturating_sub(1)], centre[(k + 1).min(centre.len() - 1)]);
+        let (a, b) = (
+            centre[k.saturating_sub(1)],
+            centre[(k + 1).min(centre.len() - 1)],
+        );
         (b - a).normalize_or(DOWN)
     };
     let mut u = tangent(0).any_orthonormal_vector();
@@ -182,7 +226,11 @@ fn add_helix(centre: &[Vec3], radius: f32, phase: f32, step: f32, shell: f32, ou
         let ramp = (k as f32 / 4.0).min(1.0);
         let angle = phase + step * k as f32;
         let offset = (u * angle.cos() + v * angle.sin()) * radius * ramp;
-        out.push(if k == 0 { c } else { push_outside(c + offset, shell) });
+        out.push(if k == 0 {
+            c
+        } else {
+            push_outside(c + offset, shell)
+        });
     }
 }
 
@@ -215,7 +263,10 @@ mod tests {
         let offsets = style.strand_offsets();
         for w in offsets.windows(2) {
             let root = style.points[w[0]];
-            assert!((root.length() - HEAD_RADIUS).abs() < 1e-3, "root {root} off the sphere");
+            assert!(
+                (root.length() - HEAD_RADIUS).abs() < 1e-3,
+                "root {root} off the sphere"
+            );
             for p in &style.points[w[0] + 1..w[1]] {
                 assert!(p.length() >= min_radius - 1e-3, "{p} inside the head");
             }
@@ -238,11 +289,17 @@ mod tests {
         }
         // Lengths 25-30 (± the push-outs shortening a few).
         for w in offsets.windows(2).take(1000) {
-            let len: f32 = s.points[w[0]..w[1]].windows(2).map(|p| p[0].distance(p[1])).sum();
+            let len: f32 = s.points[w[0]..w[1]]
+                .windows(2)
+                .map(|p| p[0].distance(p[1]))
+                .sum();
             assert!((20.0..=30.3).contains(&len), "length {len}");
         }
         // The hair hangs: most tips are well below the roots.
-        let below = offsets.windows(2).filter(|w| s.points[w[1] - 1].y < s.points[w[0]].y - 10.0).count();
+        let below = offsets
+            .windows(2)
+            .filter(|w| s.points[w[1] - 1].y < s.points[w[0]].y - 10.0)
+            .count();
         assert!(below > s.strands() * 9 / 10, "{below}");
     }
 

@@ -9,7 +9,10 @@ use std::time::{Duration, Instant};
 /// The shared assets live beside the repository; tests that need them skip (with a message)
 /// where they are missing, so the crate still tests cleanly on its own.
 fn assets() -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/tressfx"));
+    let dir = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/assets/tressfx"
+    ));
     if dir.is_dir() {
         Some(dir)
     } else {
@@ -47,7 +50,10 @@ fn shared_tfx_files_load_with_their_documented_shape() {
     for &(file, strands, vertices) in TFX_ASSETS {
         let (style, report) = load_asset(&dir, file);
         assert_eq!(style.strands(), strands, "{file}");
-        assert!(style.strand_segments.iter().all(|&s| s == vertices - 1), "{file}");
+        assert!(
+            style.strand_segments.iter().all(|&s| s == vertices - 1),
+            "{file}"
+        );
         assert_eq!(report.dropped_strands, 0, "{file}");
         assert!(validate(&style).is_ok());
     }
@@ -63,7 +69,14 @@ fn ponytail_project_grows_four_followers_per_guide() {
     assert_eq!(style.shading.color, Some(Vec3::new(0.647, 0.420, 0.275)));
     assert_eq!(style.default_color, Vec3::new(0.647, 0.420, 0.275));
     assert_eq!(style.shading.specular_exponent, Some(80.0));
-    assert!(report.notes.iter().any(|n| n == "4,933 guide + 19,732 follow strands from 4 sections"), "{:?}", report.notes);
+    assert!(
+        report
+            .notes
+            .iter()
+            .any(|n| n == "4,933 guide + 19,732 follow strands from 4 sections"),
+        "{:?}",
+        report.notes
+    );
     // Guides first: the first 876 strands are front_top.tfx exactly.
     let (front, _) = load_asset(&dir, "ponytail/front_top.tfx");
     assert_eq!(&style.points[..front.points.len()], &front.points[..]);
@@ -87,7 +100,12 @@ fn shared_tfx_survive_a_hair_round_trip_bit_exactly() {
         let (style, _) = load_asset(&dir, file);
         let bytes = yuksel::write(&style).unwrap();
         let (back, _) = yuksel::read(Path::new("x.hair"), &bytes).unwrap();
-        let bits = |s: &HairStyle| s.points.iter().map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+        let bits = |s: &HairStyle| {
+            s.points
+                .iter()
+                .map(|p| p.to_array().map(f32::to_bits))
+                .collect::<Vec<_>>()
+        };
         assert_eq!(bits(&back), bits(&style), "{file}");
         assert_eq!(back.strand_segments, style.strand_segments);
     }
@@ -111,7 +129,13 @@ fn write_file_then_load() {
     let path = dir.join("Fur.HAIR"); // the extension is matched case-insensitively
     yuksel::write_file(&style, &path).unwrap();
     let (back, _) = load(path.to_str().unwrap()).unwrap();
-    assert_eq!(back, HairStyle { name: "Fur".into(), ..style });
+    assert_eq!(
+        back,
+        HairStyle {
+            name: "Fur".into(),
+            ..style
+        }
+    );
     let err = yuksel::write_file(&back, &dir.join("no/such/dir.hair")).unwrap_err();
     assert!(err.problem.starts_with("cannot write: "), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
@@ -123,14 +147,27 @@ fn load_dispatch_and_its_errors() {
     assert_eq!(style.name, "builtin:curly");
     assert_eq!(report.notes.len(), 1);
     let err = load("builtin:bald").unwrap_err();
-    assert_eq!(err.to_string(), "builtin:bald: unknown built-in style (valid: straight, curly, fur)");
+    assert_eq!(
+        err.to_string(),
+        "builtin:bald: unknown built-in style (valid: straight, curly, fur)"
+    );
     let err = load("hair.obj").unwrap_err();
-    assert_eq!(err.to_string(), "hair.obj: unknown format (expected .hair, .tfx, .tfxproj or builtin:NAME)");
+    assert_eq!(
+        err.to_string(),
+        "hair.obj: unknown format (expected .hair, .tfx, .tfxproj or builtin:NAME)"
+    );
     assert!(load("noextension").is_err());
-    for missing in ["/no/such/file.hair", "/no/such/file.TFX", "/no/such/file.tfxProj"] {
+    for missing in [
+        "/no/such/file.hair",
+        "/no/such/file.TFX",
+        "/no/such/file.tfxProj",
+    ] {
         let err = load(missing).unwrap_err();
         assert_eq!(err.path, missing);
-        assert!(err.problem.starts_with("cannot read: ") && err.problem.contains("No such file"), "{err}");
+        assert!(
+            err.problem.starts_with("cannot read: ") && err.problem.contains("No such file"),
+            "{err}"
+        );
     }
 }
 
@@ -154,11 +191,15 @@ fn validate_checks_each_invariant() {
         validate(&s).unwrap_err()
     };
     assert_eq!(broken(|s| s.strand_segments.clear()), "no strands");
-    assert!(broken(|s| s.strand_segments[0] += 1).contains("segment counts need 650,001 points but there are 650,000"));
+    assert!(broken(|s| s.strand_segments[0] += 1)
+        .contains("segment counts need 650,001 points but there are 650,000"));
     assert!(broken(|s| s.thickness = Some(vec![1.0])).starts_with("thickness array has 1 entries"));
     assert!(broken(|s| s.transparency = Some(vec![])).starts_with("transparency array"));
     assert!(broken(|s| s.colors = Some(vec![Vec3::ONE; 3])).starts_with("colors array"));
-    assert_eq!(broken(|s| s.points[7].y = f32::INFINITY), "point 7 is not finite");
+    assert_eq!(
+        broken(|s| s.points[7].y = f32::INFINITY),
+        "point 7 is not finite"
+    );
 }
 
 #[test]
@@ -186,7 +227,17 @@ const FUZZ_BUDGET: Duration = Duration::from_secs(2);
 const FUZZ_ITERATIONS: usize = 20_000;
 
 /// Fields worth corrupting: zero, one, extremes, and values chosen to overflow products.
-const HOSTILE_U32: &[u32] = &[0, 1, 2, 0xFFFF, 0x1_0000, 0x1555_5556, 0x4000_0000, 0x8000_0000, u32::MAX];
+const HOSTILE_U32: &[u32] = &[
+    0,
+    1,
+    2,
+    0xFFFF,
+    0x1_0000,
+    0x1555_5556,
+    0x4000_0000,
+    0x8000_0000,
+    u32::MAX,
+];
 
 fn mutate(rng: &mut Rng, seed: &[u8], header_fields: &[usize]) -> Vec<u8> {
     let mut bytes = seed.to_vec();
@@ -219,7 +270,12 @@ fn mutate(rng: &mut Rng, seed: &[u8], header_fields: &[usize]) -> Vec<u8> {
 
 /// Parses every mutated input, asserting "never panic, errors are one line naming the file,
 /// successes uphold the invariants".
-fn fuzz(name: &str, seeds: &[Vec<u8>], fields: &[usize], parse: impl Fn(&Path, &[u8]) -> Result<(HairStyle, LoadReport), LoadError>) {
+fn fuzz(
+    name: &str,
+    seeds: &[Vec<u8>],
+    fields: &[usize],
+    parse: impl Fn(&Path, &[u8]) -> Result<(HairStyle, LoadReport), LoadError>,
+) {
     let path = Path::new(name);
     let mut rng = Rng::new(0xF022_0000 ^ name.len() as u64);
     let start = Instant::now();
@@ -239,15 +295,24 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], fields: &[usize], parse: impl Fn(&Path, &
             }
             Ok(Err(e)) => {
                 let text = e.to_string();
-                assert!(!text.contains('\n') && !text.contains('\r'), "multi-line error: {text:?}");
+                assert!(
+                    !text.contains('\n') && !text.contains('\r'),
+                    "multi-line error: {text:?}"
+                );
                 assert!(text.starts_with(&format!("{name}: ")), "{text}");
                 failed += 1;
             }
         }
     }
-    eprintln!("{name}: {ok} parsed, {failed} rejected in {:?}", start.elapsed());
+    eprintln!(
+        "{name}: {ok} parsed, {failed} rejected in {:?}",
+        start.elapsed()
+    );
     // Both outcomes must occur, or the mutations are not exercising the parser.
-    assert!(ok > 0 && failed > 0, "{name}: {ok} parsed, {failed} rejected");
+    assert!(
+        ok > 0 && failed > 0,
+        "{name}: {ok} parsed, {failed} rejected"
+    );
 }
 
 #[test]
@@ -259,15 +324,30 @@ fn fuzz_hair_reader() {
     // One with the reference's extension flags (tangents, indices, bbox) and their arrays.
     let mut ext = seeds[0].clone();
     ext[12..16].copy_from_slice(&(2u32 | 32 | 64 | 128).to_le_bytes());
-    ext.extend(std::iter::repeat(0u8).take(6 * 12 + 4 * 8));
+    ext.resize(ext.len() + 6 * 12 + 4 * 8, 0);
     seeds.push(ext);
-    fuzz("fuzz.hair", &seeds, &[4, 8, 12, 16, 20, 24, 128], yuksel::read);
+    fuzz(
+        "fuzz.hair",
+        &seeds,
+        &[4, 8, 12, 16, 20, 24, 128],
+        yuksel::read,
+    );
 }
 
 #[test]
 fn fuzz_tfx_reader() {
-    let seeds = vec![tfx::tests::v3(3, 4), tfx::tests::v3(1, 2), tfx::tests::v4(3, 4), tfx::tests::v4(2, 2)];
-    fuzz("fuzz.tfx", &seeds, &[0, 4, 8, 12, 16, 20, 24, 28], tfx::read);
+    let seeds = vec![
+        tfx::tests::v3(3, 4),
+        tfx::tests::v3(1, 2),
+        tfx::tests::v4(3, 4),
+        tfx::tests::v4(2, 2),
+    ];
+    fuzz(
+        "fuzz.tfx",
+        &seeds,
+        &[0, 4, 8, 12, 16, 20, 24, 28],
+        tfx::read,
+    );
 }
 
 #[test]
@@ -277,9 +357,36 @@ fn fuzz_tfxproj_reader() {
     std::fs::write(dir.join("x.tfx"), tfx::tests::v3(2, 3)).unwrap();
     let path = dir.join("fuzz.tfxproj");
     let words = [
-        "#", "# x.tfx 4 1 1", "x.tfx", "X.TFX", "missing.tfx", "../x.tfx", "hairColor", "Ex1", "Ks1", "version", "3.0",
-        "0", "1", "4", "-1", "0.4", "5.0", "NaN", "inf", "-inf", "1e40", "99999999999", "4294967295", "sim.tfxsim",
-        "é", "\u{0}", "\u{1b}[31m", "\t", "\u{2028}", "",
+        "#",
+        "# x.tfx 4 1 1",
+        "x.tfx",
+        "X.TFX",
+        "missing.tfx",
+        "../x.tfx",
+        "hairColor",
+        "Ex1",
+        "Ks1",
+        "version",
+        "3.0",
+        "0",
+        "1",
+        "4",
+        "-1",
+        "0.4",
+        "5.0",
+        "NaN",
+        "inf",
+        "-inf",
+        "1e40",
+        "99999999999",
+        "4294967295",
+        "sim.tfxsim",
+        "é",
+        "\u{0}",
+        "\u{1b}[31m",
+        "\t",
+        "\u{2028}",
+        "",
     ];
     let mut rng = Rng::new(0x7F9_F022);
     let start = Instant::now();
@@ -292,7 +399,9 @@ fn fuzz_tfxproj_reader() {
         for _ in 0..rng.next_u64() % 8 {
             if rng.next_f32() < 0.3 {
                 // A well-formed section line, so that whole projects load now and then.
-                let pick = |rng: &mut Rng, options: &[&'static str]| options[(rng.next_u64() % options.len() as u64) as usize];
+                let pick = |rng: &mut Rng, options: &[&'static str]| {
+                    options[(rng.next_u64() % options.len() as u64) as usize]
+                };
                 let follow = pick(&mut rng, &["0", "1", "4"]);
                 let radius = pick(&mut rng, &["0", "0.4", "3e30"]);
                 let tip = pick(&mut rng, &["0", "5.0", "-2", "3e38"]);
@@ -307,7 +416,9 @@ fn fuzz_tfxproj_reader() {
         }
         if rng.next_f32() < 0.1 {
             // Raw bytes too, decoded as the loader decodes them.
-            let raw: Vec<u8> = (0..rng.next_u64() % 64).map(|_| rng.next_u64() as u8).collect();
+            let raw: Vec<u8> = (0..rng.next_u64() % 64)
+                .map(|_| rng.next_u64() as u8)
+                .collect();
             text.push_str(&String::from_utf8_lossy(&raw));
         }
         match std::panic::catch_unwind(|| tfxproj::read(&path, &text)) {
@@ -318,13 +429,19 @@ fn fuzz_tfxproj_reader() {
             }
             Ok(Err(e)) => {
                 let msg = e.to_string();
-                assert!(!msg.contains('\n') && !msg.contains('\r'), "multi-line error: {msg:?}");
+                assert!(
+                    !msg.contains('\n') && !msg.contains('\r'),
+                    "multi-line error: {msg:?}"
+                );
                 failed += 1;
             }
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();
-    eprintln!("fuzz.tfxproj: {ok} parsed, {failed} rejected in {:?}", start.elapsed());
+    eprintln!(
+        "fuzz.tfxproj: {ok} parsed, {failed} rejected in {:?}",
+        start.elapsed()
+    );
     assert!(ok > 0 && failed > 0, "{ok} parsed, {failed} rejected");
 }
 

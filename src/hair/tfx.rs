@@ -9,7 +9,9 @@
 
 use super::bytes::{array_bytes, thousands, ReadError, Reader};
 use super::yuksel::file_stem;
-use super::{finish, HairStyle, LoadError, LoadReport, ShadingHints, DEFAULT_COLOR, DEFAULT_THICKNESS};
+use super::{
+    finish, HairStyle, LoadError, LoadReport, ShadingHints, DEFAULT_COLOR, DEFAULT_THICKNESS,
+};
 use glam::Vec3;
 use std::path::Path;
 
@@ -44,7 +46,9 @@ pub fn read(path: &Path, bytes: &[u8]) -> Result<(HairStyle, LoadReport), LoadEr
     } else if version == 4.0 {
         read_v4(bytes, &counts, &mut report)
     } else {
-        Err(format!("unsupported .tfx version {version} (expected 3.0 or 4.0)"))
+        Err(format!(
+            "unsupported .tfx version {version} (expected 3.0 or 4.0)"
+        ))
     }
     .map_err(fail)?;
 
@@ -70,13 +74,20 @@ fn check_counts(c: &Counts) -> Result<u64, String> {
         return Err("no strands (the header's strand count is 0)".into());
     }
     if c.vertices < 2 {
-        return Err(format!("{} vertices per strand; a strand needs at least 2", c.vertices));
+        return Err(format!(
+            "{} vertices per strand; a strand needs at least 2",
+            c.vertices
+        ));
     }
     Ok(c.strands as u64 * c.vertices as u64) // < 2^64: both factors are u32
 }
 
 fn shape(c: &Counts) -> String {
-    format!("{} strands × {} vertices", thousands(c.strands as u64), thousands(c.vertices as u64))
+    format!(
+        "{} strands × {} vertices",
+        thousands(c.strands as u64),
+        thousands(c.vertices as u64)
+    )
 }
 
 fn read_v3(bytes: &[u8], c: &Counts) -> Result<Vec<Vec3>, String> {
@@ -91,13 +102,29 @@ fn read_v3(bytes: &[u8], c: &Counts) -> Result<Vec<Vec3>, String> {
     let needed = array_bytes("positions", vertices, 12)
         .ok()
         .and_then(|b| b.checked_add(V3_HEADER_BYTES))
-        .ok_or_else(|| format!("{} need more bytes than 64-bit arithmetic can count", shape(c)))?;
+        .ok_or_else(|| {
+            format!(
+                "{} need more bytes than 64-bit arithmetic can count",
+                shape(c)
+            )
+        })?;
     // v3 has no offsets: the positions must fill the file exactly, or the counts are wrong.
     if needed != len {
-        let relation = if needed > len { "but the file has" } else { "exactly, but the file has" };
-        return Err(format!("needs {} bytes for {} {relation} {}", thousands(needed), shape(c), thousands(len)));
+        let relation = if needed > len {
+            "but the file has"
+        } else {
+            "exactly, but the file has"
+        };
+        return Err(format!(
+            "needs {} bytes for {} {relation} {}",
+            thousands(needed),
+            shape(c),
+            thousands(len)
+        ));
     }
-    Reader::at(bytes, V3_HEADER_BYTES as usize).vec3_vec("positions", vertices).map_err(|e| e.to_string())
+    Reader::at(bytes, V3_HEADER_BYTES as usize)
+        .vec3_vec("positions", vertices)
+        .map_err(|e| e.to_string())
 }
 
 fn read_v4(bytes: &[u8], c: &Counts, report: &mut LoadReport) -> Result<Vec<Vec3>, String> {
@@ -114,7 +141,9 @@ fn read_v4(bytes: &[u8], c: &Counts, report: &mut LoadReport) -> Result<Vec<Vec3
     let (positions, strand_uv, vertex_uv, strand_thickness, vertex_colors) =
         (offset()?, offset()?, offset()?, offset()?, offset()?);
     if positions < V4_HEADER_BYTES {
-        return Err(format!("position offset {positions} lies inside the {V4_HEADER_BYTES}-byte header"));
+        return Err(format!(
+            "position offset {positions} lies inside the {V4_HEADER_BYTES}-byte header"
+        ));
     }
     // Every array the header announces must lie inside the file, even those we skip: an
     // offset past the end means the file is cut short or corrupt.
@@ -138,12 +167,23 @@ fn read_v4(bytes: &[u8], c: &Counts, report: &mut LoadReport) -> Result<Vec<Vec3
                 thousands(len)
             ));
         }
-        report.notes.push("ignored v4 per-vertex colours (layout not documented)".into());
+        report
+            .notes
+            .push("ignored v4 per-vertex colours (layout not documented)".into());
     }
-    Reader::at(bytes, positions as usize).vec4_xyz_vec("positions", vertices).map_err(|e| e.to_string())
+    Reader::at(bytes, positions as usize)
+        .vec4_xyz_vec("positions", vertices)
+        .map_err(|e| e.to_string())
 }
 
-fn check_range(what: &str, at: u64, count: u64, size: u64, len: u64, c: &Counts) -> Result<(), String> {
+fn check_range(
+    what: &str,
+    at: u64,
+    count: u64,
+    size: u64,
+    len: u64,
+    c: &Counts,
+) -> Result<(), String> {
     let end = count.checked_mul(size).and_then(|b| b.checked_add(at));
     match end {
         Some(end) if end <= len => Ok(()),
@@ -154,7 +194,10 @@ fn check_range(what: &str, at: u64, count: u64, size: u64, len: u64, c: &Counts)
             thousands(end),
             thousands(len)
         )),
-        None => Err(format!("{what} for {} overflow 64-bit arithmetic", shape(c))),
+        None => Err(format!(
+            "{what} for {} overflow 64-bit arithmetic",
+            shape(c)
+        )),
     }
 }
 
@@ -189,7 +232,7 @@ pub(crate) mod tests {
                 bytes.extend_from_slice(&v.to_le_bytes());
             }
         }
-        bytes.extend(std::iter::repeat(0u8).take(strands as usize * 8));
+        bytes.resize(bytes.len() + strands as usize * 8, 0);
         bytes
     }
 
@@ -257,7 +300,10 @@ pub(crate) mod tests {
     fn v3_length_must_match_exactly() {
         let bytes = v3(3, 4);
         let msg = error(&bytes[..bytes.len() - 1]);
-        assert!(msg.contains("needs 440 bytes for 3 strands × 4 vertices but the file has 439"), "{msg}");
+        assert!(
+            msg.contains("needs 440 bytes for 3 strands × 4 vertices but the file has 439"),
+            "{msg}"
+        );
         let mut longer = bytes.clone();
         longer.push(0);
         assert!(error(&longer).contains("exactly, but the file has 441"));
@@ -268,10 +314,12 @@ pub(crate) mod tests {
         let mut bytes = v3(3, 4);
         set_u32(&mut bytes, 4, 3_066);
         set_u32(&mut bytes, 8, 16);
-        assert!(error(&bytes).contains("needs 588,968 bytes for 3,066 strands × 16 vertices but the file has 440"));
+        assert!(error(&bytes)
+            .contains("needs 588,968 bytes for 3,066 strands × 16 vertices but the file has 440"));
         let mut bytes = v4(3, 4);
         set_u32(&mut bytes, 4, 1_000_000);
-        assert!(error(&bytes).contains("positions for 1,000,000 strands × 4 vertices need bytes 160..64,000,160"));
+        assert!(error(&bytes)
+            .contains("positions for 1,000,000 strands × 4 vertices need bytes 160..64,000,160"));
     }
 
     #[test]

@@ -64,20 +64,27 @@ pub fn read(path: &Path, text: &str) -> Result<(HairStyle, LoadReport), LoadErro
         default_thickness: DEFAULT_THICKNESS,
         default_transparency: 0.0,
         default_color: color.unwrap_or(DEFAULT_COLOR),
-        info: String::new(),
+        info: format!("TressFX project: {} sections", project.sections.len()),
         shading: project.shading.clone(),
     };
     let mut report = LoadReport::default();
     let (mut guides, mut follows) = (0usize, 0usize);
     for (index, section) in project.sections.iter().enumerate() {
-        let (grown, section_guides) =
-            load_section(path, folder, index, section, style.points.len() as u64, &mut report)?;
+        let (grown, section_guides) = load_section(
+            path,
+            folder,
+            index,
+            section,
+            style.points.len() as u64,
+            &mut report,
+        )?;
         guides += section_guides;
         follows += grown.strands() - section_guides;
-        style.strand_segments.extend_from_slice(&grown.strand_segments);
+        style
+            .strand_segments
+            .extend_from_slice(&grown.strand_segments);
         style.points.extend_from_slice(&grown.points);
     }
-    style.info = format!("TressFX project: {} sections", project.sections.len());
     report.notes.push(format!(
         "{} guide + {} follow strands from {} sections",
         thousands(guides as u64),
@@ -88,7 +95,10 @@ pub fn read(path: &Path, text: &str) -> Result<(HairStyle, LoadReport), LoadErro
         report.notes.push(ignored_note(&project.ignored));
     }
     if !project.bad_shading_lines.is_empty() {
-        report.notes.push(format!("ignored unreadable shading values on lines {:?}", project.bad_shading_lines));
+        report.notes.push(format!(
+            "ignored unreadable shading values on lines {:?}",
+            project.bad_shading_lines
+        ));
     }
     finish(path, style, report)
 }
@@ -105,19 +115,28 @@ fn load_section(
 ) -> Result<(HairStyle, usize), LoadError> {
     let file: PathBuf = folder.join(&section.file);
     let context = |e: LoadError| LoadError {
-        problem: format!("{} (hair section on line {} of {})", e.problem, section.line, project.display()),
+        problem: format!(
+            "{} (hair section on line {} of {})",
+            e.problem,
+            section.line,
+            project.display()
+        ),
         ..e
     };
     let bytes = read_file(&file).map_err(context)?;
     let (guides, sub) = tfx::read(&file, &bytes).map_err(context)?;
     report.dropped_strands += sub.dropped_strands;
-    report.notes.extend(sub.notes.into_iter().map(|n| format!("{}: {n}", section.file)));
+    report.notes.extend(
+        sub.notes
+            .into_iter()
+            .map(|n| format!("{}: {n}", section.file)),
+    );
 
     // Refuse before generating: a two-line project must not be able to exhaust memory.
     let total = (guides.points.len() as u64)
         .checked_mul(1 + section.follow_per_guide as u64)
         .and_then(|n| n.checked_add(points_so_far));
-    if !total.is_some_and(|n| n <= MAX_POINTS) {
+    if !matches!(total, Some(n) if n <= MAX_POINTS) {
         return Err(context(LoadError::new(
             &file,
             format!(
@@ -128,16 +147,30 @@ fn load_section(
         )));
     }
     let seed = FOLLOW_SEED.wrapping_add(index as u64);
-    let grown = generate_follow_strands(&guides, section.follow_per_guide, section.radius, section.tip_separation, seed);
+    let grown = generate_follow_strands(
+        &guides,
+        section.follow_per_guide,
+        section.radius,
+        section.tip_separation,
+        seed,
+    );
     Ok((grown, guides.strands()))
 }
 
 fn ignored_note(ignored: &[String]) -> String {
-    let mut names: Vec<&str> = ignored.iter().take(MAX_IGNORED_NAMED).map(String::as_str).collect();
+    let mut names: Vec<&str> = ignored
+        .iter()
+        .take(MAX_IGNORED_NAMED)
+        .map(String::as_str)
+        .collect();
     if ignored.len() > MAX_IGNORED_NAMED {
         names.push("…");
     }
-    format!("ignored {} unused keys: {}", ignored.len(), names.join(", "))
+    format!(
+        "ignored {} unused keys: {}",
+        ignored.len(),
+        names.join(", ")
+    )
 }
 
 /// Parses the text of a project. Only malformed hair-section lines are errors: everything
@@ -179,11 +212,23 @@ fn parse_section(file: &str, rest: &[&str], line: usize) -> Result<Section, Stri
     let [follow, radius, tip, ..] = rest else {
         return Err(format!("line {line}: incomplete hair section, {usage}"));
     };
-    let bad = |what: &str, word: &str| format!("line {line}: {what} {} is not valid, {usage}", printable(word));
+    let bad = |what: &str, word: &str| {
+        format!(
+            "line {line}: {what} {} is not valid, {usage}",
+            printable(word)
+        )
+    };
     let follow_per_guide: u32 = follow.parse().map_err(|_| bad("follow count", follow))?;
-    let radius: f32 = radius.parse().ok().filter(|r: &f32| r.is_finite() && *r >= 0.0).ok_or_else(|| bad("radius", radius))?;
-    let tip_separation: f32 =
-        tip.parse().ok().filter(|t: &f32| t.is_finite()).ok_or_else(|| bad("tip separation", tip))?;
+    let radius: f32 = radius
+        .parse()
+        .ok()
+        .filter(|r: &f32| r.is_finite() && *r >= 0.0)
+        .ok_or_else(|| bad("radius", radius))?;
+    let tip_separation: f32 = tip
+        .parse()
+        .ok()
+        .filter(|t: &f32| t.is_finite())
+        .ok_or_else(|| bad("tip separation", tip))?;
     Ok(Section {
         file: file.to_string(),
         follow_per_guide,
@@ -217,6 +262,9 @@ fn printable(word: &str) -> String {
 /// in [-radius, radius] and t0, t1 unit vectors orthogonal to the guide's first segment and
 /// to each other; vertex k of n gets `guide[k] + o · (1 + tip_separation · k / n)`.
 /// Per-point attributes of a guide are copied to its followers. Deterministic for a seed.
+///
+/// Allocates the whole result up front: callers reading untrusted counts must bound
+/// `guides.points.len() × (1 + per_guide)` first, as `read` does with `MAX_POINTS`.
 pub fn generate_follow_strands(
     guides: &HairStyle,
     per_guide: u32,
@@ -229,9 +277,18 @@ pub fn generate_follow_strands(
     let mut out = HairStyle {
         strand_segments: Vec::with_capacity(guides.strands() * copies),
         points: Vec::with_capacity(guides.points.len() * copies),
-        thickness: guides.thickness.as_ref().map(|v| Vec::with_capacity(v.len() * copies)),
-        transparency: guides.transparency.as_ref().map(|v| Vec::with_capacity(v.len() * copies)),
-        colors: guides.colors.as_ref().map(|v| Vec::with_capacity(v.len() * copies)),
+        thickness: guides
+            .thickness
+            .as_ref()
+            .map(|v| Vec::with_capacity(v.len() * copies)),
+        transparency: guides
+            .transparency
+            .as_ref()
+            .map(|v| Vec::with_capacity(v.len() * copies)),
+        colors: guides
+            .colors
+            .as_ref()
+            .map(|v| Vec::with_capacity(v.len() * copies)),
         ..without_arrays(guides)
     };
     append_all(&mut out, guides);
@@ -249,7 +306,10 @@ pub fn generate_follow_strands(
             let offset = t0 * rng.range(-radius, radius) + t1 * rng.range(-radius, radius);
             out.strand_segments.push(guides.strand_segments[strand]);
             out.points.extend(
-                guide.iter().enumerate().map(|(k, &p)| p + offset * (1.0 + tip_separation * k as f32 / n)),
+                guide
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &p)| p + offset * (1.0 + tip_separation * k as f32 / n)),
             );
             copy_attributes(&mut out, guides, range[0]..range[1]);
         }
@@ -260,7 +320,10 @@ pub fn generate_follow_strands(
 /// The guide's first segment direction; if it has zero length, the first non-degenerate
 /// segment; for a strand collapsed to a point, +Y.
 fn root_direction(guide: &[Vec3]) -> Vec3 {
-    guide.windows(2).find_map(|w| (w[1] - w[0]).try_normalize()).unwrap_or(Vec3::Y)
+    guide
+        .windows(2)
+        .find_map(|w| (w[1] - w[0]).try_normalize())
+        .unwrap_or(Vec3::Y)
 }
 
 fn append_all(out: &mut HairStyle, src: &HairStyle) {
@@ -360,7 +423,10 @@ mod tests {
         let c = generate_follow_strands(&guide_style(), 3, 1.0, 1.0, 6);
         assert_eq!(a, b);
         assert_ne!(a.points, c.points);
-        assert_eq!(generate_follow_strands(&guide_style(), 0, 1.0, 1.0, 5), guide_style());
+        assert_eq!(
+            generate_follow_strands(&guide_style(), 0, 1.0, 1.0, 5),
+            guide_style()
+        );
     }
 
     #[test]
@@ -404,7 +470,10 @@ mod tests {
     fn malformed_sections() {
         let cases = [
             ("a.tfx 4 0.4", "line 1: incomplete hair section"),
-            ("a.tfx four 0.4 5 s", "line 1: follow count \"four\" is not valid"),
+            (
+                "a.tfx four 0.4 5 s",
+                "line 1: follow count \"four\" is not valid",
+            ),
             ("a.tfx -1 0.4 5 s", "follow count \"-1\""),
             ("\n\na.tfx 4 -0.4 5 s", "line 3: radius \"-0.4\""),
             ("a.tfx 4 0.4 inf s", "tip separation \"inf\""),
@@ -426,8 +495,14 @@ mod tests {
     #[test]
     fn missing_tfx_names_the_tfx_file() {
         let msg = error("hairColor 1 0 0\nmissing.tfx 4 0.4 5 m.tfxsim");
-        assert!(msg.starts_with("/nowhere/missing.tfx: cannot read: "), "{msg}");
-        assert!(msg.ends_with("(hair section on line 2 of /nowhere/p.tfxproj)"), "{msg}");
+        assert!(
+            msg.starts_with("/nowhere/missing.tfx: cannot read: "),
+            "{msg}"
+        );
+        assert!(
+            msg.ends_with("(hair section on line 2 of /nowhere/p.tfxproj)"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -437,12 +512,16 @@ mod tests {
         std::fs::write(dir.join("good.tfx"), tfx::tests::v3(2, 3)).unwrap();
         std::fs::write(dir.join("bad.tfx"), &tfx::tests::v3(2, 3)[..300]).unwrap();
         let project = dir.join("p.tfxproj");
-        let (style, report) = read(&project, "good.tfx 2 0.5 1 s\nhairColor 0.5 0.25 0\nEx1 30").unwrap();
+        let (style, report) =
+            read(&project, "good.tfx 2 0.5 1 s\nhairColor 0.5 0.25 0\nEx1 30").unwrap();
         assert_eq!(style.strands(), 6);
         assert_eq!(style.default_color, Vec3::new(0.5, 0.25, 0.0));
         assert_eq!(style.shading.specular_exponent, Some(30.0));
         assert_eq!(style.name, "p");
-        assert_eq!(report.notes, vec!["2 guide + 4 follow strands from 1 sections"]);
+        assert_eq!(
+            report.notes,
+            vec!["2 guide + 4 follow strands from 1 sections"]
+        );
         let err = read(&project, "good.tfx 2 0.5 1 s\nbad.tfx 2 0.5 1 s").unwrap_err();
         assert_eq!(err.path, dir.join("bad.tfx").display().to_string());
         assert!(err.problem.contains("needs 368 bytes"), "{err}");

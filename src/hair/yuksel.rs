@@ -4,7 +4,9 @@
 //! tangents, bit 6: line indices, bit 7: a bounding box in the last 24 bytes of the info
 //! field). We skip them, since `prepare` derives all three, and never write them.
 
-use super::bytes::{array_bytes, put_f32, put_u16, put_u32, put_vec3, thousands, ReadError, Reader};
+use super::bytes::{
+    array_bytes, put_f32, put_u16, put_u32, put_vec3, thousands, ReadError, Reader,
+};
 use super::{finish, validate, HairStyle, LoadError, LoadReport, ShadingHints};
 use std::path::Path;
 
@@ -52,7 +54,9 @@ pub fn read(path: &Path, bytes: &[u8]) -> Result<(HairStyle, LoadReport), LoadEr
     let n = header.points as u64;
 
     let strand_segments = if header.flags & HAS_SEGMENTS != 0 {
-        let segments = r.u16_vec("segments array", header.strands as u64).map_err(io)?;
+        let segments = r
+            .u16_vec("segments array", header.strands as u64)
+            .map_err(io)?;
         check_segment_sum(&segments, header.points).map_err(fail)?;
         segments
     } else {
@@ -60,16 +64,26 @@ pub fn read(path: &Path, bytes: &[u8]) -> Result<(HairStyle, LoadReport), LoadEr
         vec![header.default_segments; header.strands as usize]
     };
     let points = r.vec3_vec("points array", n).map_err(io)?;
-    let thickness = optional(&header, HAS_THICKNESS, || r.f32_vec("thickness array", n)).map_err(io)?;
-    let transparency = optional(&header, HAS_TRANSPARENCY, || r.f32_vec("transparency array", n)).map_err(io)?;
+    let thickness =
+        optional(&header, HAS_THICKNESS, || r.f32_vec("thickness array", n)).map_err(io)?;
+    let transparency = optional(&header, HAS_TRANSPARENCY, || {
+        r.f32_vec("transparency array", n)
+    })
+    .map_err(io)?;
     let colors = optional(&header, HAS_COLORS, || r.vec3_vec("colors array", n)).map_err(io)?;
     skip_extensions(&header, &mut r, &mut report).map_err(io)?;
 
     if header.flags & !KNOWN_FLAGS != 0 {
-        report.notes.push(format!("ignored unknown array flags {:#x}", header.flags & !KNOWN_FLAGS));
+        report.notes.push(format!(
+            "ignored unknown array flags {:#x}",
+            header.flags & !KNOWN_FLAGS
+        ));
     }
     if r.remaining() > 0 {
-        report.notes.push(format!("ignored {} trailing bytes", thousands(r.remaining() as u64)));
+        report.notes.push(format!(
+            "ignored {} trailing bytes",
+            thousands(r.remaining() as u64)
+        ));
     }
 
     let style = HairStyle {
@@ -91,7 +105,10 @@ pub fn read(path: &Path, bytes: &[u8]) -> Result<(HairStyle, LoadReport), LoadEr
 fn read_header(bytes: &[u8]) -> Result<Header, String> {
     if bytes.len() < SIGNATURE.len() || &bytes[..4] != SIGNATURE {
         let found = &bytes[..bytes.len().min(4)];
-        return Err(format!("not a .hair file (signature {}, expected \"HAIR\")", escape(found)));
+        return Err(format!(
+            "not a .hair file (signature {}, expected \"HAIR\")",
+            escape(found)
+        ));
     }
     if bytes.len() < HEADER_BYTES {
         return Err(format!(
@@ -99,26 +116,25 @@ fn read_header(bytes: &[u8]) -> Result<Header, String> {
             bytes.len()
         ));
     }
-    // The length check above means none of these reads can fail.
-    let mut r = Reader::at(bytes, 4);
-    let mut header = || -> Result<_, ReadError> {
-        let counts = (r.u32("header")?, r.u32("header")?, r.u32("header")?, r.u32("header")?);
-        let defaults = (r.f32("header")?, r.f32("header")?, r.vec3("header")?);
-        Ok((counts, defaults))
+    // The length check above puts every field below in bounds.
+    let u32_at =
+        |at: usize| u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
+    let f32_at = |at: usize| f32::from_bits(u32_at(at));
+    let flags = u32_at(12);
+    let info_len = if flags & HAS_BBOX != 0 {
+        INFO_BYTES_WITH_BBOX
+    } else {
+        INFO_BYTES
     };
-    let ((strands, points, flags, default_segments), (default_thickness, default_transparency, default_color)) =
-        header().map_err(|e| e.to_string())?;
-    let info_len = if flags & HAS_BBOX != 0 { INFO_BYTES_WITH_BBOX } else { INFO_BYTES };
-    let info = info_text(&bytes[INFO_OFFSET..INFO_OFFSET + info_len]);
     Ok(Header {
-        strands,
-        points,
+        strands: u32_at(4),
+        points: u32_at(8),
         flags,
-        default_segments,
-        default_thickness,
-        default_transparency,
-        default_color,
-        info,
+        default_segments: u32_at(16),
+        default_thickness: f32_at(20),
+        default_transparency: f32_at(24),
+        default_color: glam::Vec3::new(f32_at(28), f32_at(32), f32_at(36)),
+        info: info_text(&bytes[INFO_OFFSET..INFO_OFFSET + info_len]),
     })
 }
 
@@ -135,7 +151,9 @@ fn check_counts(h: &Header, file_len: usize) -> Result<(), String> {
         return Err("no strands (the header's strand count is 0)".into());
     }
     if h.flags & HAS_POINTS == 0 {
-        return Err("no points array (bit 2 of the array flags is clear), so nothing to draw".into());
+        return Err(
+            "no points array (bit 2 of the array flags is clear), so nothing to draw".into(),
+        );
     }
     let (strands, points) = (h.strands as u64, h.points as u64);
     if h.flags & HAS_SEGMENTS == 0 {
@@ -189,7 +207,9 @@ fn required_bytes(h: &Header) -> Result<u64, ReadError> {
     for (flag, what, count, size) in arrays {
         if h.flags & flag != 0 {
             let bytes = array_bytes(what, count, size)?;
-            total = total.checked_add(bytes).ok_or(ReadError::Overflow { what, count, size })?;
+            total = total
+                .checked_add(bytes)
+                .ok_or(ReadError::Overflow { what, count, size })?;
         }
     }
     Ok(total)
@@ -205,7 +225,11 @@ fn array_names(flags: u32) -> String {
         (HAS_TANGENTS, "tangents"),
         (HAS_INDICES, "indices"),
     ];
-    let present: Vec<&str> = names.iter().filter(|(f, _)| flags & f != 0).map(|(_, n)| *n).collect();
+    let present: Vec<&str> = names
+        .iter()
+        .filter(|(f, _)| flags & f != 0)
+        .map(|(_, n)| *n)
+        .collect();
     present.join(", ")
 }
 
@@ -250,7 +274,10 @@ fn skip_extensions(h: &Header, r: &mut Reader, report: &mut LoadReport) -> Resul
         skipped.push("bounding box");
     }
     if !skipped.is_empty() {
-        report.notes.push(format!("ignored stored {} (recomputed)", skipped.join(", ")));
+        report.notes.push(format!(
+            "ignored stored {} (recomputed)",
+            skipped.join(", ")
+        ));
     }
     Ok(())
 }
@@ -261,7 +288,9 @@ fn escape(bytes: &[u8]) -> String {
 }
 
 pub(crate) fn file_stem(path: &Path) -> String {
-    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 /// Serialises `style` as a `.hair` file.
@@ -273,12 +302,19 @@ pub(crate) fn file_stem(path: &Path) -> String {
 /// reset.
 pub fn write(style: &HairStyle) -> Result<Vec<u8>, String> {
     validate(style)?;
-    let strands = u32::try_from(style.strands()).map_err(|_| "too many strands for a .hair file")?;
-    let points = u32::try_from(style.points.len()).map_err(|_| "too many points for a .hair file")?;
+    let strands =
+        u32::try_from(style.strands()).map_err(|_| "too many strands for a .hair file")?;
+    let points =
+        u32::try_from(style.points.len()).map_err(|_| "too many points for a .hair file")?;
     let first = style.strand_segments[0];
     let uniform = style.strand_segments.iter().all(|&s| s == first);
     if !uniform {
-        if let Some((i, &s)) = style.strand_segments.iter().enumerate().find(|(_, &s)| s > MAX_ARRAY_SEGMENTS) {
+        if let Some((i, &s)) = style
+            .strand_segments
+            .iter()
+            .enumerate()
+            .find(|(_, &s)| s > MAX_ARRAY_SEGMENTS)
+        {
             return Err(format!(
                 "strand {i} has {} segments; a .hair segments array holds at most {}",
                 thousands(s as u64),
@@ -368,10 +404,12 @@ mod tests {
     }
 
     /// Three strands with mixed segment counts (2, 1, 3) and every optional array.
-    pub(crate) fn sample(mixed: bool, optional: bool) -> HairStyle {
+    fn sample(mixed: bool, optional: bool) -> HairStyle {
         let strand_segments = if mixed { vec![2, 1, 3] } else { vec![2, 2, 2] };
         let n: usize = strand_segments.iter().map(|&s| s as usize + 1).sum();
-        let points = (0..n).map(|i| Vec3::new(i as f32, (i * i) as f32 * 0.5, -(i as f32) * 0.25)).collect();
+        let points = (0..n)
+            .map(|i| Vec3::new(i as f32, (i * i) as f32 * 0.5, -(i as f32) * 0.25))
+            .collect();
         let per_point = |f: fn(usize) -> f32| (0..n).map(f).collect::<Vec<f32>>();
         HairStyle {
             name: "test".into(),
@@ -379,7 +417,11 @@ mod tests {
             points,
             thickness: optional.then(|| per_point(|i| 0.01 * i as f32)),
             transparency: optional.then(|| per_point(|i| 0.05 * i as f32)),
-            colors: optional.then(|| (0..n).map(|i| Vec3::new(0.1, 0.02 * i as f32, 0.9)).collect()),
+            colors: optional.then(|| {
+                (0..n)
+                    .map(|i| Vec3::new(0.1, 0.02 * i as f32, 0.9))
+                    .collect()
+            }),
             default_thickness: 0.07,
             default_transparency: 0.25,
             default_color: Vec3::new(0.3, 0.2, 0.1),
@@ -400,7 +442,11 @@ mod tests {
         for mixed in [false, true] {
             for optional in [false, true] {
                 let style = sample(mixed, optional);
-                assert_eq!(roundtrip(&style), style, "mixed={mixed} optional={optional}");
+                assert_eq!(
+                    roundtrip(&style),
+                    style,
+                    "mixed={mixed} optional={optional}"
+                );
             }
         }
     }
@@ -410,9 +456,18 @@ mod tests {
         let full = sample(true, true);
         let bare = sample(true, false);
         let variants = [
-            HairStyle { thickness: full.thickness.clone(), ..bare.clone() },
-            HairStyle { transparency: full.transparency.clone(), ..bare.clone() },
-            HairStyle { colors: full.colors.clone(), ..bare.clone() },
+            HairStyle {
+                thickness: full.thickness.clone(),
+                ..bare.clone()
+            },
+            HairStyle {
+                transparency: full.transparency.clone(),
+                ..bare.clone()
+            },
+            HairStyle {
+                colors: full.colors.clone(),
+                ..bare.clone()
+            },
         ];
         for style in variants {
             assert_eq!(roundtrip(&style), style);
@@ -428,7 +483,10 @@ mod tests {
         assert_eq!(bytes.len(), HEADER_BYTES + 9 * 12);
         let mixed = write(&sample(true, true)).unwrap();
         let flags = u32::from_le_bytes(mixed[12..16].try_into().unwrap());
-        assert_eq!(flags, HAS_SEGMENTS | HAS_POINTS | HAS_THICKNESS | HAS_TRANSPARENCY | HAS_COLORS);
+        assert_eq!(
+            flags,
+            HAS_SEGMENTS | HAS_POINTS | HAS_THICKNESS | HAS_TRANSPARENCY | HAS_COLORS
+        );
     }
 
     #[test]
@@ -479,11 +537,14 @@ mod tests {
         let flags = HAS_POINTS | HAS_TANGENTS | HAS_INDICES | HAS_BBOX;
         bytes[12..16].copy_from_slice(&flags.to_le_bytes());
         bytes[INFO_OFFSET + 64..INFO_OFFSET + 88].copy_from_slice(&[0x3f; 24]);
-        bytes.extend(std::iter::repeat(0u8).take(9 * 12 + 6 * 8));
+        bytes.resize(bytes.len() + 9 * 12 + 6 * 8, 0);
         let (back, report) = read(path(), &bytes).unwrap();
         assert_eq!(back.points, style.points);
         assert_eq!(back.info, style.info);
-        assert_eq!(report.notes, vec!["ignored stored tangents, indices, bounding box (recomputed)"]);
+        assert_eq!(
+            report.notes,
+            vec!["ignored stored tangents, indices, bounding box (recomputed)"]
+        );
         // The extension arrays are size-checked like the others.
         bytes.truncate(bytes.len() - 1);
         assert!(read(path(), &bytes).unwrap_err().problem.contains("needs"));
@@ -523,7 +584,10 @@ mod tests {
         let bytes = write(&sample(true, true)).unwrap();
         for len in [HEADER_BYTES, HEADER_BYTES + 3, bytes.len() - 1] {
             let msg = error(&bytes[..len]);
-            assert!(msg.contains("needs") && msg.contains("but the file has"), "{msg}");
+            assert!(
+                msg.contains("needs") && msg.contains("but the file has"),
+                "{msg}"
+            );
         }
     }
 
@@ -547,14 +611,20 @@ mod tests {
         set_u32(&mut bytes, 4, 1_000_000); // strands
         set_u32(&mut bytes, 8, 3_000_000); // points
         let msg = error(&bytes);
-        assert!(msg.contains("needs 36,000,128 bytes for 1,000,000 strands and 3,000,000 points (points)"), "{msg}");
+        assert!(
+            msg.contains(
+                "needs 36,000,128 bytes for 1,000,000 strands and 3,000,000 points (points)"
+            ),
+            "{msg}"
+        );
     }
 
     #[test]
     fn default_segments_disagree_with_point_count() {
         let mut bytes = write(&sample(false, false)).unwrap();
         set_u32(&mut bytes, 16, 5);
-        assert!(error(&bytes).contains("3 strands × (5 default segments + 1) = 18 points, but the header says 9"));
+        assert!(error(&bytes)
+            .contains("3 strands × (5 default segments + 1) = 18 points, but the header says 9"));
         set_u32(&mut bytes, 16, u32::MAX); // + 1 must not wrap to 0
         assert!(error(&bytes).contains("= 12,884,901,888 points"));
     }
@@ -589,7 +659,10 @@ mod tests {
         set_u32(&mut bytes, 8, u32::MAX);
         set_u32(&mut bytes, 12, KNOWN_FLAGS);
         let msg = error(&bytes);
-        assert!(msg.contains("needs") && msg.contains("but the file has"), "{msg}");
+        assert!(
+            msg.contains("needs") && msg.contains("but the file has"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -604,7 +677,10 @@ mod tests {
         assert_eq!(back.strand_segments, vec![2, 3]);
         assert_eq!(back.points.len(), 7);
         assert_eq!(back.points[3], clean.points[5]);
-        assert_eq!(back.thickness.as_ref().unwrap()[3], clean.thickness.as_ref().unwrap()[5]);
+        assert_eq!(
+            back.thickness.as_ref().unwrap()[3],
+            clean.thickness.as_ref().unwrap()[5]
+        );
         assert_eq!(back.colors.as_ref().unwrap().len(), 7);
         // All strands non-finite: an error.
         let mut bytes = write(&sample(false, false)).unwrap();
@@ -633,6 +709,12 @@ mod tests {
         set_u32(&mut bytes, 12, HAS_POINTS | 1 << 20);
         bytes.extend_from_slice(&[1, 2, 3]);
         let (_, report) = read(path(), &bytes).unwrap();
-        assert_eq!(report.notes, vec!["ignored unknown array flags 0x100000", "ignored 3 trailing bytes"]);
+        assert_eq!(
+            report.notes,
+            vec![
+                "ignored unknown array flags 0x100000",
+                "ignored 3 trailing bytes"
+            ]
+        );
     }
 }

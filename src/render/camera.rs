@@ -82,6 +82,24 @@ impl Camera {
     }
 }
 
+/// World → light clip space for a directional light: an orthographic box around the
+/// bounding sphere, looking along -`to_light`, depth 0 (nearest the light) to 1.
+pub fn light_view_projection(center: Vec3, radius: f32, to_light: Vec3) -> Mat4 {
+    let r = radius * 1.02;
+    let up = if to_light.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
+    let eye = center + to_light * (2.0 * r);
+    let view = Camera { eye, target: center, up, fov_y: 1.0, aspect: 1.0, near: 1.0, far: 2.0 }.view();
+    // View-space z runs from -r (sphere front) to -3r (back); map it to depth 0..1.
+    let (near, far) = (r, 3.0 * r);
+    let ortho = Mat4::from_cols(
+        Vec4::new(1.0 / r, 0.0, 0.0, 0.0),
+        Vec4::new(0.0, 1.0 / r, 0.0, 0.0),
+        Vec4::new(0.0, 0.0, -1.0 / (far - near), 0.0),
+        Vec4::new(0.0, 0.0, -near / (far - near), 1.0),
+    );
+    ortho * view
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -131,6 +131,9 @@ impl ResourceStates {
     pub fn forget_buffer(&mut self, buffer: &Buffer) {
         self.states.remove(&buffer.raw.as_raw());
     }
+    pub fn forget_raw(&mut self, raw: u64) {
+        self.states.remove(&raw);
+    }
 
     /// The barrier that orders `how` after whatever came before, if one is needed; updates state.
     fn transition(

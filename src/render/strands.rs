@@ -1,10 +1,16 @@
-//! Strand rasterization: hair as a line list, depth-tested, Kajiya-Kay shaded.
+//! Strand rasterization: hair as a line list, Kajiya-Kay shaded, ADSM shadowed, with
+//! line-coverage anti-aliasing. Two variants:
+//! - transparent (default): every fragment is appended to the per-pixel linked list; depth
+//!   is tested (against opaque geometry) but not written;
+//! - opaque (`transparency = off`): depth-tested and written, coverage blended unsorted.
 //!
-//! Reads: frame uniforms, hair positions / tangents / colours / indices.
-//! Writes: the hair colour target (cleared to transparent) and depth (cleared to 1).
+//! Reads: frame uniforms, hair positions / tangents / colours / indices, shadow map, depth.
+//! Writes: the PPLL (heads, counter, nodes), or the colour target and depth when opaque.
 
 use super::geometry::HairGeometry;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
+use super::ppll::PpllPool;
+use super::shadow_map::ShadowMapPass;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Pipeline};
@@ -12,106 +18,147 @@ use anyhow::Result;
 use ash::vk;
 
 pub struct StrandPass {
-    pipeline: Pipeline,
+    opaque: Pipeline,
+    transparent: Pipeline,
     descriptors: DescriptorSet,
 }
 
+pub fn set_viewport(device: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
+    let viewport = vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: extent.width as f32,
+        height: extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    };
+    unsafe {
+        device.cmd_set_viewport(cmd, 0, &[viewport]);
+        device.cmd_set_scissor(cmd, 0, &[vk::Rect2D { offset: vk::Offset2D::default(), extent }]);
+    }
+}
+
 impl StrandPass {
-    pub fn new(ctx: &GpuContext, geometry: &HairGeometry, uniforms: &Buffer) -> Result<StrandPass> {
+    pub fn new(
+        ctx: &GpuContext,
+        geometry: &HairGeometry,
+        uniforms: &Buffer,
+        shadow: &ShadowMapPass,
+        pool: &PpllPool,
+    ) -> Result<StrandPass> {
         use vk::DescriptorType as D;
         use vk::ShaderStageFlags as S;
-        let descriptors = DescriptorSet::new(
-            ctx,
-            &[
-                binding(0, D::UNIFORM_BUFFER, S::VERTEX | S::FRAGMENT),
-                binding(1, D::STORAGE_BUFFER, S::VERTEX),
-                binding(2, D::STORAGE_BUFFER, S::VERTEX),
-                binding(3, D::STORAGE_BUFFER, S::VERTEX),
-            ],
-        )?;
+        let mut bindings = vec![
+            binding(0, D::UNIFORM_BUFFER, S::VERTEX | S::FRAGMENT),
+            binding(1, D::STORAGE_BUFFER, S::VERTEX),
+            binding(2, D::STORAGE_BUFFER, S::VERTEX),
+            binding(3, D::STORAGE_BUFFER, S::VERTEX),
+            binding(4, D::COMBINED_IMAGE_SAMPLER, S::VERTEX),
+        ];
+        bindings.extend(PpllPool::bindings(S::FRAGMENT));
+        let descriptors = DescriptorSet::new(ctx, &bindings)?;
         descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);
         descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &geometry.colors);
+        pool.write_descriptors(ctx, &descriptors);
         let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
-        let pipeline = pipeline::graphics(
-            ctx,
-            &GraphicsDesc {
-                vertex: "strands/strands.vert",
-                fragment: "strands/strands.frag",
-                topology: vk::PrimitiveTopology::LINE_LIST,
-                color_formats: &[COLOR_FORMAT],
-                depth_format: Some(DEPTH_FORMAT),
-                depth_test: true,
-                depth_write: true,
-                blend: false,
-            },
-            layout,
-        )?;
-        Ok(StrandPass { pipeline, descriptors })
+        let mut desc = GraphicsDesc {
+            vertex: "strands/strands.vert",
+            fragment: Some("strands/strands.frag"),
+            topology: vk::PrimitiveTopology::LINE_LIST,
+            color_formats: &[COLOR_FORMAT],
+            depth_format: Some(DEPTH_FORMAT),
+            depth_test: true,
+            depth_write: true,
+            blend: true,
+        };
+        let opaque = pipeline::graphics(ctx, &desc, layout)?;
+        desc.fragment = Some("strands/ppll_insert.frag");
+        desc.color_formats = &[];
+        desc.depth_write = false;
+        desc.blend = false;
+        let transparent = pipeline::graphics(ctx, &desc, layout)?;
+        let pass = StrandPass { opaque, transparent, descriptors };
+        pass.bind_shadow_map(ctx, shadow);
+        Ok(pass)
     }
 
+    pub fn bind_shadow_map(&self, ctx: &GpuContext, shadow: &ShadowMapPass) {
+        self.descriptors.write_image(
+            ctx,
+            4,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            shadow.map.view,
+            vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            shadow.sampler,
+        );
+    }
+
+    pub fn bind_pool(&self, ctx: &GpuContext, pool: &PpllPool) {
+        pool.write_descriptors(ctx, &self.descriptors);
+    }
+
+    #[allow(clippy::too_many_arguments)]
     pub fn add(
         &self,
         frame: &mut FrameRecorder,
         targets: &Targets,
         geometry: &HairGeometry,
         uniforms: &Buffer,
+        shadow: &ShadowMapPass,
+        pool: &PpllPool,
+        transparent: bool,
         line_width: f32,
     ) -> Result<()> {
-        let uses = [
+        let mut uses = vec![
             buffer(uniforms, Use::Uniform(Stage::Vertex)),
+            buffer(uniforms, Use::Uniform(Stage::Fragment)),
             buffer(&geometry.positions, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.tangents, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.colors, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.indices, Use::IndexInput),
-            image(&targets.color, Use::ColorAttachment),
-            image(&targets.depth, Use::DepthAttachment),
+            image(&shadow.map, Use::Sampled(Stage::Vertex)),
         ];
+        if transparent {
+            uses.push(image(&targets.depth, Use::DepthTest));
+            uses.push(image(&pool.heads, Use::StorageWrite(Stage::Fragment)));
+            uses.push(buffer(&pool.counter, Use::StorageWrite(Stage::Fragment)));
+            uses.extend(pool.chunks.iter().map(|c| buffer(c, Use::StorageWrite(Stage::Fragment))));
+        } else {
+            uses.push(image(&targets.color, Use::ColorAttachment));
+            uses.push(image(&targets.depth, Use::DepthAttachment));
+        }
         frame.pass("strands", &uses, |ctx, cmd| unsafe {
             let extent = targets.extent();
             let color = [vk::RenderingAttachmentInfo::default()
                 .image_view(targets.color.view)
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } })];
+                .load_op(vk::AttachmentLoadOp::LOAD)
+                .store_op(vk::AttachmentStoreOp::STORE)];
             let depth = vk::RenderingAttachmentInfo::default()
                 .image_view(targets.depth.view)
-                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
-            let rendering = vk::RenderingInfo::default()
+                .image_layout(if transparent {
+                    vk::ImageLayout::DEPTH_READ_ONLY_OPTIMAL
+                } else {
+                    vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL
+                })
+                .load_op(vk::AttachmentLoadOp::LOAD)
+                .store_op(if transparent { vk::AttachmentStoreOp::NONE } else { vk::AttachmentStoreOp::STORE });
+            let mut rendering = vk::RenderingInfo::default()
                 .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
                 .layer_count(1)
-                .color_attachments(&color)
                 .depth_attachment(&depth);
+            if !transparent {
+                rendering = rendering.color_attachments(&color);
+            }
             let device = &ctx.device;
             device.cmd_begin_rendering(cmd, &rendering);
-            device.cmd_set_viewport(
-                cmd,
-                0,
-                &[vk::Viewport {
-                    x: 0.0,
-                    y: 0.0,
-                    width: extent.width as f32,
-                    height: extent.height as f32,
-                    min_depth: 0.0,
-                    max_depth: 1.0,
-                }],
-            );
-            device.cmd_set_scissor(cmd, 0, &[vk::Rect2D { offset: vk::Offset2D::default(), extent }]);
+            set_viewport(device, cmd, extent);
             device.cmd_set_line_width(cmd, line_width);
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
-            device.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                self.pipeline.layout,
-                0,
-                &[self.descriptors.set],
-                &[],
-            );
+            let pipeline = if transparent { &self.transparent } else { &self.opaque };
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[self.descriptors.set], &[]);
             device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
             device.cmd_draw_indexed(cmd, geometry.index_count, 1, 0, 0, 0);
             device.cmd_end_rendering(cmd);
@@ -119,7 +166,9 @@ impl StrandPass {
     }
 
     pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.pipeline.destroy(ctx);
+        self.opaque.destroy(ctx);
+        // Both pipelines share one layout; destroy it once.
+        unsafe { ctx.device.destroy_pipeline(self.transparent.raw, None) };
         self.descriptors.destroy(ctx);
     }
 }

@@ -4,7 +4,8 @@ use super::camera::Camera;
 use crate::hair::ShadingHints;
 use crate::settings::RenderSettings;
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec3, Vec4};
+use crate::settings::ShadowMode;
+use glam::{Mat4, UVec4, Vec3, Vec4};
 
 /// The reference's Kajiya-Kay exponent (REFERENCE.md §5).
 pub const DEFAULT_SPECULAR_EXPONENT: f32 = 80.0;
@@ -13,12 +14,29 @@ pub const DEFAULT_SPECULAR_EXPONENT: f32 = 80.0;
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct FrameUniforms {
     pub view_proj: Mat4,
+    pub light_view_proj: Mat4,
     pub eye: Vec4,
     pub light_direction: Vec4,
     pub light_intensity: Vec4,
     pub hair_tint: Vec4,
     pub shading: Vec4,
     pub viewport: Vec4,
+    pub shadow: Vec4,
+    pub flags: UVec4,
+    pub pool: UVec4,
+}
+
+/// What the frame knows besides the camera and the settings.
+#[derive(Clone, Copy, Debug)]
+pub struct SceneInfo {
+    /// Bounding sphere of the hair.
+    pub center: Vec3,
+    pub radius: f32,
+    /// The thickness at which a strand is fully opaque (the style's largest).
+    pub base_thickness: f32,
+    /// Linked-list pool capacity and nodes per storage chunk.
+    pub pool_capacity: u32,
+    pub pool_chunk_nodes: u32,
 }
 
 /// Resolve a colour/exponent: an explicit setting wins, then the file, then the default.
@@ -27,17 +45,45 @@ pub fn specular_exponent(settings: &RenderSettings, hints: &ShadingHints) -> f32
 }
 
 impl FrameUniforms {
-    pub fn new(camera: &Camera, settings: &RenderSettings, hints: &ShadingHints, width: u32, height: u32) -> Self {
+    pub fn new(
+        camera: &Camera,
+        settings: &RenderSettings,
+        hints: &ShadingHints,
+        scene: &SceneInfo,
+        width: u32,
+        height: u32,
+    ) -> Self {
         let light = Vec3::from(settings.light_direction).normalize_or(Vec3::Y);
         let tint = settings.hair_color.map(|c| Vec3::from(c).extend(1.0)).unwrap_or(Vec4::ZERO);
+        let light_view_proj = super::camera::light_view_projection(scene.center, scene.radius, light);
+        // The light's depth range spans the sphere's diameter: one unit of light depth is 2 radii.
+        let occluders_per_depth = settings.shadow_density * 2.0;
+        let shadow_mode = match settings.shadows {
+            ShadowMode::None => 0,
+            ShadowMode::Adsm => 1,
+        };
         FrameUniforms {
             view_proj: camera.view_projection(),
+            light_view_proj,
             eye: camera.eye.extend(1.0),
             light_direction: light.extend(0.0),
             light_intensity: Vec3::from(settings.light_intensity).extend(0.0),
             hair_tint: tint,
-            shading: Vec4::new(specular_exponent(settings, hints), settings.strand_width, 1.0, 0.0),
+            shading: Vec4::new(
+                specular_exponent(settings, hints),
+                settings.strand_width,
+                settings.hair_alpha,
+                1.0 / scene.base_thickness.max(1e-12),
+            ),
             viewport: Vec4::new(width as f32, height as f32, 1.0 / width as f32, 1.0 / height as f32),
+            shadow: Vec4::new(
+                settings.shadow_map_size as f32,
+                occluders_per_depth,
+                settings.shadow_kernel as f32,
+                settings.shadow_stride,
+            ),
+            flags: UVec4::new(settings.antialiasing as u32, shadow_mode, settings.k_buffer, scene.pool_capacity),
+            pool: UVec4::new(scene.pool_chunk_nodes.max(1), 0, 0, 0),
         }
     }
 }

@@ -1,0 +1,102 @@
+#version 460
+// Resolve the per-pixel linked list: keep the nearest `k` fragments, sort them and blend
+// them back to front over what the colour target holds; the fragments behind them are
+// merged order-independently first. Everything is integer or sorted, so the result does not
+// depend on the order in which the GPU appended the fragments.
+layout(local_size_x = 8, local_size_y = 8) in;
+
+#include "common/frame.glsl"
+#include "ppll/ppll.glsl"
+
+layout(set = 0, binding = 1, rgba16f) uniform image2D color_target;  // premultiplied
+layout(set = 0, binding = 2, std430) buffer Counters { uint hair_pixels; uint fragments; } counters;
+
+const int MAX_K = 64;
+// Fixed-point scale of the summed -ln(1 - alpha): integer sums are associative.
+const float LOG_SCALE = 4096.0;
+
+// Strict order on (depth, packed colour): ties broken by colour make selection deterministic.
+bool nearer(float da, uint ca, float db, uint cb) {
+    return da < db || (da == db && ca < cb);
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (pixel == ivec2(0)) counters.fragments = ppll_fragments;
+    if (any(greaterThanEqual(gl_GlobalInvocationID.xy, uvec2(frame.viewport.xy)))) return;
+    uint node = imageLoad(ppll_heads, pixel).r;
+    if (node == PPLL_END) return;
+
+    float k_depth[MAX_K];
+    uint k_color[MAX_K];
+    int k = int(frame.flags.z);
+    int held = 0;
+    // Fragments behind the k nearest: premultiplied colour and alpha sums, and the sum of
+    // their optical depths, all in fixed point.
+    uvec3 tail_rgb = uvec3(0u);
+    uint tail_alpha = 0u;
+    uint tail_log = 0u;
+
+    // Index of the farthest kept fragment, rescanned only when it is replaced: most
+    // fragments of a deep list lie behind it and cost one comparison.
+    int far = -1;
+    while (node != PPLL_END && node < frame.flags.w) {
+        uvec3 n = ppll_load(node);
+        node = n.x;
+        float depth = uintBitsToFloat(n.y);
+        uint color = n.z;
+        if (held < k) {
+            k_depth[held] = depth;
+            k_color[held] = color;
+            held++;
+            continue;
+        }
+        if (far < 0) {
+            far = 0;
+            for (int i = 1; i < held; ++i) {
+                if (nearer(k_depth[far], k_color[far], k_depth[i], k_color[i])) far = i;
+            }
+        }
+        if (nearer(depth, color, k_depth[far], k_color[far])) {
+            float d = k_depth[far];
+            uint c = k_color[far];
+            k_depth[far] = depth;
+            k_color[far] = color;
+            depth = d;
+            color = c;
+            far = -1;
+        }
+        vec4 c = ppll_unpack_color(color);
+        tail_rgb += uvec3(round(c.rgb * c.a * 255.0));
+        uint a8 = color >> 24;
+        tail_alpha += a8;
+        tail_log += uint(round(-log(1.0 - min(float(a8), 254.0) / 255.0) * LOG_SCALE));
+    }
+
+    // Sort the kept fragments far to near (insertion sort; k is small).
+    for (int i = 1; i < held; ++i) {
+        float d = k_depth[i];
+        uint c = k_color[i];
+        int j = i - 1;
+        while (j >= 0 && nearer(k_depth[j], k_color[j], d, c)) {
+            k_depth[j + 1] = k_depth[j];
+            k_color[j + 1] = k_color[j];
+            j--;
+        }
+        k_depth[j + 1] = d;
+        k_color[j + 1] = c;
+    }
+
+    vec4 result = imageLoad(color_target, pixel);
+    if (tail_alpha > 0u) {
+        // Weighted average colour, with the tail's total opacity 1 - prod(1 - alpha_i).
+        float opacity = 1.0 - exp(-float(tail_log) / LOG_SCALE);
+        vec3 average = vec3(tail_rgb) / float(tail_alpha);
+        result = vec4(average * opacity, opacity) + result * (1.0 - opacity);
+    }
+    for (int i = 0; i < held; ++i) {
+        vec4 c = ppll_unpack_color(k_color[i]);
+        result = vec4(c.rgb * c.a, c.a) + result * (1.0 - c.a);
+    }
+    imageStore(color_target, pixel, result);
+}

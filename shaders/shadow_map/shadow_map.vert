@@ -1,0 +1,9 @@
+#version 460
+// Strands seen from the light, depth only: the first occluder per shadow-map texel.
+#include "common/frame.glsl"
+
+layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[]; };
+
+void main() {
+    gl_Position = frame.light_view_proj * vec4(positions[gl_VertexIndex].xyz, 1.0);
+}

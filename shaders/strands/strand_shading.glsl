@@ -1,0 +1,43 @@
+// What a strand fragment looks like: Kajiya-Kay colour, self-shadowing (from the vertex
+// stage), and the line-coverage alpha. Shared by the opaque and the linked-list fragment shaders.
+#include "common/kajiya_kay.glsl"
+
+layout(location = 0) in vec3 world_position;
+layout(location = 1) in vec3 world_tangent;
+layout(location = 2) in vec4 base_color;
+layout(location = 3) in float thickness;
+layout(location = 4) in float light_visibility;  // ADSM, evaluated per vertex
+
+// Fraction of this pixel covered by a line of `width` pixels through the projected strand
+// centre: a box filter across the line, exact for thin (sub-pixel) and wide lines alike.
+float line_coverage(float width) {
+    vec4 clip = frame.view_proj * vec4(world_position, 1.0);
+    vec4 clip_dir = frame.view_proj * vec4(world_tangent, 0.0);
+    vec2 centre = (clip.xy / clip.w * 0.5 + 0.5) * frame.viewport.xy;
+    // Screen direction of the strand: the derivative of the projection along the tangent.
+    vec2 along = (clip_dir.xy * clip.w - clip.xy * clip_dir.w) * frame.viewport.xy;
+    vec2 offset = gl_FragCoord.xy - centre;
+    float d = length(offset);
+    if (dot(along, along) > 1e-12) {
+        vec2 dir = normalize(along);
+        d = abs(offset.x * dir.y - offset.y * dir.x);
+    }
+    float h = 0.5 * width;
+    return clamp(min(d + 0.5, h) - max(d - 0.5, -h), 0.0, 1.0);
+}
+
+// Linear colour (rgb) and alpha (a, not premultiplied) of this strand fragment, for a strand
+// of opacity `strand_alpha` before coverage and tip fade.
+vec4 strand_fragment(float strand_alpha) {
+    float alpha = base_color.a * strand_alpha * thickness;
+    if (frame.flags.x != 0u) {
+        alpha *= line_coverage(frame.shading.y);
+    }
+    // Fragments too faint to change an 8-bit pixel skip the shading.
+    if (alpha < 0.5 / 255.0) return vec4(0.0);
+    vec3 tangent = normalize(world_tangent);
+    vec3 from_eye = normalize(world_position - frame.eye.xyz);
+    vec3 color = kajiya_kay(base_color.rgb, frame.light_intensity.rgb, frame.shading.x,
+                            tangent, frame.light_direction.xyz, from_eye);
+    return vec4(color * light_visibility, alpha);
+}

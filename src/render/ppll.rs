@@ -1,0 +1,275 @@
+//! The per-pixel linked list (PPLL): its pool, sized to the scene, and the resolve pass.
+//!
+//! The pool starts from an estimate (or `ppll_nodes`), the fragment counter is read back
+//! every frame, a frame that overflowed grows the pool and is rendered again, and the pool
+//! shrinks when the need stays well below capacity. Nodes are 12 bytes and spread over up
+//! to `MAX_CHUNKS` storage buffers, each within the device's `maxStorageBufferRange`.
+//!
+//! Resolve reads: frame uniforms, heads, nodes, counter. Writes: colour target, counters.
+
+use super::graph::{buffer, image, FrameRecorder, Stage, Use};
+use super::targets::Targets;
+use crate::gpu::pipeline;
+use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Image, Pipeline};
+use anyhow::{bail, Result};
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+pub const NODE_BYTES: u64 = 12;
+pub const MAX_CHUNKS: usize = 4;
+pub const HEADS_FORMAT: vk::Format = vk::Format::R32_UINT;
+/// First binding of the PPLL block in every set that uses it (`PPLL_BINDING` in ppll.glsl).
+pub const FIRST_BINDING: u32 = 5;
+/// The smallest pool worth having (also the granularity of growth).
+const MIN_NODES: u64 = 1 << 16;
+/// Frames the need must stay under a quarter of capacity before the pool shrinks.
+const SHRINK_AFTER_FRAMES: u32 = 8;
+
+/// The node pool and the list heads.
+pub struct PpllPool {
+    pub heads: Image,
+    pub counter: Buffer,
+    pub chunks: Vec<Buffer>,
+    /// Placeholder bound to chunk slots the pool does not use.
+    spare: Buffer,
+    pub capacity: u64,
+    pub chunk_nodes: u64,
+    pub grows: u32,
+    pub shrinks: u32,
+    /// Bumped on every reallocation, so owners know to rebind and forget old handles.
+    pub generation: u32,
+    low_frames: u32,
+}
+
+/// The reference's fixed allocation for comparison: 32 nodes of 12 bytes per pixel + heads.
+pub fn reference_bytes(width: u32, height: u32) -> u64 {
+    let pixels = width as u64 * height as u64;
+    pixels * 32 * 12 + pixels * 4
+}
+
+fn round_up(n: u64, to: u64) -> u64 {
+    n.div_ceil(to) * to
+}
+
+impl PpllPool {
+    pub fn new(ctx: &GpuContext, width: u32, height: u32, nodes: u64) -> Result<PpllPool> {
+        let heads = Image::new(
+            ctx,
+            "ppll heads",
+            vk::Extent3D { width, height, depth: 1 },
+            HEADS_FORMAT,
+            vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST,
+        )?;
+        let counter = Buffer::new(
+            ctx,
+            "ppll counter",
+            4,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuOnly,
+        )?;
+        let spare = Buffer::new(ctx, "ppll spare chunk", 16, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuOnly)?;
+        let mut pool = PpllPool {
+            heads,
+            counter,
+            chunks: Vec::new(),
+            spare,
+            capacity: 0,
+            chunk_nodes: 0,
+            grows: 0,
+            shrinks: 0,
+            generation: 0,
+            low_frames: 0,
+        };
+        pool.allocate(ctx, nodes)?;
+        Ok(pool)
+    }
+
+    /// The most nodes the pool may hold on this device.
+    pub fn max_nodes(ctx: &GpuContext) -> u64 {
+        let per_chunk = ctx.properties.limits.max_storage_buffer_range as u64 / NODE_BYTES;
+        // Node indices are 32-bit and 0xffffffff marks the end of a list.
+        (per_chunk * MAX_CHUNKS as u64).min(u32::MAX as u64 - 1)
+    }
+
+    fn allocate(&mut self, ctx: &GpuContext, nodes: u64) -> Result<()> {
+        let max = Self::max_nodes(ctx);
+        let nodes = round_up(nodes.max(MIN_NODES), MIN_NODES);
+        if nodes > max {
+            bail!(
+                "the linked list needs {nodes} fragments, more than {} can hold ({max}); lower the resolution or strand_width",
+                ctx.device_name
+            );
+        }
+        for chunk in &mut self.chunks {
+            chunk.destroy(ctx);
+        }
+        self.chunks.clear();
+        let per_chunk_limit = ctx.properties.limits.max_storage_buffer_range as u64 / NODE_BYTES;
+        let count = nodes.div_ceil(per_chunk_limit) as usize;
+        let chunk_nodes = nodes.div_ceil(count as u64);
+        for i in 0..count {
+            let name = format!("ppll nodes {i}");
+            self.chunks.push(Buffer::new(
+                ctx,
+                &name,
+                chunk_nodes * NODE_BYTES,
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                MemoryLocation::GpuOnly,
+            )?);
+        }
+        self.chunk_nodes = chunk_nodes;
+        self.generation += 1;
+        self.capacity = chunk_nodes * count as u64;
+        log::info!("ppll pool: {} nodes in {count} chunk(s)", self.capacity);
+        Ok(())
+    }
+
+    /// Bind heads, counter and chunks at `FIRST_BINDING..` of `set`.
+    pub fn write_descriptors(&self, ctx: &GpuContext, set: &DescriptorSet) {
+        use vk::DescriptorType as D;
+        set.write_image(ctx, FIRST_BINDING, D::STORAGE_IMAGE, self.heads.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
+        set.write_buffer(ctx, FIRST_BINDING + 1, D::STORAGE_BUFFER, &self.counter);
+        for slot in 0..MAX_CHUNKS {
+            let chunk = self.chunks.get(slot).unwrap_or(&self.spare);
+            set.write_buffer(ctx, FIRST_BINDING + 2 + slot as u32, D::STORAGE_BUFFER, chunk);
+        }
+    }
+
+    /// The PPLL bindings for a set layout, visible to `stages`.
+    pub fn bindings(stages: vk::ShaderStageFlags) -> Vec<crate::gpu::Binding> {
+        use vk::DescriptorType as D;
+        let mut out = vec![binding(FIRST_BINDING, D::STORAGE_IMAGE, stages), binding(FIRST_BINDING + 1, D::STORAGE_BUFFER, stages)];
+        for slot in 0..MAX_CHUNKS as u32 {
+            out.push(binding(FIRST_BINDING + 2 + slot, D::STORAGE_BUFFER, stages));
+        }
+        out
+    }
+
+    /// After a frame that needed `fragments`: grow (returns true: render the frame again)
+    /// or, after a run of frames far below capacity, shrink.
+    pub fn adapt(&mut self, ctx: &GpuContext, fragments: u64) -> Result<bool> {
+        if fragments > self.capacity {
+            let wanted = fragments + fragments / 4;
+            self.allocate(ctx, wanted)?;
+            self.grows += 1;
+            self.low_frames = 0;
+            return Ok(true);
+        }
+        if fragments < self.capacity / 4 && self.capacity > MIN_NODES {
+            self.low_frames += 1;
+            if self.low_frames >= SHRINK_AFTER_FRAMES {
+                self.allocate(ctx, fragments + fragments / 2)?;
+                self.shrinks += 1;
+                self.low_frames = 0;
+            }
+        } else {
+            self.low_frames = 0;
+        }
+        Ok(false)
+    }
+
+    /// Clear the heads to "end of list" and the counter to zero.
+    pub fn add_clear(&self, frame: &mut FrameRecorder) -> Result<()> {
+        let uses = [image(&self.heads, Use::TransferDst), buffer(&self.counter, Use::TransferDst)];
+        frame.pass("ppll_clear", &uses, |ctx, cmd| unsafe {
+            let end = vk::ClearColorValue { uint32: [u32::MAX; 4] };
+            let range = crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR);
+            ctx.device.cmd_clear_color_image(cmd, self.heads.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &end, &[range]);
+            ctx.device.cmd_fill_buffer(cmd, self.counter.raw, 0, 4, 0);
+        })
+    }
+
+    pub fn memory(&self) -> Vec<(&'static str, u64)> {
+        vec![("ppll_heads", self.heads.bytes), ("ppll_nodes", self.capacity * NODE_BYTES)]
+    }
+
+    pub fn destroy(&mut self, ctx: &GpuContext) {
+        self.heads.destroy(ctx);
+        self.counter.destroy(ctx);
+        self.spare.destroy(ctx);
+        for chunk in &mut self.chunks {
+            chunk.destroy(ctx);
+        }
+    }
+}
+
+/// Sort and blend every pixel's list into the colour target.
+pub struct ResolvePass {
+    pipeline: Pipeline,
+    descriptors: DescriptorSet,
+}
+
+impl ResolvePass {
+    pub fn new(ctx: &GpuContext, targets: &Targets, uniforms: &Buffer, pool: &PpllPool) -> Result<ResolvePass> {
+        use vk::DescriptorType as D;
+        let stage = vk::ShaderStageFlags::COMPUTE;
+        let mut bindings =
+            vec![binding(0, D::UNIFORM_BUFFER, stage), binding(1, D::STORAGE_IMAGE, stage), binding(2, D::STORAGE_BUFFER, stage)];
+        bindings.extend(PpllPool::bindings(stage));
+        let descriptors = DescriptorSet::new(ctx, &bindings)?;
+        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_image(ctx, 1, D::STORAGE_IMAGE, targets.color.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
+        descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &targets.counters);
+        pool.write_descriptors(ctx, &descriptors);
+        let layout = pipeline::layout(ctx, &[descriptors.layout], 0, vk::ShaderStageFlags::empty())?;
+        let pipeline = pipeline::compute(ctx, "ppll/resolve.comp", layout)?;
+        Ok(ResolvePass { pipeline, descriptors })
+    }
+
+    /// Rebind the pool after it was reallocated.
+    pub fn rebind(&self, ctx: &GpuContext, pool: &PpllPool) {
+        pool.write_descriptors(ctx, &self.descriptors);
+    }
+
+    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, uniforms: &Buffer, pool: &PpllPool) -> Result<()> {
+        let mut uses = vec![
+            buffer(uniforms, Use::Uniform(Stage::Compute)),
+            image(&pool.heads, Use::StorageRead(Stage::Compute)),
+            buffer(&pool.counter, Use::StorageRead(Stage::Compute)),
+            image(&targets.color, Use::StorageWrite(Stage::Compute)),
+            buffer(&targets.counters, Use::StorageWrite(Stage::Compute)),
+        ];
+        uses.extend(pool.chunks.iter().map(|c| buffer(c, Use::StorageRead(Stage::Compute))));
+        frame.pass("ppll_resolve", &uses, |ctx, cmd| unsafe {
+            let device = &ctx.device;
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
+            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.layout, 0, &[self.descriptors.set], &[]);
+            device.cmd_dispatch(cmd, targets.width.div_ceil(8), targets.height.div_ceil(8), 1);
+        })
+    }
+
+    pub fn destroy(&mut self, ctx: &GpuContext) {
+        self.pipeline.destroy(ctx);
+        self.descriptors.destroy(ctx);
+    }
+}
+
+/// Fragments the strands will produce, estimated from their projected lengths: each
+/// segment leaves about (length + 1) × `coverage_width` fragments (the pixels its coverage
+/// reaches: strand width + 1 with anti-aliasing), clipped to the view.
+pub fn estimate_fragments(
+    positions: &[[f32; 4]],
+    indices: &[u32],
+    view_proj: glam::Mat4,
+    width: u32,
+    height: u32,
+    coverage_width: f32,
+) -> u64 {
+    let (w, h) = (width as f32, height as f32);
+    let to_screen = |i: u32| {
+        let p = positions[i as usize];
+        let clip = view_proj * glam::Vec4::new(p[0], p[1], p[2], 1.0);
+        (clip.w > 0.0).then(|| glam::Vec2::new((clip.x / clip.w + 1.0) * 0.5 * w, (clip.y / clip.w + 1.0) * 0.5 * h))
+    };
+    let mut total = 0.0f64;
+    for pair in indices.chunks_exact(2) {
+        let (Some(a), Some(b)) = (to_screen(pair[0]), to_screen(pair[1])) else { continue };
+        let outside = (a.x < 0.0 && b.x < 0.0) || (a.y < 0.0 && b.y < 0.0) || (a.x > w && b.x > w) || (a.y > h && b.y > h);
+        if outside {
+            continue;
+        }
+        let d = (b - a).abs();
+        total += ((d.x.max(d.y) + 1.0) * coverage_width) as f64;
+    }
+    total.ceil() as u64
+}
