@@ -74,15 +74,19 @@ fn moving_the_light_moves_the_specular_highlight() {
     base.apply("light_intensity=2,2,2").unwrap();
     // Unshadowed: this is about where Kajiya-Kay puts the highlight.
     base.apply("shadows=none").unwrap();
+    // From behind, a light high above puts the highlight on the crown; a low one, on the
+    // hanging lengths.
+    base.apply("camera_yaw=180").unwrap();
     let mut above = base.clone();
-    above.apply("light_direction=0,1,0.3").unwrap();
+    above.apply("light_direction=0,1,-1").unwrap();
     let mut below = base.clone();
-    below.apply("light_direction=0,-1,0.3").unwrap();
+    below.apply("light_direction=0,-0.2,-1").unwrap();
     let r = render_many(&style, &[above, below], 320, 180, None);
     let a = highlight_centroid(&r[0], 60.0).expect("a highlight with the light above");
     let b = highlight_centroid(&r[1], 60.0).expect("a highlight with the light below");
     let shift = ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
-    assert!(shift > 10.0, "the highlight moved only {shift:.1} px: {a:?} vs {b:?}");
+    assert!(b.1 > a.1, "the low light's highlight is not lower: {a:?} vs {b:?}");
+    assert!(shift > 20.0, "the highlight moved only {shift:.1} px: {a:?} vs {b:?}");
     assert_ne!(r[0].pixels, r[1].pixels);
 }
 

@@ -231,8 +231,10 @@ impl Renderer {
 
         let mut frame = FrameRecorder::new(&ctx, &mut self.profiler, &mut self.states, submission);
         if settings.shadows == ShadowMode::Adsm {
-            // One-texel lines: the map stores the first occluder, not coverage.
-            self.shadow.add(&mut frame, &self.geometry, &self.uniforms, 1.0)?;
+            // Two-texel lines: the map stores the first occluder, not coverage, and wider lines
+            // leave fewer gaps between strands for the filter taps to fall through.
+            let shadow_line = if ctx.wide_lines { 2.0f32.min(ctx.line_width_range[1]) } else { 1.0 };
+            self.shadow.add(&mut frame, &self.geometry, &self.uniforms, shadow_line)?;
         }
         clear::add(&mut frame, &self.targets)?;
         if transparent {
