@@ -20,7 +20,7 @@ fn after_help() -> String {
 
 #[derive(Parser, Debug, Clone)]
 #[command(name = "vkhr", version, about = "Real-time hybrid hair rendering on Vulkan: strands close up, volumes far away.")]
-#[command(after_help = after_help())]
+#[command(after_help = after_help(), term_width = 0)]
 pub struct Cli {
     /// Hair to render: .hair | .tfx | .tfxproj | .ron | builtin:NAME
     #[arg(value_name = "INPUT", default_value = "builtin:straight")]

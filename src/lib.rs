@@ -4,6 +4,7 @@
 //! passes ([`render`]) → image.
 
 pub mod app;
+pub mod bench;
 pub mod cli;
 pub mod gpu;
 pub mod hair;

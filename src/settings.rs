@@ -180,7 +180,7 @@ macro_rules! render_settings {
                 let defaults = RenderSettings::default();
                 vec![ $( (stringify!($name), <$ty as SettingValue>::kind(),
                           defaults.$name.show_setting(),
-                          [$($doc),*].join(" ").trim().to_string()), )* ]
+                          [$($doc),*].join(" ").split_whitespace().collect::<Vec<_>>().join(" ")), )* ]
             }
 
             /// Set one setting by name from text.

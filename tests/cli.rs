@@ -106,3 +106,16 @@ fn export_writes_hair_that_loads_back_with_every_strand() {
     assert_eq!(back.strands(), 24_665);
     assert_eq!(back.points, original.points);
 }
+
+#[test]
+fn readme_documents_every_flag_and_setting() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let help = String::from_utf8_lossy(&vkhr(&["--help"]).stdout).into_owned();
+    for flag in help.split_whitespace().filter(|w| w.starts_with("--")) {
+        let flag = flag.trim_end_matches(|c: char| !c.is_ascii_alphanumeric() && c != '-');
+        assert!(readme.contains(&format!("`{flag}")), "README does not document {flag}");
+    }
+    for name in vkhr::settings::RenderSettings::names() {
+        assert!(readme.contains(&format!("| `{name}` |")), "README's settings table lacks {name}");
+    }
+}

@@ -16,23 +16,43 @@ layout(set = PPLL_SET, binding = PPLL_BINDING + 2, std430) coherent buffer PpllC
 layout(set = PPLL_SET, binding = PPLL_BINDING + 3, std430) coherent buffer PpllChunk1 { uint words[]; } chunk1;
 layout(set = PPLL_SET, binding = PPLL_BINDING + 4, std430) coherent buffer PpllChunk2 { uint words[]; } chunk2;
 layout(set = PPLL_SET, binding = PPLL_BINDING + 5, std430) coherent buffer PpllChunk3 { uint words[]; } chunk3;
+layout(set = PPLL_SET, binding = PPLL_BINDING + 6, std430) coherent buffer PpllChunk4 { uint words[]; } chunk4;
+layout(set = PPLL_SET, binding = PPLL_BINDING + 7, std430) coherent buffer PpllChunk5 { uint words[]; } chunk5;
+layout(set = PPLL_SET, binding = PPLL_BINDING + 8, std430) coherent buffer PpllChunk6 { uint words[]; } chunk6;
+layout(set = PPLL_SET, binding = PPLL_BINDING + 9, std430) coherent buffer PpllChunk7 { uint words[]; } chunk7;
+
+// One chunk's three words at `at`; a macro because GLSL cannot index separate blocks.
+#define PPLL_STORE(chunk_block) { chunk_block.words[at] = value.x; chunk_block.words[at + 1u] = value.y; chunk_block.words[at + 2u] = value.z; }
+#define PPLL_LOAD(chunk_block) uvec3(chunk_block.words[at], chunk_block.words[at + 1u], chunk_block.words[at + 2u])
 
 void ppll_store(uint node, uvec3 value) {
     uint chunk = node / frame.pool.x;
     uint at = (node - chunk * frame.pool.x) * 3u;
-    if (chunk == 0u) { chunk0.words[at] = value.x; chunk0.words[at + 1u] = value.y; chunk0.words[at + 2u] = value.z; }
-    else if (chunk == 1u) { chunk1.words[at] = value.x; chunk1.words[at + 1u] = value.y; chunk1.words[at + 2u] = value.z; }
-    else if (chunk == 2u) { chunk2.words[at] = value.x; chunk2.words[at + 1u] = value.y; chunk2.words[at + 2u] = value.z; }
-    else { chunk3.words[at] = value.x; chunk3.words[at + 1u] = value.y; chunk3.words[at + 2u] = value.z; }
+    switch (chunk) {
+        case 0u: PPLL_STORE(chunk0) break;
+        case 1u: PPLL_STORE(chunk1) break;
+        case 2u: PPLL_STORE(chunk2) break;
+        case 3u: PPLL_STORE(chunk3) break;
+        case 4u: PPLL_STORE(chunk4) break;
+        case 5u: PPLL_STORE(chunk5) break;
+        case 6u: PPLL_STORE(chunk6) break;
+        default: PPLL_STORE(chunk7) break;
+    }
 }
 
 uvec3 ppll_load(uint node) {
     uint chunk = node / frame.pool.x;
     uint at = (node - chunk * frame.pool.x) * 3u;
-    if (chunk == 0u) return uvec3(chunk0.words[at], chunk0.words[at + 1u], chunk0.words[at + 2u]);
-    if (chunk == 1u) return uvec3(chunk1.words[at], chunk1.words[at + 1u], chunk1.words[at + 2u]);
-    if (chunk == 2u) return uvec3(chunk2.words[at], chunk2.words[at + 1u], chunk2.words[at + 2u]);
-    return uvec3(chunk3.words[at], chunk3.words[at + 1u], chunk3.words[at + 2u]);
+    switch (chunk) {
+        case 0u: return PPLL_LOAD(chunk0);
+        case 1u: return PPLL_LOAD(chunk1);
+        case 2u: return PPLL_LOAD(chunk2);
+        case 3u: return PPLL_LOAD(chunk3);
+        case 4u: return PPLL_LOAD(chunk4);
+        case 5u: return PPLL_LOAD(chunk5);
+        case 6u: return PPLL_LOAD(chunk6);
+        default: return PPLL_LOAD(chunk7);
+    }
 }
 
 // Colour is stored as sqrt(rgb) (a cheap perceptual encoding: dark hair keeps its

@@ -16,7 +16,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 pub const NODE_BYTES: u64 = 12;
-pub const MAX_CHUNKS: usize = 4;
+pub const MAX_CHUNKS: usize = 8;
 pub const HEADS_FORMAT: vk::Format = vk::Format::R32_UINT;
 /// First binding of the PPLL block in every set that uses it (`PPLL_BINDING` in ppll.glsl).
 pub const FIRST_BINDING: u32 = 5;
@@ -93,13 +93,7 @@ impl PpllPool {
 
     fn allocate(&mut self, ctx: &GpuContext, nodes: u64) -> Result<()> {
         let max = Self::max_nodes(ctx);
-        let nodes = round_up(nodes.max(MIN_NODES), MIN_NODES);
-        if nodes > max {
-            bail!(
-                "the linked list needs {nodes} fragments, more than {} can hold ({max}); lower the resolution or strand_width",
-                ctx.device_name
-            );
-        }
+        let nodes = round_up(nodes.max(MIN_NODES), MIN_NODES).min(max);
         for chunk in &mut self.chunks {
             chunk.destroy(ctx);
         }
@@ -149,6 +143,13 @@ impl PpllPool {
     /// or, after a run of frames far below capacity, shrink.
     pub fn adapt(&mut self, ctx: &GpuContext, fragments: u64) -> Result<bool> {
         if fragments > self.capacity {
+            if self.capacity >= Self::max_nodes(ctx) {
+                bail!(
+                    "the linked list needs {fragments} fragments, more than {} can hold ({}); lower the resolution or strand_width",
+                    ctx.device_name,
+                    self.capacity
+                );
+            }
             let wanted = fragments + fragments / 4;
             self.allocate(ctx, wanted)?;
             self.grows += 1;

@@ -1,0 +1,186 @@
+//! GPU benchmarks: per-pass timestamps (one submission per pass, so the figures are right
+//! on every driver), median over frames after warm-up, several methods in one run so that
+//! their ratios are comparable. Used by `benches/` and by `vkhr --benchmark`.
+
+use crate::gpu::GpuContext;
+use crate::hair::{self, prepare::prepare};
+use crate::render::camera::Camera;
+use crate::render::{ppll, Renderer, Submission};
+use crate::settings::RenderSettings;
+use anyhow::Result;
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+use std::sync::Arc;
+
+/// One measured configuration.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub label: String,
+    pub input: String,
+    pub settings: RenderSettings,
+    /// Camera distance in bounding-sphere radii.
+    pub distance: f32,
+}
+
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub case: Case,
+    pub device: String,
+    pub width: u32,
+    pub height: u32,
+    pub strands: usize,
+    pub segments: usize,
+    pub frames: usize,
+    /// Median GPU ms per pass, in execution order.
+    pub passes: Vec<(&'static str, f64)>,
+    pub frame_ms: f64,
+    pub hair_pixels: u64,
+    pub ppll_fragments: u64,
+    pub ppll_bytes: u64,
+    pub reference_ppll_bytes: u64,
+    pub memory_total: u64,
+}
+
+pub fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(|a, b| a.total_cmp(b));
+    let mid = values.len() / 2;
+    if values.len() % 2 == 1 { values[mid] } else { 0.5 * (values[mid - 1] + values[mid]) }
+}
+
+/// Render each case `warmup + frames` times and keep the medians of the last `frames`.
+pub fn run(ctx: &Arc<GpuContext>, cases: &[Case], width: u32, height: u32, warmup: usize, frames: usize) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    let mut loaded: Option<(String, hair::HairStyle, hair::PreparedHair)> = None;
+    for case in cases {
+        if loaded.as_ref().map(|(input, _, _)| input != &case.input).unwrap_or(true) {
+            let (style, _) = hair::load(&case.input)?;
+            let prepared = prepare(&style);
+            loaded = Some((case.input.clone(), style, prepared));
+        }
+        let (_, style, prepared) = loaded.as_ref().unwrap();
+        let camera = Camera::framing(prepared.center, prepared.radius, Some(case.distance), &case.settings, width as f32 / height as f32);
+        let mut renderer = Renderer::new(ctx.clone(), prepared, &style.shading, &case.settings, &camera, width, height)?;
+        let mut per_pass: Vec<(&'static str, Vec<f64>)> = Vec::new();
+        let mut totals = Vec::new();
+        let mut last = None;
+        for i in 0..warmup + frames {
+            let out = renderer.render(&case.settings, &camera, Submission::PerPass, false)?;
+            if i >= warmup {
+                for (name, ms) in &out.passes {
+                    match per_pass.iter_mut().find(|(n, _)| n == name) {
+                        Some((_, v)) => v.push(*ms),
+                        None => per_pass.push((name, vec![*ms])),
+                    }
+                }
+                totals.push(out.frame_ms);
+            }
+            last = Some(out);
+        }
+        let last = last.expect("at least one frame");
+        let memory = renderer.memory();
+        let ppll_bytes = memory.iter().filter(|(n, _)| n.starts_with("ppll")).map(|(_, b)| b).sum();
+        rows.push(Row {
+            case: case.clone(),
+            device: ctx.device_name.clone(),
+            width,
+            height,
+            strands: prepared.strands,
+            segments: prepared.segments,
+            frames,
+            passes: per_pass.into_iter().map(|(n, mut v)| (n, median(&mut v))).collect(),
+            frame_ms: median(&mut totals),
+            hair_pixels: last.hair_pixels,
+            ppll_fragments: last.ppll.map_or(0, |p| p.fragments),
+            ppll_bytes,
+            reference_ppll_bytes: ppll::reference_bytes(width, height),
+            memory_total: memory.iter().map(|(_, b)| b).sum(),
+        });
+    }
+    Ok(rows)
+}
+
+fn pass_names(rows: &[Row]) -> Vec<&'static str> {
+    let mut seen = BTreeSet::new();
+    let mut names = Vec::new();
+    for row in rows {
+        for (name, _) in &row.passes {
+            if seen.insert(*name) {
+                names.push(*name);
+            }
+        }
+    }
+    names
+}
+
+fn pass_ms(row: &Row, name: &str) -> f64 {
+    row.passes.iter().find(|(n, _)| *n == name).map_or(0.0, |(_, ms)| *ms)
+}
+
+/// Comma-separated, one row per case, every pass a column (0 when it did not run).
+pub fn csv(rows: &[Row]) -> String {
+    let names = pass_names(rows);
+    let mut out = String::from(
+        "label,input,renderer,device,width,height,distance_radii,strands,segments,frames,hair_pixels,\
+         ppll_fragments,ppll_bytes,reference_ppll_bytes,memory_total,frame_ms",
+    );
+    for name in &names {
+        let _ = write!(out, ",{name}_ms");
+    }
+    out.push('\n');
+    for r in rows {
+        let renderer = crate::settings::SettingValue::show_setting(&r.case.settings.renderer);
+        let _ = write!(
+            out,
+            "{},{},{renderer},\"{}\",{},{},{},{},{},{},{},{},{},{},{},{:.3}",
+            r.case.label,
+            r.case.input,
+            r.device,
+            r.width,
+            r.height,
+            r.case.distance,
+            r.strands,
+            r.segments,
+            r.frames,
+            r.hair_pixels,
+            r.ppll_fragments,
+            r.ppll_bytes,
+            r.reference_ppll_bytes,
+            r.memory_total,
+            r.frame_ms
+        );
+        for name in &names {
+            let _ = write!(out, ",{:.3}", pass_ms(r, name));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// A fixed-width table for the terminal.
+pub fn table(rows: &[Row]) -> String {
+    let names = pass_names(rows);
+    let mut out = format!("{:<28} {:>6} {:>9} {:>10} {:>10}", "case", "dist", "frame ms", "PPLL MB", "ref. MB");
+    for name in &names {
+        let _ = write!(out, " {:>12}", name);
+    }
+    out.push('\n');
+    for r in rows {
+        let _ = write!(
+            out,
+            "{:<28} {:>6.1} {:>9.2} {:>10.1} {:>10.1}",
+            r.case.label,
+            r.case.distance,
+            r.frame_ms,
+            r.ppll_bytes as f64 / 1e6,
+            r.reference_ppll_bytes as f64 / 1e6
+        );
+        for name in &names {
+            let _ = write!(out, " {:>12.2}", pass_ms(r, name));
+        }
+        out.push('\n');
+    }
+    out
+}
