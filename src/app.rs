@@ -43,9 +43,8 @@ pub fn settings_from(cli: &Cli) -> Result<RenderSettings> {
 
 pub fn run(cli: &Cli) -> Result<()> {
     let settings = settings_from(cli)?;
-    if settings.renderer != RendererKind::Raster {
-        let name = crate::settings::SettingValue::show_setting(&settings.renderer);
-        return Err(UsageError(format!("renderer {name} is not available yet (use raster)")).into());
+    if settings.renderer == RendererKind::Hybrid {
+        return Err(UsageError("renderer hybrid is not available yet (use raster or raymarch)".into()).into());
     }
     if cli.input.to_ascii_lowercase().ends_with(".ron") {
         return Err(UsageError(format!("{}: scene files (.ron) are not available yet", cli.input)).into());
@@ -108,7 +107,7 @@ pub fn run(cli: &Cli) -> Result<()> {
         let stats = Stats {
             device: device.clone(),
             input: cli.input.clone(),
-            renderer: "raster".into(),
+            renderer: crate::settings::SettingValue::show_setting(&settings.renderer),
             strands: prepared.strands,
             segments: prepared.segments,
             width,
@@ -121,6 +120,7 @@ pub fn run(cli: &Cli) -> Result<()> {
             memory_total: memory.iter().map(|(_, b)| b).sum(),
             hair_pixels: output.hair_pixels,
             ppll: output.ppll,
+            volume: output.volume,
             reference_ppll_bytes: crate::render::ppll::reference_bytes(width, height),
             validation_errors: errors,
             validation_warnings: validation.warnings(),

@@ -20,6 +20,38 @@ pub enum ShadowMode {
     None,
     /// Approximate deep shadow maps (a shadow map and (1 - alpha)^occluders).
     Adsm,
+    /// (1 - alpha)^strands through the density volume.
+    Volume,
+}
+
+/// How strands are voxelized.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Voxelization {
+    /// Every voxel a segment crosses (no gaps, whatever the segment length).
+    Segments,
+    /// The voxel of each vertex (the paper's method; long segments leave gaps).
+    Vertices,
+}
+
+impl SettingValue for Voxelization {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "segments" => Ok(Voxelization::Segments),
+            "vertices" => Ok(Voxelization::Vertices),
+            _ => Err(format!("expected segments or vertices, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            Voxelization::Segments => "segments",
+            Voxelization::Vertices => "vertices",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "segments|vertices"
+    }
 }
 
 /// A value that can be set from text (`--set key=value`) and shown back.
@@ -143,18 +175,20 @@ impl SettingValue for ShadowMode {
         match text.to_ascii_lowercase().as_str() {
             "none" | "off" => Ok(ShadowMode::None),
             "adsm" => Ok(ShadowMode::Adsm),
-            _ => Err(format!("expected none or adsm, got {text:?}")),
+            "volume" => Ok(ShadowMode::Volume),
+            _ => Err(format!("expected none, adsm or volume, got {text:?}")),
         }
     }
     fn show_setting(&self) -> String {
         match self {
             ShadowMode::None => "none",
             ShadowMode::Adsm => "adsm",
+            ShadowMode::Volume => "volume",
         }
         .into()
     }
     fn kind() -> &'static str {
-        "none|adsm"
+        "none|adsm|volume"
     }
 }
 
@@ -251,6 +285,34 @@ render_settings! {
     shadow_kernel: u32 = 3,
     /// ADSM texels between filter taps.
     shadow_stride: f32 = 4.0,
+    /// How strands are voxelized into the density and tangent volumes, every frame.
+    voxelization: Voxelization = Voxelization::Segments,
+    /// Voxels along the volume's longest side; 0 picks it from the hair's size on screen.
+    volume_resolution: u32 = 0,
+    /// Raymarch samples across the volume's diagonal; 0 takes one per voxel.
+    raymarch_steps: u32 = 0,
+    /// Accumulated normalized density at which the raymarcher finds the hair's surface.
+    isosurface: f32 = 0.115,
+    /// Local ambient occlusion from the density volume (raster and raymarch).
+    ambient_occlusion: bool = true,
+    /// AO: half-edge of the sampling cube, in voxels.
+    ao_radius: f32 = 2.5,
+    /// AO: each tap's density is clamped to this.
+    ao_clamp: f32 = 0.16,
+    /// AO: exponent of (1 - mean clamped density).
+    ao_exponent: f32 = 10.0,
+    /// Volume shadows: strands per voxel of full (normalized) density.
+    volume_shadow_density: f32 = 3.0,
+    /// Raymarch: skip empty space with the coarse occupancy grid.
+    empty_space_skipping: bool = true,
+    /// Volume shadows: light transmittance once per voxel per frame instead of per pixel.
+    transmittance_cache: bool = true,
+    /// Raymarch: stop at the surface instead of marching through the whole volume.
+    early_termination: bool = true,
+    /// Sway the strands in a compute pass every frame (exercises per-frame voxelization).
+    animate: bool = false,
+    /// Sway amplitude at the tips, in bounding radii.
+    animation_amplitude: f32 = 0.08,
     /// Camera orbit about the up (Y) axis in degrees: 0 sits on +Z (the face of the built-in
     /// styles), 180 behind; the default is a three-quarter view from behind.
     camera_yaw: f32 = 150.0,
@@ -315,6 +377,24 @@ impl RenderSettings {
         }
         if !(self.shadow_stride > 0.0 && self.shadow_stride <= 64.0) {
             return fail("shadow_stride", "must lie in (0, 64]");
+        }
+        if self.volume_resolution > 1024 || (self.volume_resolution != 0 && self.volume_resolution < 4) {
+            return fail("volume_resolution", "must be 0 (automatic) or between 4 and 1024");
+        }
+        if self.raymarch_steps > 16384 {
+            return fail("raymarch_steps", "must be at most 16384");
+        }
+        if !(self.isosurface > 0.0 && self.isosurface <= 1000.0) {
+            return fail("isosurface", "must be positive");
+        }
+        if !(self.ao_radius > 0.0 && self.ao_radius <= 64.0) {
+            return fail("ao_radius", "must lie in (0, 64] voxels");
+        }
+        if !(0.0..=1.0).contains(&self.ao_clamp) || !(0.0..=256.0).contains(&self.ao_exponent) {
+            return fail("ao_clamp", "ao_clamp must lie in [0, 1] and ao_exponent in [0, 256]");
+        }
+        if !(self.volume_shadow_density >= 0.0) || !(0.0..=1.0).contains(&self.animation_amplitude) {
+            return fail("volume_shadow_density", "densities and amplitudes must not be negative");
         }
         if glam::Vec3::from(self.light_direction).length() < 1e-6 {
             return fail("light_direction", "must not be the zero vector");

@@ -31,6 +31,8 @@ pub struct Stats {
     pub hair_pixels: u64,
     /// Linked-list figures (null when transparency is off).
     pub ppll: Option<crate::render::PpllStats>,
+    /// Volume figures (null when no pass used the volume): resolution, bytes, samples per ray.
+    pub volume: Option<crate::render::VolumeStats>,
     /// What the reference would allocate for its fixed pool at this size (32 nodes/pixel).
     pub reference_ppll_bytes: u64,
     pub validation_errors: u32,

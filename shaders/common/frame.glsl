@@ -11,7 +11,16 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     vec4 shadow;           // x map size, y occluders per unit of light depth, z kernel taps, w tap stride (texels)
     uvec4 flags;           // x antialiasing, y shadow mode (0 none, 1 adsm), z k-buffer size, w pool capacity
     uvec4 pool;            // x nodes per storage chunk
+    vec4 volume_origin;    // xyz min corner of the volume (world), w voxel size (world)
+    uvec4 volume_size;     // xyz voxels, w occupancy cell size (voxels)
+    vec4 raymarch;         // x isosurface, y step (voxels), z max steps, w shadow strands per voxel of full density
+    vec4 ao;               // x radius (voxels), y clamp, z exponent, w enabled (1)
+    uvec4 volume_flags;    // x skip empty space, y transmittance cache, z stop at the surface, w voxelize vertices (1) or segments (0)
+    vec4 volume_color;     // rgb linear colour of the volume's surface, w lod (volume coverage factor)
+    vec4 animation;        // x time (s), y sway amplitude (world), z enabled
+    vec4 voxel_scale;      // xyz 64 / voxel size: world offset -> 1/64-voxel fixed point
 } frame;
 
 const uint SHADOWS_NONE = 0u;
 const uint SHADOWS_ADSM = 1u;
+const uint SHADOWS_VOLUME = 2u;

@@ -11,7 +11,7 @@
 const uint PPLL_END = 0xffffffffu;
 
 layout(set = PPLL_SET, binding = PPLL_BINDING + 0, r32ui) uniform coherent uimage2D ppll_heads;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 1, std430) coherent buffer PpllCounter { uint ppll_fragments; };
+layout(set = PPLL_SET, binding = PPLL_BINDING + 1, std430) coherent buffer PpllCounter { uint ppll_fragments; uint raymarch_rays; uint raymarch_samples; };
 layout(set = PPLL_SET, binding = PPLL_BINDING + 2, std430) coherent buffer PpllChunk0 { uint words[]; } chunk0;
 layout(set = PPLL_SET, binding = PPLL_BINDING + 3, std430) coherent buffer PpllChunk1 { uint words[]; } chunk1;
 layout(set = PPLL_SET, binding = PPLL_BINDING + 4, std430) coherent buffer PpllChunk2 { uint words[]; } chunk2;

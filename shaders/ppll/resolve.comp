@@ -9,7 +9,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #include "ppll/ppll.glsl"
 
 layout(set = 0, binding = 1, rgba16f) uniform image2D color_target;  // premultiplied
-layout(set = 0, binding = 2, std430) buffer Counters { uint hair_pixels; uint fragments; } counters;
+layout(set = 0, binding = 2, std430) buffer Counters { uint hair_pixels; uint fragments; uint rays; uint samples; } counters;
 
 const int MAX_K = 64;
 // Fixed-point scale of the summed -ln(1 - alpha): integer sums are associative.
@@ -22,7 +22,11 @@ bool nearer(float da, uint ca, float db, uint cb) {
 
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (pixel == ivec2(0)) counters.fragments = ppll_fragments;
+    if (pixel == ivec2(0)) {
+        counters.fragments = ppll_fragments;
+        counters.rays = raymarch_rays;
+        counters.samples = raymarch_samples;
+    }
     if (any(greaterThanEqual(gl_GlobalInvocationID.xy, uvec2(frame.viewport.xy)))) return;
     uint node = imageLoad(ppll_heads, pixel).r;
     if (node == PPLL_END) return;

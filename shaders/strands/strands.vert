@@ -6,6 +6,7 @@
 
 layout(set = 0, binding = 4) uniform sampler2D shadow_map;
 #include "common/adsm.glsl"
+#include "volume/sample_volume.glsl"
 
 layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[]; };  // xyz, w thickness
 layout(set = 0, binding = 2, std430) readonly buffer Tangents { vec4 tangents[]; };
@@ -25,6 +26,15 @@ void main() {
     world_tangent = tangents[gl_VertexIndex].xyz;
     base_color = vec4(srgb_to_linear(srgb), packed.a);
     thickness = min(p.w * frame.shading.w, 1.0);
-    light_visibility = frame.flags.y == SHADOWS_ADSM ? adsm_visibility(p.xyz, frame.shading.z) : 1.0;
+    // Shadows and occlusion per vertex: they vary slowly along a strand.
+    light_visibility = 1.0;
+    if (frame.flags.y == SHADOWS_ADSM) {
+        light_visibility = adsm_visibility(p.xyz, frame.shading.z);
+    } else if (frame.flags.y == SHADOWS_VOLUME) {
+        light_visibility = volume_visibility(p.xyz, frame.shading.z);
+    }
+    if (frame.ao.w > 0.5) {
+        light_visibility *= local_ambient_occlusion(p.xyz);
+    }
     gl_Position = frame.view_proj * vec4(p.xyz, 1.0);
 }

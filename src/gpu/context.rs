@@ -84,6 +84,8 @@ pub struct GpuContext {
     pub validation: Arc<ValidationCounts>,
     pub allocator: ManuallyDrop<Mutex<Allocator>>,
     pub command_pool: vk::CommandPool,
+    /// Nearest-filter, clamp-to-edge sampler for integer and exact lookups.
+    pub nearest_sampler: vk::Sampler,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
 }
 
@@ -248,6 +250,18 @@ impl GpuContext {
             )?
         };
 
+        let nearest_sampler = unsafe {
+            let edge = vk::SamplerAddressMode::CLAMP_TO_EDGE;
+            device.create_sampler(
+                &vk::SamplerCreateInfo::default()
+                    .mag_filter(vk::Filter::NEAREST)
+                    .min_filter(vk::Filter::NEAREST)
+                    .address_mode_u(edge)
+                    .address_mode_v(edge)
+                    .address_mode_w(edge),
+                None,
+            )?
+        };
         log::info!("using {device_name} ({:?})", properties.device_type);
         Ok(GpuContext {
             entry,
@@ -264,6 +278,7 @@ impl GpuContext {
             validation,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             command_pool,
+            nearest_sampler,
             debug,
         })
     }
@@ -365,6 +380,7 @@ impl Drop for GpuContext {
         unsafe {
             let _ = self.device.device_wait_idle();
             self.device.destroy_command_pool(self.command_pool, None);
+            self.device.destroy_sampler(self.nearest_sampler, None);
             ManuallyDrop::drop(&mut self.allocator);
             self.device.destroy_device(None);
             if let Some((loader, messenger)) = self.debug.take() {

@@ -62,6 +62,15 @@ pub struct GraphicsDesc<'a> {
 }
 
 pub fn graphics(ctx: &GpuContext, desc: &GraphicsDesc, layout: vk::PipelineLayout) -> Result<Pipeline> {
+    graphics_culled(ctx, desc, layout, vk::CullModeFlags::NONE)
+}
+
+pub fn graphics_culled(
+    ctx: &GpuContext,
+    desc: &GraphicsDesc,
+    layout: vk::PipelineLayout,
+    cull: vk::CullModeFlags,
+) -> Result<Pipeline> {
     let vertex = shaders::create_module(ctx, desc.vertex)?;
     let fragment = match desc.fragment {
         Some(path) => Some(shaders::create_module(ctx, path)?),
@@ -80,7 +89,7 @@ pub fn graphics(ctx: &GpuContext, desc: &GraphicsDesc, layout: vk::PipelineLayou
     let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
     let raster = vk::PipelineRasterizationStateCreateInfo::default()
         .polygon_mode(vk::PolygonMode::FILL)
-        .cull_mode(vk::CullModeFlags::NONE)
+        .cull_mode(cull)
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
     let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);

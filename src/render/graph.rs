@@ -231,12 +231,29 @@ impl<'a> FrameRecorder<'a> {
         uses: &[(Resource<'_>, Use)],
         record: impl FnOnce(&GpuContext, vk::CommandBuffer),
     ) -> Result<()> {
+        self.begin_pass(name)?;
+        self.step(uses, record)?;
+        self.end_pass()
+    }
+
+    /// Open a pass of several steps under one timestamp pair (e.g. clear, scatter, build).
+    pub fn begin_pass(&mut self, name: &'static str) -> Result<()> {
+        let cmd = self.command_buffer()?;
+        self.profiler.begin(self.ctx, cmd, name);
+        Ok(())
+    }
+
+    /// One step of the open pass: barriers for `uses`, then `record`.
+    pub fn step(&mut self, uses: &[(Resource<'_>, Use)], record: impl FnOnce(&GpuContext, vk::CommandBuffer)) -> Result<()> {
         let cmd = self.command_buffer()?;
         self.emit_barriers(cmd, uses);
-        let ctx = self.ctx;
-        self.profiler.begin(ctx, cmd, name);
-        record(ctx, cmd);
-        self.profiler.end(ctx, cmd);
+        record(self.ctx, cmd);
+        Ok(())
+    }
+
+    pub fn end_pass(&mut self) -> Result<()> {
+        let cmd = self.command_buffer()?;
+        self.profiler.end(self.ctx, cmd);
         if self.submission == Submission::PerPass {
             self.submit()?;
         }

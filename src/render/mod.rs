@@ -1,17 +1,20 @@
 //! Techniques and frame assembly. Each pass lives in its own file and states what it reads
 //! and writes; `Renderer::render` puts a frame together from them.
 
+pub mod animate;
 pub mod camera;
 pub mod clear;
 pub mod composite;
 pub mod geometry;
 pub mod graph;
 pub mod ppll;
+pub mod raymarch;
 pub mod readback;
 pub mod shadow_map;
 pub mod strands;
 pub mod targets;
 pub mod uniforms;
+pub mod volume;
 
 use crate::gpu::{Buffer, GpuContext, Profiler};
 use crate::hair::{PreparedHair, ShadingHints};
@@ -28,6 +31,7 @@ use shadow_map::ShadowMapPass;
 use std::sync::Arc;
 use targets::Targets;
 use uniforms::{FrameUniforms, SceneInfo};
+use volume::{TransmittancePass, VolumeGrid, VolumeResources, VoxelizePass};
 
 pub use graph::Submission;
 
@@ -45,6 +49,20 @@ pub struct PpllStats {
     pub shrinks: u32,
 }
 
+/// Volume figures of a frame that used the volume.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct VolumeStats {
+    /// Voxels per axis.
+    pub resolution: [u32; 3],
+    pub voxel_size: f32,
+    pub bytes: u64,
+    /// Rays the raymarcher cast and their mean samples (0 when it did not run).
+    pub rays: u64,
+    pub samples_per_ray: f64,
+    /// Samples per ray of a plain march (one per voxel along the box diagonal), for comparison.
+    pub plain_samples_per_ray: u32,
+}
+
 /// What one rendered frame produced.
 #[derive(Clone, Debug)]
 pub struct FrameOutput {
@@ -56,6 +74,8 @@ pub struct FrameOutput {
     pub hair_pixels: u64,
     /// Linked-list figures (None when transparency is off).
     pub ppll: Option<PpllStats>,
+    /// Volume figures (None when no pass used the volume).
+    pub volume: Option<VolumeStats>,
     /// RGBA8, sRGB, row-major, top row first (when read back).
     pub pixels: Option<Vec<u8>>,
 }
@@ -73,10 +93,40 @@ pub struct Renderer {
     strands: strands::StrandPass,
     resolve: ResolvePass,
     composite: composite::CompositePass,
+    volume: VolumeResources,
+    volume_sampler: vk::Sampler,
+    voxelize: VoxelizePass,
+    transmittance: TransmittancePass,
+    raymarch: raymarch::RaymarchPass,
+    animate: Option<animate::AnimatePass>,
+    /// The volume's bounds: the hair's, grown by the animation's reach.
+    volume_bounds: (glam::Vec3, glam::Vec3),
+    frame_index: u64,
     profiler: Profiler,
     states: ResourceStates,
     hints: ShadingHints,
     scene: SceneInfo,
+}
+
+/// Whether a frame with these settings reads the volume.
+pub fn needs_volume(settings: &RenderSettings) -> bool {
+    settings.renderer != RendererKind::Raster || settings.shadows == ShadowMode::Volume || settings.ambient_occlusion
+}
+
+/// The linear mean of the style's (sRGB, packed) vertex colours.
+fn mean_color(colors: &[u32]) -> glam::Vec3 {
+    if colors.is_empty() {
+        return glam::Vec3::splat(0.5);
+    }
+    // A sample is enough for a mean colour, and keeps this cheap on millions of vertices.
+    let stride = (colors.len() / 4096).max(1);
+    let (mut sum, mut n) = (glam::Vec3::ZERO, 0.0);
+    for &c in colors.iter().step_by(stride) {
+        let srgb = glam::Vec3::new((c & 0xff) as f32, ((c >> 8) & 0xff) as f32, ((c >> 16) & 0xff) as f32) / 255.0;
+        sum += srgb.map(uniforms::srgb_to_linear);
+        n += 1.0;
+    }
+    sum / n
 }
 
 /// Pixels a line is drawn wide: with anti-aliasing, wide enough for the coverage to fall off.
@@ -129,10 +179,23 @@ impl Renderer {
         };
         let pool = PpllPool::new(&ctx, width, height, initial_nodes)?;
         let shadow = ShadowMapPass::new(&ctx, &geometry, &uniforms, settings.shadow_map_size)?;
-        let strands = strands::StrandPass::new(&ctx, &geometry, &uniforms, &shadow, &pool)?;
+        let reach = if settings.animate { settings.animation_amplitude * hair.radius } else { 0.0 };
+        let volume_bounds = (hair.bounds_min - glam::Vec3::splat(reach), hair.bounds_max + glam::Vec3::splat(reach));
+        let grid = Self::grid_for(settings, camera, volume_bounds, hair.radius, height);
+        let volume = VolumeResources::new(&ctx, grid)?;
+        let volume_sampler = volume::create_sampler(&ctx)?;
+        let strands = strands::StrandPass::new(&ctx, &geometry, &uniforms, &shadow, &pool, &volume, volume_sampler)?;
         let resolve = ResolvePass::new(&ctx, &targets, &uniforms, &pool)?;
         let composite = composite::CompositePass::new(&ctx, &targets)?;
-        let profiler = Profiler::new(&ctx, 16)?;
+        let voxelize = VoxelizePass::new(&ctx, &geometry, &uniforms, &volume)?;
+        let transmittance = TransmittancePass::new(&ctx, &uniforms, &volume, volume_sampler)?;
+        let raymarch = raymarch::RaymarchPass::new(&ctx, &uniforms, &targets, &shadow, &pool, &volume, volume_sampler)?;
+        let animate = if settings.animate {
+            Some(animate::AnimatePass::new(&ctx, hair, &geometry, &uniforms)?)
+        } else {
+            None
+        };
+        let profiler = Profiler::new(&ctx, 24)?;
         let base_thickness = hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
         let scene = SceneInfo {
             center: hair.center,
@@ -140,6 +203,10 @@ impl Renderer {
             base_thickness: if base_thickness > 0.0 { base_thickness } else { 1.0 },
             pool_capacity: 0,
             pool_chunk_nodes: 0,
+            volume: volume.grid,
+            volume_color: mean_color(&hair.colors),
+            lod: 1.0,
+            time: 0.0,
         };
         Ok(Renderer {
             ctx,
@@ -153,6 +220,14 @@ impl Renderer {
             strands,
             resolve,
             composite,
+            volume,
+            volume_sampler,
+            voxelize,
+            transmittance,
+            raymarch,
+            animate,
+            volume_bounds,
+            frame_index: 0,
             profiler,
             states: ResourceStates::default(),
             hints: hints.clone(),
@@ -173,15 +248,26 @@ impl Renderer {
         submission: Submission,
         readback: bool,
     ) -> Result<FrameOutput> {
-        if settings.renderer != RendererKind::Raster {
-            bail!("renderer {:?} is not available yet", settings.renderer);
+        if settings.renderer == RendererKind::Hybrid {
+            bail!("renderer hybrid is not available yet");
+        }
+        if settings.animate && self.animate.is_none() {
+            bail!("animate was off when this renderer was made; make a new renderer to animate");
         }
         if settings.shadow_map_size != self.shadow.size() {
             self.rebuild_shadow_map(settings.shadow_map_size)?;
         }
+        if needs_volume(settings) {
+            let grid = Self::grid_for(settings, camera, self.volume_bounds, self.scene.radius, self.height);
+            if grid != self.volume.grid {
+                self.rebuild_volume(grid)?;
+            }
+        }
+        self.scene.time = self.frame_index as f32 / 60.0;
+        self.frame_index += 1;
         loop {
             let output = self.render_once(settings, camera, submission, readback)?;
-            if !settings.transparency {
+            if !settings.transparency && settings.renderer == RendererKind::Raster {
                 return Ok(output);
             }
             let fragments = output.ppll.map_or(0, |p| p.fragments);
@@ -192,12 +278,69 @@ impl Renderer {
                 old.into_iter().for_each(|raw| self.states.forget_raw(raw));
                 self.strands.bind_pool(&self.ctx, &self.pool);
                 self.resolve.rebind(&self.ctx, &self.pool);
+                self.raymarch.bind_pool(&self.ctx, &self.pool);
             }
             if !again {
                 return Ok(output);
             }
             log::info!("ppll: {fragments} fragments overflowed the pool; grew to {} and rendering again", self.pool.capacity);
         }
+    }
+
+    /// The volume grid for this view (see `volume::choose_resolution`).
+    fn grid_for(settings: &RenderSettings, camera: &Camera, bounds: (glam::Vec3, glam::Vec3), radius: f32, height: u32) -> VolumeGrid {
+        if !needs_volume(settings) {
+            // A placeholder: bound but never read.
+            return VolumeGrid::around(bounds.0, bounds.1, 4);
+        }
+        let distance = (camera.eye - camera.target).length();
+        let resolution = volume::choose_resolution(settings, radius, distance, camera.fov_y, height);
+        VolumeGrid::around(bounds.0, bounds.1, resolution)
+    }
+
+    fn rebuild_volume(&mut self, grid: VolumeGrid) -> Result<()> {
+        unsafe { self.ctx.device.device_wait_idle()? };
+        let volume = VolumeResources::new(&self.ctx, grid)?;
+        let mut old = std::mem::replace(&mut self.volume, volume);
+        for image in [&old.counts, &old.density, &old.tangent, &old.occupancy, &old.transmittance] {
+            self.states.forget_image(image);
+        }
+        self.states.forget_buffer(&old.tangent_sums);
+        self.states.forget_buffer(&old.info);
+        old.destroy(&self.ctx);
+        let (ctx, v, s) = (&self.ctx, &self.volume, self.volume_sampler);
+        self.voxelize.bind_volume(ctx, v);
+        self.transmittance.bind_volume(ctx, v, s);
+        self.strands.bind_volume(ctx, v, s);
+        self.raymarch.bind_volume(ctx, v, s);
+        self.scene.volume = self.volume.grid;
+        Ok(())
+    }
+
+    /// Keep a host-visible copy of the voxel counts after every voxelization (tests, tools).
+    pub fn read_voxel_counts(&mut self, enable: bool) -> Result<()> {
+        if enable && self.volume.counts_readback.is_none() {
+            self.volume.counts_readback = Some(Buffer::new(
+                &self.ctx,
+                "voxel counts readback",
+                self.volume.grid.voxels() * 4,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+            )?);
+        }
+        Ok(())
+    }
+
+    /// The counts of the last voxelization (x fastest), if `read_voxel_counts` is on.
+    pub fn voxel_counts(&self) -> Result<Option<Vec<u32>>> {
+        match &self.volume.counts_readback {
+            Some(b) => Ok(Some(bytemuck::cast_slice(&b.mapped()?[..(self.volume.grid.voxels() * 4) as usize]).to_vec())),
+            None => Ok(None),
+        }
+    }
+
+    pub fn volume_grid(&self) -> VolumeGrid {
+        self.volume.grid
     }
 
     fn rebuild_shadow_map(&mut self, size: u32) -> Result<()> {
@@ -207,6 +350,7 @@ impl Renderer {
         let mut old = std::mem::replace(&mut self.shadow, shadow);
         old.destroy(&self.ctx);
         self.strands.bind_shadow_map(&self.ctx, &self.shadow);
+        self.raymarch.bind_shadow_map(&self.ctx, &self.shadow);
         Ok(())
     }
 
@@ -227,30 +371,55 @@ impl Renderer {
 
         let line_width = drawn_line_width(&ctx, settings);
         let background = settings.background.map(uniforms::srgb_to_linear);
-        let transparent = settings.transparency;
+        let raster = settings.renderer == RendererKind::Raster;
+        let raymarching = settings.renderer == RendererKind::Raymarch;
+        let use_list = raymarching || settings.transparency;
+        let use_volume = needs_volume(settings);
+        if let Some(b) = &self.volume.counts_readback {
+            if b.size != self.volume.grid.voxels() * 4 {
+                let mut old = self.volume.counts_readback.take().unwrap();
+                old.destroy(&ctx);
+                self.read_voxel_counts(true)?;
+            }
+        }
 
         let mut frame = FrameRecorder::new(&ctx, &mut self.profiler, &mut self.states, submission);
+        if let (true, Some(animate)) = (settings.animate, &self.animate) {
+            animate.add(&mut frame, &self.geometry, &self.uniforms)?;
+        }
         if settings.shadows == ShadowMode::Adsm {
             // Two-texel lines: the map stores the first occluder, not coverage, and wider lines
             // leave fewer gaps between strands for the filter taps to fall through.
             let shadow_line = if ctx.wide_lines { 2.0f32.min(ctx.line_width_range[1]) } else { 1.0 };
             self.shadow.add(&mut frame, &self.geometry, &self.uniforms, shadow_line)?;
         }
+        if use_volume {
+            self.voxelize.add(&mut frame, &self.geometry, &self.uniforms, &self.volume, settings.voxelization)?;
+            if settings.shadows == ShadowMode::Volume && settings.transmittance_cache {
+                self.transmittance.add(&mut frame, &self.uniforms, &self.volume)?;
+            }
+        }
         clear::add(&mut frame, &self.targets)?;
-        if transparent {
+        if use_list {
             self.pool.add_clear(&mut frame)?;
         }
-        self.strands.add(
-            &mut frame,
-            &self.targets,
-            &self.geometry,
-            &self.uniforms,
-            &self.shadow,
-            &self.pool,
-            transparent,
-            line_width,
-        )?;
-        if transparent {
+        if raster {
+            self.strands.add(
+                &mut frame,
+                &self.targets,
+                &self.geometry,
+                &self.uniforms,
+                &self.shadow,
+                &self.pool,
+                &self.volume,
+                settings.transparency,
+                line_width,
+            )?;
+        }
+        if raymarching {
+            self.raymarch.add(&mut frame, &self.targets, &self.uniforms, &self.shadow, &self.pool, &self.volume)?;
+        }
+        if use_list {
             self.resolve.add(&mut frame, &self.targets, &self.uniforms, &self.pool)?;
         }
         self.composite.add(&mut frame, &self.targets, background)?;
@@ -261,9 +430,20 @@ impl Renderer {
         }
         let (passes, frame_ms) = frame.finish()?;
 
-        let counters: &[u32] = bytemuck::cast_slice(&self.targets.counters.mapped()?[..8]);
+        let counters: &[u32] = bytemuck::cast_slice(&self.targets.counters.mapped()?[..16]);
         let hair_pixels = counters[0] as u64;
-        let ppll = transparent.then(|| {
+        let volume = use_volume.then(|| {
+            let (rays, samples) = (counters[2] as u64, counters[3] as u64);
+            VolumeStats {
+                resolution: self.volume.grid.dims.to_array(),
+                voxel_size: self.volume.grid.voxel,
+                bytes: self.volume.memory().iter().map(|(_, b)| b).sum(),
+                rays,
+                samples_per_ray: if rays > 0 { samples as f64 / rays as f64 } else { 0.0 },
+                plain_samples_per_ray: self.volume.grid.raymarch_step(0).1,
+            }
+        });
+        let ppll = use_list.then(|| {
             let fragments = counters[1] as u64;
             PpllStats {
                 fragments,
@@ -279,7 +459,7 @@ impl Renderer {
         } else {
             None
         };
-        Ok(FrameOutput { passes, frame_ms, hair_pixels, ppll, pixels })
+        Ok(FrameOutput { passes, frame_ms, hair_pixels, ppll, volume, pixels })
     }
 
     /// GPU memory by resource, in bytes.
@@ -288,6 +468,10 @@ impl Renderer {
         out.extend(self.targets.memory());
         out.extend(self.pool.memory());
         out.extend(self.shadow.memory());
+        out.extend(self.volume.memory());
+        if let Some(a) = &self.animate {
+            out.extend(a.memory());
+        }
         out.push(("frame_uniforms", self.uniforms.size));
         out
     }
@@ -308,6 +492,14 @@ impl Drop for Renderer {
         self.composite.destroy(&ctx);
         self.shadow.destroy(&ctx);
         self.pool.destroy(&ctx);
+        self.voxelize.destroy(&ctx);
+        self.transmittance.destroy(&ctx);
+        self.raymarch.destroy(&ctx);
+        if let Some(a) = &mut self.animate {
+            a.destroy(&ctx);
+        }
+        self.volume.destroy(&ctx);
+        unsafe { ctx.device.destroy_sampler(self.volume_sampler, None) };
         self.profiler.destroy(&ctx);
         self.uniforms.destroy(&ctx);
         self.targets.destroy(&ctx);

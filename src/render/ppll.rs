@@ -60,10 +60,11 @@ impl PpllPool {
             HEADS_FORMAT,
             vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST,
         )?;
+        // [fragments, raymarch rays, raymarch samples, spare]
         let counter = Buffer::new(
             ctx,
             "ppll counter",
-            4,
+            16,
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuOnly,
         )?;
@@ -176,7 +177,7 @@ impl PpllPool {
             let end = vk::ClearColorValue { uint32: [u32::MAX; 4] };
             let range = crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR);
             ctx.device.cmd_clear_color_image(cmd, self.heads.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &end, &[range]);
-            ctx.device.cmd_fill_buffer(cmd, self.counter.raw, 0, 4, 0);
+            ctx.device.cmd_fill_buffer(cmd, self.counter.raw, 0, 16, 0);
         })
     }
 

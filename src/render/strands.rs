@@ -12,6 +12,7 @@ use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
 use super::shadow_map::ShadowMapPass;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
+use super::volume::VolumeResources;
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Pipeline};
 use anyhow::Result;
@@ -45,6 +46,8 @@ impl StrandPass {
         uniforms: &Buffer,
         shadow: &ShadowMapPass,
         pool: &PpllPool,
+        volume: &VolumeResources,
+        sampler: vk::Sampler,
     ) -> Result<StrandPass> {
         use vk::DescriptorType as D;
         use vk::ShaderStageFlags as S;
@@ -56,6 +59,7 @@ impl StrandPass {
             binding(4, D::COMBINED_IMAGE_SAMPLER, S::VERTEX),
         ];
         bindings.extend(PpllPool::bindings(S::FRAGMENT));
+        bindings.extend(VolumeResources::sampled_bindings(S::VERTEX));
         let descriptors = DescriptorSet::new(ctx, &bindings)?;
         descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
@@ -81,6 +85,7 @@ impl StrandPass {
         let transparent = pipeline::graphics(ctx, &desc, layout)?;
         let pass = StrandPass { opaque, transparent, descriptors };
         pass.bind_shadow_map(ctx, shadow);
+        pass.bind_volume(ctx, volume, sampler);
         Ok(pass)
     }
 
@@ -93,6 +98,10 @@ impl StrandPass {
             vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
             shadow.sampler,
         );
+    }
+
+    pub fn bind_volume(&self, ctx: &GpuContext, volume: &VolumeResources, sampler: vk::Sampler) {
+        volume.write_sampled(ctx, &self.descriptors, sampler);
     }
 
     pub fn bind_pool(&self, ctx: &GpuContext, pool: &PpllPool) {
@@ -108,6 +117,7 @@ impl StrandPass {
         uniforms: &Buffer,
         shadow: &ShadowMapPass,
         pool: &PpllPool,
+        volume: &VolumeResources,
         transparent: bool,
         line_width: f32,
     ) -> Result<()> {
@@ -120,6 +130,7 @@ impl StrandPass {
             buffer(&geometry.indices, Use::IndexInput),
             image(&shadow.map, Use::Sampled(Stage::Vertex)),
         ];
+        uses.extend(volume.sampled_uses(Stage::Vertex));
         if transparent {
             uses.push(image(&targets.depth, Use::DepthTest));
             uses.push(image(&pool.heads, Use::StorageWrite(Stage::Fragment)));

@@ -24,6 +24,14 @@ pub struct FrameUniforms {
     pub shadow: Vec4,
     pub flags: UVec4,
     pub pool: UVec4,
+    pub volume_origin: Vec4,
+    pub volume_size: UVec4,
+    pub raymarch: Vec4,
+    pub ao: Vec4,
+    pub volume_flags: UVec4,
+    pub volume_color: Vec4,
+    pub animation: Vec4,
+    pub voxel_scale: Vec4,
 }
 
 /// What the frame knows besides the camera and the settings.
@@ -37,6 +45,14 @@ pub struct SceneInfo {
     /// Linked-list pool capacity and nodes per storage chunk.
     pub pool_capacity: u32,
     pub pool_chunk_nodes: u32,
+    /// The volume's grid (world min corner, voxel size, voxels per axis).
+    pub volume: super::volume::VolumeGrid,
+    /// Linear colour of the raymarched surface (the style's mean colour).
+    pub volume_color: Vec3,
+    /// Volume coverage factor (1 for the raymarcher; the hybrid blends).
+    pub lod: f32,
+    /// Animation clock in seconds.
+    pub time: f32,
 }
 
 /// Resolve a colour/exponent: an explicit setting wins, then the file, then the default.
@@ -61,7 +77,11 @@ impl FrameUniforms {
         let shadow_mode = match settings.shadows {
             ShadowMode::None => 0,
             ShadowMode::Adsm => 1,
+            ShadowMode::Volume => 2,
         };
+        let grid = &scene.volume;
+        let (step_voxels, max_steps) = grid.raymarch_step(settings.raymarch_steps);
+        let volume_tint = settings.hair_color.map(|c| Vec3::from(c).map(srgb_to_linear));
         FrameUniforms {
             view_proj: camera.view_projection(),
             light_view_proj,
@@ -84,6 +104,19 @@ impl FrameUniforms {
             ),
             flags: UVec4::new(settings.antialiasing as u32, shadow_mode, settings.k_buffer, scene.pool_capacity),
             pool: UVec4::new(scene.pool_chunk_nodes.max(1), 0, 0, 0),
+            volume_origin: grid.origin.extend(grid.voxel),
+            volume_size: grid.dims.extend(super::volume::OCCUPANCY_CELL),
+            raymarch: Vec4::new(settings.isosurface, step_voxels, max_steps as f32, settings.volume_shadow_density),
+            ao: Vec4::new(settings.ao_radius, settings.ao_clamp, settings.ao_exponent, settings.ambient_occlusion as u32 as f32),
+            volume_flags: UVec4::new(
+                settings.empty_space_skipping as u32,
+                settings.transmittance_cache as u32,
+                settings.early_termination as u32,
+                (settings.voxelization == crate::settings::Voxelization::Vertices) as u32,
+            ),
+            volume_color: volume_tint.unwrap_or(scene.volume_color).extend(scene.lod),
+            animation: Vec4::new(scene.time, settings.animation_amplitude * scene.radius, settings.animate as u32 as f32, 0.0),
+            voxel_scale: Vec3::splat(64.0 / grid.voxel).extend(0.0),
         }
     }
 }

@@ -1,0 +1,34 @@
+#version 460
+// Wind sway: every vertex moves from its rest position by a displacement that grows with
+// the square of its distance along the strand (roots stay on the scalp) and varies in phase
+// per strand. Tangents are recomputed from the moved neighbours, as preparation does.
+layout(local_size_x = 64) in;
+#include "common/frame.glsl"
+
+layout(set = 0, binding = 1, std430) writeonly buffer Positions { vec4 positions[]; };
+layout(set = 0, binding = 2, std430) writeonly buffer Tangents { vec4 tangents[]; };
+layout(set = 0, binding = 3, std430) readonly buffer Rest { vec4 rest[]; };
+layout(set = 0, binding = 4, std430) readonly buffer Strands { uvec2 strand_of[]; };  // first vertex, count
+layout(push_constant) uniform Push { uint vertices; } push;
+
+vec3 moved(uint v, uint first, uint count) {
+    float s = float(v - first) / float(max(count - 1u, 1u));
+    float phase = float(first) * 0.618034 * 6.2831853;
+    float t = frame.animation.x;
+    vec3 sway = vec3(sin(2.1 * t + phase), 0.0, 0.6 * cos(1.3 * t + 0.5 * phase));
+    return rest[v].xyz + sway * (frame.animation.y * s * s);
+}
+
+void main() {
+    uint v = gl_GlobalInvocationID.x;
+    if (v >= push.vertices) return;
+    uvec2 strand = strand_of[v];
+    uint first = strand.x;
+    uint last = strand.x + strand.y - 1u;
+    vec3 p = moved(v, first, strand.y);
+    vec3 before = v > first ? moved(v - 1u, first, strand.y) : p;
+    vec3 after = v < last ? moved(v + 1u, first, strand.y) : p;
+    vec3 d = after - before;
+    positions[v] = vec4(p, rest[v].w);
+    if (dot(d, d) > 0.0) tangents[v] = vec4(normalize(d), 0.0);
+}

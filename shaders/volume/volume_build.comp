@@ -1,0 +1,35 @@
+#version 460
+// Turn the atomic counts into sampled volumes: density normalized by the busiest voxel, the
+// mean tangent, and a coarse occupancy grid (dilated by one voxel, so that skipping empty
+// cells never skips a sample that trilinear filtering would have seen as non-zero).
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+#include "common/frame.glsl"
+
+layout(set = 0, binding = 4, r32ui) uniform readonly uimage3D voxel_counts;
+layout(set = 0, binding = 5, std430) readonly buffer TangentSums { int tangent_sums[]; };
+layout(set = 0, binding = 6, std430) readonly buffer VolumeInfo { uint max_count; uint elements; } info;
+layout(set = 0, binding = 7, r8) uniform writeonly image3D density_out;
+layout(set = 0, binding = 8, rgba8_snorm) uniform writeonly image3D tangent_out;
+layout(set = 0, binding = 9, r32ui) uniform writeonly uimage3D occupancy;
+
+void main() {
+    uvec3 size = frame.volume_size.xyz;
+    if (any(greaterThanEqual(gl_GlobalInvocationID, size))) return;
+    ivec3 v = ivec3(gl_GlobalInvocationID);
+    uint count = imageLoad(voxel_counts, v).r;
+    float density = info.max_count > 0u ? float(count) / float(info.max_count) : 0.0;
+    imageStore(density_out, v, vec4(density));
+    vec3 tangent = vec3(0.0);
+    if (count > 0u) {
+        uint index = (uint(v.z) * size.y + uint(v.y)) * size.x + uint(v.x);
+        vec3 sum = vec3(tangent_sums[3u * index], tangent_sums[3u * index + 1u], tangent_sums[3u * index + 2u]);
+        tangent = length(sum) > 0.0 ? normalize(sum) : vec3(0.0);
+        int cell = int(frame.volume_size.w);
+        ivec3 cells = (ivec3(size) + cell - 1) / cell;
+        for (int i = 0; i < 8; ++i) {
+            ivec3 corner = v + ivec3(i & 1, (i >> 1) & 1, (i >> 2) & 1) * 2 - 1;
+            imageStore(occupancy, clamp(corner / cell, ivec3(0), cells - 1), uvec4(1u));
+        }
+    }
+    imageStore(tangent_out, v, vec4(tangent, 0.0));
+}

@@ -1,0 +1,32 @@
+// Voxelization helpers shared by both modes: fixed-point voxel coordinates (1/64 voxel)
+// so that the GPU walk and its CPU reference agree exactly.
+layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[]; };
+layout(set = 0, binding = 2, std430) readonly buffer Tangents { vec4 tangents[]; };
+layout(set = 0, binding = 3, std430) readonly buffer Indices { uint indices[]; };
+layout(set = 0, binding = 4, r32ui) uniform coherent uimage3D voxel_counts;
+layout(set = 0, binding = 5, std430) coherent buffer TangentSums { int tangent_sums[]; };
+layout(set = 0, binding = 6, std430) coherent buffer VolumeInfo { uint max_count; uint elements; } info;
+
+const int FIXED_ONE = 64;
+
+ivec3 to_fixed(vec3 world) {
+    vec3 q = floor((world - frame.volume_origin.xyz) * frame.voxel_scale.xyz);
+    ivec3 limit = ivec3(frame.volume_size.xyz) * FIXED_ONE - 1;
+    return clamp(ivec3(q), ivec3(0), limit);
+}
+
+shared uint group_max;
+
+void add_to_voxel(ivec3 v, ivec3 tangent_q, inout uint local_max) {
+    uint before = imageAtomicAdd(voxel_counts, v, 1u);
+    local_max = max(local_max, before + 1u);
+    uvec3 size = frame.volume_size.xyz;
+    uint index = (uint(v.z) * size.y + uint(v.y)) * size.x + uint(v.x);
+    atomicAdd(tangent_sums[3u * index + 0u], tangent_q.x);
+    atomicAdd(tangent_sums[3u * index + 1u], tangent_q.y);
+    atomicAdd(tangent_sums[3u * index + 2u], tangent_q.z);
+}
+
+ivec3 quantize_tangent(vec3 t) {
+    return ivec3(round(clamp(t, -1.0, 1.0) * 127.0));
+}
