@@ -7,7 +7,7 @@ use crate::gpu::{ContextOptions, GpuContext};
 use crate::hair::{self, LoadError};
 use crate::render::camera::Camera;
 use crate::render::{Renderer, Submission};
-use crate::settings::{RenderSettings, RendererKind, SettingError};
+use crate::settings::{RenderSettings, SettingError};
 use crate::stats::{self, LoadStats, Stats};
 use anyhow::{Context as _, Result};
 use std::sync::Arc;
@@ -43,9 +43,6 @@ pub fn settings_from(cli: &Cli) -> Result<RenderSettings> {
 
 pub fn run(cli: &Cli) -> Result<()> {
     let settings = settings_from(cli)?;
-    if settings.renderer == RendererKind::Hybrid {
-        return Err(UsageError("renderer hybrid is not available yet (use raster or raymarch)".into()).into());
-    }
     if cli.input.to_ascii_lowercase().ends_with(".ron") {
         return Err(UsageError(format!("{}: scene files (.ron) are not available yet", cli.input)).into());
     }
@@ -85,7 +82,8 @@ pub fn run(cli: &Cli) -> Result<()> {
 
     let (width, height) = (cli.width, cli.height);
     let aspect = width as f32 / height as f32;
-    let camera = Camera::framing(prepared.center, prepared.radius, cli.camera_distance, &settings, aspect);
+    let (center, radius) = crate::render::framing_sphere(&prepared, &settings);
+    let camera = Camera::framing(center, radius, cli.camera_distance, &settings, aspect);
     let submission = if cli.stats.is_some() { Submission::PerPass } else { Submission::Single };
 
     let mut renderer = Renderer::new(ctx, &prepared, &style.shading, &settings, &camera, width, height)?;
@@ -113,7 +111,7 @@ pub fn run(cli: &Cli) -> Result<()> {
             width,
             height,
             frames: cli.frames,
-            camera_distance: (camera.eye - camera.target).length() / prepared.radius,
+            camera_distance: (camera.eye - camera.target).length() / radius,
             frame_ms: output.frame_ms,
             passes: stats::ordered_ms(&output.passes),
             memory: stats::ordered_bytes(&memory),
@@ -121,6 +119,7 @@ pub fn run(cli: &Cli) -> Result<()> {
             hair_pixels: output.hair_pixels,
             ppll: output.ppll,
             volume: output.volume,
+            lod: output.lod.clone(),
             reference_ppll_bytes: crate::render::ppll::reference_bytes(width, height),
             validation_errors: errors,
             validation_warnings: validation.warnings(),

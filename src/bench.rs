@@ -61,7 +61,8 @@ pub fn run(ctx: &Arc<GpuContext>, cases: &[Case], width: u32, height: u32, warmu
             loaded = Some((case.input.clone(), style, prepared));
         }
         let (_, style, prepared) = loaded.as_ref().unwrap();
-        let camera = Camera::framing(prepared.center, prepared.radius, Some(case.distance), &case.settings, width as f32 / height as f32);
+        let (center, radius) = crate::render::framing_sphere(prepared, &case.settings);
+        let camera = Camera::framing(center, radius, Some(case.distance), &case.settings, width as f32 / height as f32);
         let mut renderer = Renderer::new(ctx.clone(), prepared, &style.shading, &case.settings, &camera, width, height)?;
         let mut per_pass: Vec<(&'static str, Vec<f64>)> = Vec::new();
         let mut totals = Vec::new();
@@ -80,6 +81,7 @@ pub fn run(ctx: &Arc<GpuContext>, cases: &[Case], width: u32, height: u32, warmu
             last = Some(out);
         }
         let last = last.expect("at least one frame");
+        eprintln!("  {}: {:.1} ms per frame", case.label, median(&mut totals.clone()));
         let memory = renderer.memory();
         let ppll_bytes = memory.iter().filter(|(n, _)| n.starts_with("ppll")).map(|(_, b)| b).sum();
         rows.push(Row {

@@ -24,6 +24,75 @@ pub enum ShadowMode {
     Volume,
 }
 
+/// What the hybrid's level of detail follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LodMode {
+    /// Camera distance in bounding radii.
+    Distance,
+    /// The hair's size on screen (as the distance at which it would cover as much of the
+    /// view's height with a 45° field of view), whatever units, resolution or field of view.
+    Coverage,
+}
+
+impl SettingValue for LodMode {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "distance" => Ok(LodMode::Distance),
+            "coverage" => Ok(LodMode::Coverage),
+            _ => Err(format!("expected distance or coverage, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            LodMode::Distance => "distance",
+            LodMode::Coverage => "coverage",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "distance|coverage"
+    }
+}
+
+/// What the shading shows (the reference's "Reflection Model" modes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShadingMode {
+    /// Kajiya-Kay × shadows × ambient occlusion.
+    KajiyaKay,
+    /// White × shadows × ambient occlusion.
+    Occlusion,
+    /// White × shadows.
+    Shadows,
+    /// White × ambient occlusion.
+    Ao,
+}
+
+impl SettingValue for ShadingMode {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().replace('-', "_").as_str() {
+            "kajiya_kay" => Ok(ShadingMode::KajiyaKay),
+            "occlusion" => Ok(ShadingMode::Occlusion),
+            "shadows" => Ok(ShadingMode::Shadows),
+            "ao" => Ok(ShadingMode::Ao),
+            _ => Err(format!("expected kajiya_kay, occlusion, shadows or ao, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            ShadingMode::KajiyaKay => "kajiya_kay",
+            ShadingMode::Occlusion => "occlusion",
+            ShadingMode::Shadows => "shadows",
+            ShadingMode::Ao => "ao",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "kajiya_kay|occlusion|shadows|ao"
+    }
+}
+
 /// How strands are voxelized.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -251,8 +320,18 @@ macro_rules! render_settings {
 }
 
 render_settings! {
-    /// Which renderer draws the hair (raymarch and hybrid come with the volume and LOD work).
+    /// Which renderer draws the hair: strands, the volume, or both by level of detail.
     renderer: RendererKind = RendererKind::Raster,
+    /// Hybrid: below this distance (bounding radii) the hair is pure strands.
+    lod_near: f32 = 2.0,
+    /// Hybrid: beyond this distance (bounding radii) the hair is pure volume.
+    lod_far: f32 = 8.0,
+    /// Hybrid: what the level follows (distance, or size on screen).
+    lod_mode: LodMode = LodMode::Distance,
+    /// Hybrid: switch per pixel with an ordered dither instead of cross-fading.
+    lod_dither: bool = false,
+    /// Copies of the style on a grid (a crowd); each picks its own level of detail.
+    instances: u32 = 1,
     /// Background colour (sRGB).
     background: [f32; 3] = [0.08, 0.08, 0.09],
     /// Hair colour (sRGB); auto takes it from the file or the built-in style.
@@ -275,6 +354,8 @@ render_settings! {
     k_buffer: u32 = 16,
     /// Initial linked-list pool in fragments; 0 estimates it from the projected strands.
     ppll_nodes: u32 = 0,
+    /// What the shading shows: Kajiya-Kay, or white under shadows and/or ambient occlusion.
+    shading: ShadingMode = ShadingMode::KajiyaKay,
     /// Self-shadowing technique.
     shadows: ShadowMode = ShadowMode::Adsm,
     /// Shadow map resolution (square), in texels.
@@ -377,6 +458,12 @@ impl RenderSettings {
         }
         if !(self.shadow_stride > 0.0 && self.shadow_stride <= 64.0) {
             return fail("shadow_stride", "must lie in (0, 64]");
+        }
+        if !(self.lod_near >= 0.0 && self.lod_far > self.lod_near) {
+            return fail("lod_far", "lod_near must be at least 0 and lod_far greater than lod_near");
+        }
+        if !(1..=4096).contains(&self.instances) {
+            return fail("instances", "must lie between 1 and 4096");
         }
         if self.volume_resolution > 1024 || (self.volume_resolution != 0 && self.volume_resolution < 4) {
             return fail("volume_resolution", "must be 0 (automatic) or between 4 and 1024");

@@ -33,6 +33,8 @@ pub struct Stats {
     pub ppll: Option<crate::render::PpllStats>,
     /// Volume figures (null when no pass used the volume): resolution, bytes, samples per ray.
     pub volume: Option<crate::render::VolumeStats>,
+    /// Hybrid level of detail: each instance's level and how many each path drew.
+    pub lod: crate::render::LodStats,
     /// What the reference would allocate for its fixed pool at this size (32 nodes/pixel).
     pub reference_ppll_bytes: u64,
     pub validation_errors: u32,

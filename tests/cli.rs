@@ -57,7 +57,7 @@ fn bad_input_is_a_one_line_error_with_exit_code_2() {
     assert_user_error(&vkhr(&["--headless", "builtin:nope"]), "builtin:nope");
     assert_user_error(&vkhr(&["--headless", "--set", "nonsense=1"]), "nonsense");
     assert_user_error(&vkhr(&["--headless", "--set", "fov=abc"]), "fov");
-    assert_user_error(&vkhr(&["--headless", "--renderer", "raymarch"]), "not available yet");
+    assert_user_error(&vkhr(&["--headless", "--renderer", "sideways"]), "sideways");
     assert_user_error(&vkhr(&["--headless", "scene.ron"]), "scene.ron");
     assert_user_error(&vkhr(&["--headless", "--gpu", "no-such-gpu-name"]), "no-such-gpu-name");
     assert_eq!(vkhr(&["--width", "0"]).status.code(), Some(2));

@@ -2,8 +2,10 @@
 // The volume's box, 36 vertices from gl_VertexIndex (no buffers). The pipeline culls front
 // faces, so every covered pixel gets one fragment, from outside the box or inside it.
 #include "common/frame.glsl"
+#include "common/instances.glsl"
 
 layout(location = 0) out vec3 world_position;
+layout(location = 1) flat out vec4 instance;  // offset, level
 
 const int FACES[36] = int[36](
     0, 2, 1, 1, 2, 3,   4, 5, 6, 5, 7, 6,   0, 1, 4, 1, 5, 4,
@@ -13,6 +15,7 @@ void main() {
     int corner = FACES[gl_VertexIndex];
     vec3 unit = vec3(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
     vec3 extent = frame.volume_origin.w * vec3(frame.volume_size.xyz);
-    world_position = frame.volume_origin.xyz + unit * extent;
+    instance = instances[gl_InstanceIndex];
+    world_position = frame.volume_origin.xyz + unit * extent + instance.xyz;
     gl_Position = frame.view_proj * vec4(world_position, 1.0);
 }

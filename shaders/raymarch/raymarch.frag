@@ -9,13 +9,12 @@ layout(early_fragment_tests) in;
 #include "common/kajiya_kay.glsl"
 #include "ppll/ppll.glsl"
 #include "volume/sample_volume.glsl"
-
-layout(set = 0, binding = 4) uniform sampler2D shadow_map;
-#include "common/adsm.glsl"
+#include "common/instances.glsl"
 layout(set = 0, binding = 19) uniform usampler3D occupancy;
 layout(set = 0, binding = 20) uniform sampler2D scene_depth;
 
 layout(location = 0) in vec3 world_position;
+layout(location = 1) flat in vec4 instance;
 
 vec2 box_hit(vec3 origin, vec3 dir, vec3 lo, vec3 hi) {
     vec3 inv = 1.0 / dir;
@@ -26,16 +25,23 @@ vec2 box_hit(vec3 origin, vec3 dir, vec3 lo, vec3 hi) {
     return vec2(max(max(near.x, near.y), near.z), min(min(far.x, far.y), far.z));
 }
 
-float projected_depth(vec3 world) {
-    vec4 clip = frame.view_proj * vec4(world, 1.0);
+// The march runs in the style's own space; `offset` places this instance in the world.
+vec3 offset;
+
+float projected_depth(vec3 local) {
+    vec4 clip = frame.view_proj * vec4(local + offset, 1.0);
     return clip.z / clip.w;
 }
 
 void main() {
     vec3 size = vec3(frame.volume_size.xyz);
     float voxel = frame.volume_origin.w;
-    vec3 eye = frame.eye.xyz;
-    vec3 dir = normalize(world_position - eye);
+    offset = instance.xyz;
+    float level = instance.w;
+    bool dithered = frame.pool.y != 0u;
+    if (dithered && lod_dither_threshold(ivec2(gl_FragCoord.xy)) >= level) discard;
+    vec3 eye = frame.eye.xyz - offset;
+    vec3 dir = normalize(world_position - frame.eye.xyz);
     vec2 hit = box_hit(eye, dir, frame.volume_origin.xyz, frame.volume_origin.xyz + size * voxel);
     float t_start = max(hit.x, 0.0);
     if (hit.y <= t_start) discard;
@@ -102,15 +108,12 @@ void main() {
     tangent = dot(tangent, tangent) > 1e-8 ? normalize(tangent) : vec3(0.0, 1.0, 0.0);
     vec3 color = kajiya_kay(frame.volume_color.rgb, frame.light_intensity.rgb, frame.shading.x,
                             tangent, frame.light_direction.xyz, dir);
-    if (frame.flags.y == SHADOWS_ADSM) {
-        color *= adsm_visibility(point, frame.shading.z);
-    } else if (frame.flags.y == SHADOWS_VOLUME) {
-        color *= volume_visibility(point, frame.shading.z);
-    }
-    if (frame.ao.w > 0.5) {
-        color *= local_ambient_occlusion(point);
-    }
-    float coverage = alpha * frame.volume_color.w;
+    // The volume shadows itself whatever the strands use (as the reference's raymarcher):
+    // raymarching needs no shadow map.
+    float shadow = frame.flags.y != SHADOWS_NONE ? volume_visibility(point, frame.shading.z) : 1.0;
+    float ao = frame.ao.w > 0.5 ? local_ambient_occlusion(point) : 1.0;
+    color = apply_shading_mode(color, shadow, ao);
+    float coverage = dithered ? alpha : alpha * level;
     if (coverage < 0.5 / 255.0) discard;
     ppll_insert(ivec2(gl_FragCoord.xy), vec4(color, coverage), projected_depth(point));
 }

@@ -1,12 +1,14 @@
 // What a strand fragment looks like: Kajiya-Kay colour, self-shadowing (from the vertex
 // stage), and the line-coverage alpha. Shared by the opaque and the linked-list fragment shaders.
 #include "common/kajiya_kay.glsl"
+#include "common/instances.glsl"
 
 layout(location = 0) in vec3 world_position;
 layout(location = 1) in vec3 world_tangent;
 layout(location = 2) in vec4 base_color;
 layout(location = 3) in float thickness;
-layout(location = 4) in float light_visibility;  // ADSM, evaluated per vertex
+layout(location = 4) in vec2 light_visibility;  // shadow and AO, evaluated per vertex
+layout(location = 5) flat in float strand_level;
 
 // Fraction of this pixel covered by a line of `width` pixels through the projected strand
 // centre: a box filter across the line, exact for thin (sub-pixel) and wide lines alike.
@@ -30,6 +32,12 @@ float line_coverage(float width) {
 // of opacity `strand_alpha` before coverage and tip fade.
 vec4 strand_fragment(float strand_alpha) {
     float alpha = base_color.a * strand_alpha * thickness;
+    // Hybrid: the strands fade out as the volume fades in (or give it the dithered pixels).
+    if (frame.pool.y != 0u) {
+        if (lod_dither_threshold(ivec2(gl_FragCoord.xy)) < strand_level) return vec4(0.0);
+    } else {
+        alpha *= 1.0 - strand_level;
+    }
     if (frame.flags.x != 0u) {
         alpha *= line_coverage(frame.shading.y);
     }
@@ -39,5 +47,5 @@ vec4 strand_fragment(float strand_alpha) {
     vec3 from_eye = normalize(world_position - frame.eye.xyz);
     vec3 color = kajiya_kay(base_color.rgb, frame.light_intensity.rgb, frame.shading.x,
                             tangent, frame.light_direction.xyz, from_eye);
-    return vec4(color * light_visibility, alpha);
+    return vec4(apply_shading_mode(color, light_visibility.x, light_visibility.y), alpha);
 }

@@ -13,21 +13,22 @@ float density_at(vec3 uvw) {
     return textureLod(density_volume, uvw, 0.0).r;
 }
 
-// Light transmittance (1 - alpha)^strands by marching the density towards the light.
-float march_transmittance(vec3 world, float alpha) {
+// Light transmittance (1 - alpha)^strands by marching the density towards the light, with
+// steps of `step` voxels (the integral is scaled to match).
+float march_transmittance(vec3 world, float alpha, float step) {
     vec3 size = vec3(frame.volume_size.xyz);
     vec3 p = (world - frame.volume_origin.xyz) / frame.volume_origin.w;  // voxels
     vec3 dir = frame.light_direction.xyz;
     // Distance to leave the box along the light direction, in voxels.
     vec3 t_exit = max((size - p) / max(dir, vec3(1e-6)), -p / min(dir, vec3(-1e-6)));
     float length_voxels = min(min(t_exit.x, t_exit.y), t_exit.z);
-    int steps = int(ceil(max(length_voxels, 0.0)));
+    int steps = int(ceil(max(length_voxels, 0.0) / step));
     float integral = 0.0;
-    // Start one voxel out so a point does not shadow itself.
+    // Start a step out so a point does not shadow itself.
     for (int i = 1; i <= steps; ++i) {
-        integral += textureLod(density_volume, (p + dir * float(i)) / size, 0.0).r;
+        integral += textureLod(density_volume, (p + dir * (float(i) * step)) / size, 0.0).r;
     }
-    return pow(1.0 - alpha, integral * frame.raymarch.w);
+    return pow(1.0 - alpha, integral * step * frame.raymarch.w);
 }
 
 // Local ambient occlusion (reference: 8 taps at the corners of a cube of half-edge `radius`
@@ -48,5 +49,5 @@ float volume_visibility(vec3 world, float alpha) {
     if (frame.volume_flags.y != 0u) {
         return textureLod(transmittance_volume, volume_uvw(world), 0.0).r;
     }
-    return march_transmittance(world, alpha);
+    return march_transmittance(world, alpha, 1.0);
 }

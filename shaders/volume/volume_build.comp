@@ -6,7 +6,7 @@ layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #include "common/frame.glsl"
 
 layout(set = 0, binding = 4, r32ui) uniform readonly uimage3D voxel_counts;
-layout(set = 0, binding = 5, std430) readonly buffer TangentSums { int tangent_sums[]; };
+layout(set = 0, binding = 5, r32i) uniform readonly iimage3D tangent_sums;
 layout(set = 0, binding = 6, std430) readonly buffer VolumeInfo { uint max_count; uint elements; } info;
 layout(set = 0, binding = 7, r8) uniform writeonly image3D density_out;
 layout(set = 0, binding = 8, rgba8_snorm) uniform writeonly image3D tangent_out;
@@ -21,8 +21,9 @@ void main() {
     imageStore(density_out, v, vec4(density));
     vec3 tangent = vec3(0.0);
     if (count > 0u) {
-        uint index = (uint(v.z) * size.y + uint(v.y)) * size.x + uint(v.x);
-        vec3 sum = vec3(tangent_sums[3u * index], tangent_sums[3u * index + 1u], tangent_sums[3u * index + 2u]);
+        vec3 sum = vec3(imageLoad(tangent_sums, ivec3(3 * v.x, v.y, v.z)).r,
+                        imageLoad(tangent_sums, ivec3(3 * v.x + 1, v.y, v.z)).r,
+                        imageLoad(tangent_sums, ivec3(3 * v.x + 2, v.y, v.z)).r);
         tangent = length(sum) > 0.0 ? normalize(sum) : vec3(0.0);
         int cell = int(frame.volume_size.w);
         ivec3 cells = (ivec3(size) + cell - 1) / cell;

@@ -4,7 +4,8 @@ layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[
 layout(set = 0, binding = 2, std430) readonly buffer Tangents { vec4 tangents[]; };
 layout(set = 0, binding = 3, std430) readonly buffer Indices { uint indices[]; };
 layout(set = 0, binding = 4, r32ui) uniform coherent uimage3D voxel_counts;
-layout(set = 0, binding = 5, std430) coherent buffer TangentSums { int tangent_sums[]; };
+// Tangent sums as three ints per voxel side by side along x (an image: no binding-size limit).
+layout(set = 0, binding = 5, r32i) uniform coherent iimage3D tangent_sums;
 layout(set = 0, binding = 6, std430) coherent buffer VolumeInfo { uint max_count; uint elements; } info;
 
 const int FIXED_ONE = 64;
@@ -20,11 +21,9 @@ shared uint group_max;
 void add_to_voxel(ivec3 v, ivec3 tangent_q, inout uint local_max) {
     uint before = imageAtomicAdd(voxel_counts, v, 1u);
     local_max = max(local_max, before + 1u);
-    uvec3 size = frame.volume_size.xyz;
-    uint index = (uint(v.z) * size.y + uint(v.y)) * size.x + uint(v.x);
-    atomicAdd(tangent_sums[3u * index + 0u], tangent_q.x);
-    atomicAdd(tangent_sums[3u * index + 1u], tangent_q.y);
-    atomicAdd(tangent_sums[3u * index + 2u], tangent_q.z);
+    imageAtomicAdd(tangent_sums, ivec3(3 * v.x + 0, v.y, v.z), tangent_q.x);
+    imageAtomicAdd(tangent_sums, ivec3(3 * v.x + 1, v.y, v.z), tangent_q.y);
+    imageAtomicAdd(tangent_sums, ivec3(3 * v.x + 2, v.y, v.z), tangent_q.z);
 }
 
 ivec3 quantize_tangent(vec3 t) {

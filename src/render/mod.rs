@@ -7,6 +7,7 @@ pub mod clear;
 pub mod composite;
 pub mod geometry;
 pub mod graph;
+pub mod lod;
 pub mod ppll;
 pub mod raymarch;
 pub mod readback;
@@ -63,6 +64,15 @@ pub struct VolumeStats {
     pub plain_samples_per_ray: u32,
 }
 
+/// Level-of-detail figures of a frame: which paths ran for how many instances.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct LodStats {
+    /// Each instance's level (0 strands .. 1 volume).
+    pub levels: Vec<f32>,
+    pub raster_instances: u32,
+    pub volume_instances: u32,
+}
+
 /// What one rendered frame produced.
 #[derive(Clone, Debug)]
 pub struct FrameOutput {
@@ -76,6 +86,7 @@ pub struct FrameOutput {
     pub ppll: Option<PpllStats>,
     /// Volume figures (None when no pass used the volume).
     pub volume: Option<VolumeStats>,
+    pub lod: LodStats,
     /// RGBA8, sRGB, row-major, top row first (when read back).
     pub pixels: Option<Vec<u8>>,
 }
@@ -101,6 +112,11 @@ pub struct Renderer {
     animate: Option<animate::AnimatePass>,
     /// The volume's bounds: the hair's, grown by the animation's reach.
     volume_bounds: (glam::Vec3, glam::Vec3),
+    /// Where the copies of the style stand (one at the origin when `instances` is 1).
+    offsets: Vec<glam::Vec3>,
+    /// This frame's instance lists, host-written each frame.
+    instances: Buffer,
+    hair_radius: f32,
     frame_index: u64,
     profiler: Profiler,
     states: ResourceStates,
@@ -108,9 +124,18 @@ pub struct Renderer {
     scene: SceneInfo,
 }
 
-/// Whether a frame with these settings reads the volume.
+/// Whether a frame with these settings may read the volume.
 pub fn needs_volume(settings: &RenderSettings) -> bool {
     settings.renderer != RendererKind::Raster || settings.shadows == ShadowMode::Volume || settings.ambient_occlusion
+}
+
+/// The sphere a camera should frame for `hair` drawn with these settings (its copies too).
+pub fn framing_sphere(hair: &PreparedHair, settings: &RenderSettings) -> (glam::Vec3, f32) {
+    lod::crowd_sphere(hair.center, hair.radius, &lod::instance_offsets(settings.instances, hair.radius))
+}
+
+fn instance_buffer(ctx: &GpuContext, count: usize) -> Result<Buffer> {
+    Buffer::new(ctx, "instances", (2 * count.max(1) * 16) as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::CpuToGpu)
 }
 
 /// The linear mean of the style's (sRGB, packed) vertex colours.
@@ -167,6 +192,8 @@ impl Renderer {
             MemoryLocation::CpuToGpu,
         )?;
         let initial_nodes = match settings.ppll_nodes {
+            // The raymarcher leaves at most one fragment per pixel.
+            0 if settings.renderer == RendererKind::Raymarch => width as u64 * height as u64,
             0 => ppll::estimate_fragments(
                 &hair.positions,
                 &hair.indices,
@@ -178,18 +205,20 @@ impl Renderer {
             n => n as u64,
         };
         let pool = PpllPool::new(&ctx, width, height, initial_nodes)?;
-        let shadow = ShadowMapPass::new(&ctx, &geometry, &uniforms, settings.shadow_map_size)?;
+        let offsets = lod::instance_offsets(settings.instances, hair.radius);
+        let instances = instance_buffer(&ctx, offsets.len())?;
+        let shadow = ShadowMapPass::new(&ctx, &geometry, &uniforms, &instances, settings.shadow_map_size)?;
         let reach = if settings.animate { settings.animation_amplitude * hair.radius } else { 0.0 };
         let volume_bounds = (hair.bounds_min - glam::Vec3::splat(reach), hair.bounds_max + glam::Vec3::splat(reach));
         let grid = Self::grid_for(settings, camera, volume_bounds, hair.radius, height);
         let volume = VolumeResources::new(&ctx, grid)?;
         let volume_sampler = volume::create_sampler(&ctx)?;
-        let strands = strands::StrandPass::new(&ctx, &geometry, &uniforms, &shadow, &pool, &volume, volume_sampler)?;
+        let strands = strands::StrandPass::new(&ctx, &geometry, &uniforms, &instances, &shadow, &pool, &volume, volume_sampler)?;
         let resolve = ResolvePass::new(&ctx, &targets, &uniforms, &pool)?;
         let composite = composite::CompositePass::new(&ctx, &targets)?;
         let voxelize = VoxelizePass::new(&ctx, &geometry, &uniforms, &volume)?;
         let transmittance = TransmittancePass::new(&ctx, &uniforms, &volume, volume_sampler)?;
-        let raymarch = raymarch::RaymarchPass::new(&ctx, &uniforms, &targets, &shadow, &pool, &volume, volume_sampler)?;
+        let raymarch = raymarch::RaymarchPass::new(&ctx, &uniforms, &targets, &instances, &pool, &volume, volume_sampler)?;
         let animate = if settings.animate {
             Some(animate::AnimatePass::new(&ctx, hair, &geometry, &uniforms)?)
         } else {
@@ -197,15 +226,16 @@ impl Renderer {
         };
         let profiler = Profiler::new(&ctx, 24)?;
         let base_thickness = hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
+        let (crowd_center, crowd_radius) = lod::crowd_sphere(hair.center, hair.radius, &offsets);
         let scene = SceneInfo {
-            center: hair.center,
-            radius: hair.radius,
+            center: crowd_center,
+            radius: crowd_radius,
+            hair_radius: hair.radius,
             base_thickness: if base_thickness > 0.0 { base_thickness } else { 1.0 },
             pool_capacity: 0,
             pool_chunk_nodes: 0,
             volume: volume.grid,
             volume_color: mean_color(&hair.colors),
-            lod: 1.0,
             time: 0.0,
         };
         Ok(Renderer {
@@ -227,6 +257,9 @@ impl Renderer {
             raymarch,
             animate,
             volume_bounds,
+            offsets,
+            instances,
+            hair_radius: hair.radius,
             frame_index: 0,
             profiler,
             states: ResourceStates::default(),
@@ -248,8 +281,8 @@ impl Renderer {
         submission: Submission,
         readback: bool,
     ) -> Result<FrameOutput> {
-        if settings.renderer == RendererKind::Hybrid {
-            bail!("renderer hybrid is not available yet");
+        if settings.instances as usize != self.offsets.len() {
+            self.rebuild_instances(settings.instances)?;
         }
         if settings.animate && self.animate.is_none() {
             bail!("animate was off when this renderer was made; make a new renderer to animate");
@@ -258,7 +291,7 @@ impl Renderer {
             self.rebuild_shadow_map(settings.shadow_map_size)?;
         }
         if needs_volume(settings) {
-            let grid = Self::grid_for(settings, camera, self.volume_bounds, self.scene.radius, self.height);
+            let grid = Self::grid_for(settings, camera, self.volume_bounds, self.hair_radius, self.height);
             if grid != self.volume.grid {
                 self.rebuild_volume(grid)?;
             }
@@ -267,7 +300,7 @@ impl Renderer {
         self.frame_index += 1;
         loop {
             let output = self.render_once(settings, camera, submission, readback)?;
-            if !settings.transparency && settings.renderer == RendererKind::Raster {
+            if output.ppll.is_none() {
                 return Ok(output);
             }
             let fragments = output.ppll.map_or(0, |p| p.fragments);
@@ -287,6 +320,22 @@ impl Renderer {
         }
     }
 
+    fn rebuild_instances(&mut self, count: u32) -> Result<()> {
+        unsafe { self.ctx.device.device_wait_idle()? };
+        self.offsets = lod::instance_offsets(count, self.hair_radius);
+        let buffer = instance_buffer(&self.ctx, self.offsets.len())?;
+        self.states.forget_buffer(&self.instances);
+        let mut old = std::mem::replace(&mut self.instances, buffer);
+        old.destroy(&self.ctx);
+        self.strands.bind_instances(&self.ctx, &self.instances);
+        self.shadow.bind_instances(&self.ctx, &self.instances);
+        self.raymarch.bind_instances(&self.ctx, &self.instances);
+        let (c, r) = lod::crowd_sphere(self.scene.center, self.hair_radius, &self.offsets);
+        self.scene.center = c;
+        self.scene.radius = r;
+        Ok(())
+    }
+
     /// The volume grid for this view (see `volume::choose_resolution`).
     fn grid_for(settings: &RenderSettings, camera: &Camera, bounds: (glam::Vec3, glam::Vec3), radius: f32, height: u32) -> VolumeGrid {
         if !needs_volume(settings) {
@@ -302,10 +351,9 @@ impl Renderer {
         unsafe { self.ctx.device.device_wait_idle()? };
         let volume = VolumeResources::new(&self.ctx, grid)?;
         let mut old = std::mem::replace(&mut self.volume, volume);
-        for image in [&old.counts, &old.density, &old.tangent, &old.occupancy, &old.transmittance] {
+        for image in [&old.counts, &old.tangent_sums, &old.density, &old.tangent, &old.occupancy, &old.transmittance] {
             self.states.forget_image(image);
         }
-        self.states.forget_buffer(&old.tangent_sums);
         self.states.forget_buffer(&old.info);
         old.destroy(&self.ctx);
         let (ctx, v, s) = (&self.ctx, &self.volume, self.volume_sampler);
@@ -345,12 +393,11 @@ impl Renderer {
 
     fn rebuild_shadow_map(&mut self, size: u32) -> Result<()> {
         unsafe { self.ctx.device.device_wait_idle()? };
-        let shadow = ShadowMapPass::new(&self.ctx, &self.geometry, &self.uniforms, size)?;
+        let shadow = ShadowMapPass::new(&self.ctx, &self.geometry, &self.uniforms, &self.instances, size)?;
         self.states.forget_image(&self.shadow.map);
         let mut old = std::mem::replace(&mut self.shadow, shadow);
         old.destroy(&self.ctx);
         self.strands.bind_shadow_map(&self.ctx, &self.shadow);
-        self.raymarch.bind_shadow_map(&self.ctx, &self.shadow);
         Ok(())
     }
 
@@ -371,10 +418,16 @@ impl Renderer {
 
         let line_width = drawn_line_width(&ctx, settings);
         let background = settings.background.map(uniforms::srgb_to_linear);
-        let raster = settings.renderer == RendererKind::Raster;
-        let raymarching = settings.renderer == RendererKind::Raymarch;
+        // Each instance's level decides which paths run: nothing is drawn twice for nothing.
+        let hair_center = self.scene.center;
+        let lists = lod::instance_lists(settings, camera.eye, hair_center, self.hair_radius, camera.fov_y, &self.offsets);
+        let n = lists.entries.len();
+        self.instances.mapped_mut()?[..n * 16].copy_from_slice(bytemuck::cast_slice(&lists.entries));
+        let raster = lists.raster > 0;
+        let raymarching = lists.volume > 0;
         let use_list = raymarching || settings.transparency;
-        let use_volume = needs_volume(settings);
+        let use_volume = raymarching || (raster && (settings.shadows == ShadowMode::Volume || settings.ambient_occlusion));
+        let volume_shadows = (raster && settings.shadows == ShadowMode::Volume) || (raymarching && settings.shadows != ShadowMode::None);
         if let Some(b) = &self.volume.counts_readback {
             if b.size != self.volume.grid.voxels() * 4 {
                 let mut old = self.volume.counts_readback.take().unwrap();
@@ -387,15 +440,15 @@ impl Renderer {
         if let (true, Some(animate)) = (settings.animate, &self.animate) {
             animate.add(&mut frame, &self.geometry, &self.uniforms)?;
         }
-        if settings.shadows == ShadowMode::Adsm {
+        if settings.shadows == ShadowMode::Adsm && raster {
             // Two-texel lines: the map stores the first occluder, not coverage, and wider lines
             // leave fewer gaps between strands for the filter taps to fall through.
             let shadow_line = if ctx.wide_lines { 2.0f32.min(ctx.line_width_range[1]) } else { 1.0 };
-            self.shadow.add(&mut frame, &self.geometry, &self.uniforms, shadow_line)?;
+            self.shadow.add(&mut frame, &self.geometry, &self.uniforms, (&self.instances, n as u32), shadow_line)?;
         }
         if use_volume {
             self.voxelize.add(&mut frame, &self.geometry, &self.uniforms, &self.volume, settings.voxelization)?;
-            if settings.shadows == ShadowMode::Volume && settings.transmittance_cache {
+            if volume_shadows && settings.transmittance_cache {
                 self.transmittance.add(&mut frame, &self.uniforms, &self.volume)?;
             }
         }
@@ -409,6 +462,7 @@ impl Renderer {
                 &self.targets,
                 &self.geometry,
                 &self.uniforms,
+                (&self.instances, lists.raster),
                 &self.shadow,
                 &self.pool,
                 &self.volume,
@@ -417,7 +471,7 @@ impl Renderer {
             )?;
         }
         if raymarching {
-            self.raymarch.add(&mut frame, &self.targets, &self.uniforms, &self.shadow, &self.pool, &self.volume)?;
+            self.raymarch.add(&mut frame, &self.targets, &self.uniforms, (&self.instances, lists.raster, lists.volume), &self.pool, &self.volume)?;
         }
         if use_list {
             self.resolve.add(&mut frame, &self.targets, &self.uniforms, &self.pool)?;
@@ -459,7 +513,8 @@ impl Renderer {
         } else {
             None
         };
-        Ok(FrameOutput { passes, frame_ms, hair_pixels, ppll, volume, pixels })
+        let lod = LodStats { levels: lists.levels, raster_instances: lists.raster, volume_instances: lists.volume };
+        Ok(FrameOutput { passes, frame_ms, hair_pixels, ppll, volume, lod, pixels })
     }
 
     /// GPU memory by resource, in bytes.
@@ -502,6 +557,7 @@ impl Drop for Renderer {
         unsafe { ctx.device.destroy_sampler(self.volume_sampler, None) };
         self.profiler.destroy(&ctx);
         self.uniforms.destroy(&ctx);
+        self.instances.destroy(&ctx);
         self.targets.destroy(&ctx);
         self.geometry.destroy(&ctx);
     }

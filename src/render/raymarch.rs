@@ -2,12 +2,11 @@
 //! isosurface, shaded with the strands' Kajiya-Kay and the voxel tangent; the surface goes
 //! into the linked list with its depth, so it sorts with strands (the hybrid cross-fade).
 //!
-//! Reads: frame uniforms, density / tangent / transmittance / occupancy volumes, shadow map,
+//! Reads: frame uniforms, instances, density / tangent / transmittance / occupancy volumes,
 //! scene depth. Writes: the PPLL.
 
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
-use super::shadow_map::ShadowMapPass;
 use super::targets::Targets;
 use super::volume::VolumeResources;
 use crate::gpu::pipeline::{self, GraphicsDesc};
@@ -25,7 +24,7 @@ impl RaymarchPass {
         ctx: &GpuContext,
         uniforms: &Buffer,
         targets: &Targets,
-        shadow: &ShadowMapPass,
+        instances: &Buffer,
         pool: &PpllPool,
         volume: &VolumeResources,
         sampler: vk::Sampler,
@@ -34,7 +33,7 @@ impl RaymarchPass {
         use vk::ShaderStageFlags as S;
         let mut bindings = vec![
             binding(0, D::UNIFORM_BUFFER, S::VERTEX | S::FRAGMENT),
-            binding(4, D::COMBINED_IMAGE_SAMPLER, S::FRAGMENT),
+            binding(21, D::STORAGE_BUFFER, S::VERTEX | S::FRAGMENT),
             binding(19, D::COMBINED_IMAGE_SAMPLER, S::FRAGMENT),
             binding(20, D::COMBINED_IMAGE_SAMPLER, S::FRAGMENT),
         ];
@@ -42,13 +41,14 @@ impl RaymarchPass {
         bindings.extend(VolumeResources::sampled_bindings(S::FRAGMENT));
         let descriptors = DescriptorSet::new(ctx, &bindings)?;
         descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
         descriptors.write_image(
             ctx,
             20,
             D::COMBINED_IMAGE_SAMPLER,
             targets.depth.view,
             vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            shadow.sampler,
+            ctx.nearest_sampler,
         );
         let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
         let desc = GraphicsDesc {
@@ -63,21 +63,13 @@ impl RaymarchPass {
         };
         let pipeline = pipeline::graphics_culled(ctx, &desc, layout, vk::CullModeFlags::FRONT)?;
         let pass = RaymarchPass { pipeline, descriptors };
-        pass.bind_shadow_map(ctx, shadow);
         pass.bind_pool(ctx, pool);
         pass.bind_volume(ctx, volume, sampler);
         Ok(pass)
     }
 
-    pub fn bind_shadow_map(&self, ctx: &GpuContext, shadow: &ShadowMapPass) {
-        self.descriptors.write_image(
-            ctx,
-            4,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            shadow.map.view,
-            vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            shadow.sampler,
-        );
+    pub fn bind_instances(&self, ctx: &GpuContext, instances: &Buffer) {
+        self.descriptors.write_buffer(ctx, 21, vk::DescriptorType::STORAGE_BUFFER, instances);
     }
 
     pub fn bind_pool(&self, ctx: &GpuContext, pool: &PpllPool) {
@@ -102,14 +94,16 @@ impl RaymarchPass {
         frame: &mut FrameRecorder,
         targets: &Targets,
         uniforms: &Buffer,
-        shadow: &ShadowMapPass,
+        instances: (&Buffer, u32, u32),
         pool: &PpllPool,
         volume: &VolumeResources,
     ) -> Result<()> {
+        let (instance_buffer, first, count) = instances;
         let mut uses = vec![
             buffer(uniforms, Use::Uniform(Stage::Vertex)),
             buffer(uniforms, Use::Uniform(Stage::Fragment)),
-            image(&shadow.map, Use::Sampled(Stage::Fragment)),
+            buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
+            buffer(instance_buffer, Use::StorageRead(Stage::Fragment)),
             image(&volume.occupancy, Use::Sampled(Stage::Fragment)),
             image(&targets.depth, Use::Sampled(Stage::Fragment)),
             image(&pool.heads, Use::StorageWrite(Stage::Fragment)),
@@ -127,7 +121,7 @@ impl RaymarchPass {
             super::strands::set_viewport(device, cmd, extent);
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
             device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.layout, 0, &[self.descriptors.set], &[]);
-            device.cmd_draw(cmd, 36, 1, 0, 0);
+            device.cmd_draw(cmd, 36, count, 0, first);
             device.cmd_end_rendering(cmd);
         })
     }

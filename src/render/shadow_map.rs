@@ -19,12 +19,16 @@ pub struct ShadowMapPass {
 }
 
 impl ShadowMapPass {
-    pub fn new(ctx: &GpuContext, geometry: &HairGeometry, uniforms: &Buffer, size: u32) -> Result<ShadowMapPass> {
+    pub fn new(ctx: &GpuContext, geometry: &HairGeometry, uniforms: &Buffer, instances: &Buffer, size: u32) -> Result<ShadowMapPass> {
         use vk::DescriptorType as D;
         use vk::ShaderStageFlags as S;
-        let descriptors = DescriptorSet::new(ctx, &[binding(0, D::UNIFORM_BUFFER, S::VERTEX), binding(1, D::STORAGE_BUFFER, S::VERTEX)])?;
+        let descriptors = DescriptorSet::new(
+            ctx,
+            &[binding(0, D::UNIFORM_BUFFER, S::VERTEX), binding(1, D::STORAGE_BUFFER, S::VERTEX), binding(21, D::STORAGE_BUFFER, S::VERTEX)],
+        )?;
         descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
+        descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
         let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
         let pipeline = pipeline::graphics(
             ctx,
@@ -66,8 +70,21 @@ impl ShadowMapPass {
         self.map.extent.width
     }
 
-    pub fn add(&self, frame: &mut FrameRecorder, geometry: &HairGeometry, uniforms: &Buffer, line_width: f32) -> Result<()> {
+    pub fn bind_instances(&self, ctx: &GpuContext, instances: &Buffer) {
+        self.descriptors.write_buffer(ctx, 21, vk::DescriptorType::STORAGE_BUFFER, instances);
+    }
+
+    pub fn add(
+        &self,
+        frame: &mut FrameRecorder,
+        geometry: &HairGeometry,
+        uniforms: &Buffer,
+        instances: (&Buffer, u32),
+        line_width: f32,
+    ) -> Result<()> {
+        let (instance_buffer, instance_count) = instances;
         let uses = [
+            buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
             buffer(uniforms, Use::Uniform(Stage::Vertex)),
             buffer(&geometry.positions, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.indices, Use::IndexInput),
@@ -92,7 +109,7 @@ impl ShadowMapPass {
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
             device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.layout, 0, &[self.descriptors.set], &[]);
             device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-            device.cmd_draw_indexed(cmd, geometry.index_count, 1, 0, 0, 0);
+            device.cmd_draw_indexed(cmd, geometry.index_count, instance_count, 0, 0, 0);
             device.cmd_end_rendering(cmd);
         })
     }

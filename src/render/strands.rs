@@ -44,6 +44,7 @@ impl StrandPass {
         ctx: &GpuContext,
         geometry: &HairGeometry,
         uniforms: &Buffer,
+        instances: &Buffer,
         shadow: &ShadowMapPass,
         pool: &PpllPool,
         volume: &VolumeResources,
@@ -57,6 +58,7 @@ impl StrandPass {
             binding(2, D::STORAGE_BUFFER, S::VERTEX),
             binding(3, D::STORAGE_BUFFER, S::VERTEX),
             binding(4, D::COMBINED_IMAGE_SAMPLER, S::VERTEX),
+            binding(21, D::STORAGE_BUFFER, S::VERTEX),
         ];
         bindings.extend(PpllPool::bindings(S::FRAGMENT));
         bindings.extend(VolumeResources::sampled_bindings(S::VERTEX));
@@ -65,6 +67,7 @@ impl StrandPass {
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);
         descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &geometry.colors);
+        descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
         pool.write_descriptors(ctx, &descriptors);
         let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
         let mut desc = GraphicsDesc {
@@ -100,6 +103,10 @@ impl StrandPass {
         );
     }
 
+    pub fn bind_instances(&self, ctx: &GpuContext, instances: &Buffer) {
+        self.descriptors.write_buffer(ctx, 21, vk::DescriptorType::STORAGE_BUFFER, instances);
+    }
+
     pub fn bind_volume(&self, ctx: &GpuContext, volume: &VolumeResources, sampler: vk::Sampler) {
         volume.write_sampled(ctx, &self.descriptors, sampler);
     }
@@ -115,13 +122,16 @@ impl StrandPass {
         targets: &Targets,
         geometry: &HairGeometry,
         uniforms: &Buffer,
+        instances: (&Buffer, u32),
         shadow: &ShadowMapPass,
         pool: &PpllPool,
         volume: &VolumeResources,
         transparent: bool,
         line_width: f32,
     ) -> Result<()> {
+        let (instance_buffer, instance_count) = instances;
         let mut uses = vec![
+            buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
             buffer(uniforms, Use::Uniform(Stage::Vertex)),
             buffer(uniforms, Use::Uniform(Stage::Fragment)),
             buffer(&geometry.positions, Use::StorageRead(Stage::Vertex)),
@@ -171,7 +181,7 @@ impl StrandPass {
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
             device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[self.descriptors.set], &[]);
             device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-            device.cmd_draw_indexed(cmd, geometry.index_count, 1, 0, 0, 0);
+            device.cmd_draw_indexed(cmd, geometry.index_count, instance_count, 0, 0, 0);
             device.cmd_end_rendering(cmd);
         })
     }

@@ -37,9 +37,11 @@ pub struct FrameUniforms {
 /// What the frame knows besides the camera and the settings.
 #[derive(Clone, Copy, Debug)]
 pub struct SceneInfo {
-    /// Bounding sphere of the hair.
+    /// Bounding sphere of the hair and its copies (the light's view covers it).
     pub center: Vec3,
     pub radius: f32,
+    /// Bounding radius of one copy of the hair.
+    pub hair_radius: f32,
     /// The thickness at which a strand is fully opaque (the style's largest).
     pub base_thickness: f32,
     /// Linked-list pool capacity and nodes per storage chunk.
@@ -49,8 +51,6 @@ pub struct SceneInfo {
     pub volume: super::volume::VolumeGrid,
     /// Linear colour of the raymarched surface (the style's mean colour).
     pub volume_color: Vec3,
-    /// Volume coverage factor (1 for the raymarcher; the hybrid blends).
-    pub lod: f32,
     /// Animation clock in seconds.
     pub time: f32,
 }
@@ -103,7 +103,7 @@ impl FrameUniforms {
                 settings.shadow_stride,
             ),
             flags: UVec4::new(settings.antialiasing as u32, shadow_mode, settings.k_buffer, scene.pool_capacity),
-            pool: UVec4::new(scene.pool_chunk_nodes.max(1), 0, 0, 0),
+            pool: UVec4::new(scene.pool_chunk_nodes.max(1), settings.lod_dither as u32, 0, 0),
             volume_origin: grid.origin.extend(grid.voxel),
             volume_size: grid.dims.extend(super::volume::OCCUPANCY_CELL),
             raymarch: Vec4::new(settings.isosurface, step_voxels, max_steps as f32, settings.volume_shadow_density),
@@ -114,8 +114,13 @@ impl FrameUniforms {
                 settings.early_termination as u32,
                 (settings.voxelization == crate::settings::Voxelization::Vertices) as u32,
             ),
-            volume_color: volume_tint.unwrap_or(scene.volume_color).extend(scene.lod),
-            animation: Vec4::new(scene.time, settings.animation_amplitude * scene.radius, settings.animate as u32 as f32, 0.0),
+            volume_color: volume_tint.unwrap_or(scene.volume_color).extend(1.0),
+            animation: Vec4::new(
+                scene.time,
+                settings.animation_amplitude * scene.hair_radius,
+                settings.animate as u32 as f32,
+                settings.shading as u32 as f32,
+            ),
             voxel_scale: Vec3::splat(64.0 / grid.voxel).extend(0.0),
         }
     }

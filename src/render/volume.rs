@@ -1,7 +1,7 @@
 //! The volume path's data: per-frame voxelization of the strands into a density volume
 //! (strands per voxel, integer atomics) and a tangent volume (quantized sum, mean on read),
 //! normalized into sampled volumes with a coarse occupancy grid for empty-space skipping;
-//! and the light-transmittance volume (once per voxel per frame).
+//! and the light-transmittance volume (once per cell of 2³ or 4³ voxels per frame).
 //!
 //! voxelize reads: frame uniforms, hair positions / tangents / indices.
 //!           writes: counts, tangent sums, info (cleared first), density, tangent, occupancy.
@@ -19,6 +19,12 @@ use gpu_allocator::MemoryLocation;
 
 /// Voxels per side of an occupancy cell.
 pub const OCCUPANCY_CELL: u32 = 8;
+/// Density voxels per side of a transmittance cell: 2, or 4 for volumes over 128 voxels
+/// along a side, so that a march per cell costs less than a march per shaded pixel
+/// (cells³ × cell-steps against pixels × voxel-steps) while shadows stay smooth.
+pub fn transmittance_cell(dims: UVec3) -> u32 {
+    if dims.max_element() > 128 { 4 } else { 2 }
+}
 /// Largest automatic resolution along the longest side (the reference's fixed size).
 pub const MAX_AUTO_RESOLUTION: u32 = 256;
 pub const MIN_AUTO_RESOLUTION: u32 = 16;
@@ -134,7 +140,7 @@ pub fn cpu_voxel_counts(grid: &VolumeGrid, positions: &[[f32; 4]], indices: &[u3
 pub struct VolumeResources {
     pub grid: VolumeGrid,
     pub counts: Image,
-    pub tangent_sums: Buffer,
+    pub tangent_sums: Image,
     pub info: Buffer,
     pub density: Image,
     pub tangent: Image,
@@ -158,13 +164,8 @@ impl VolumeResources {
         let sampled = vk::ImageUsageFlags::SAMPLED;
         let transfer = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC;
         let counts = volume_image(ctx, "voxel counts", grid.dims, vk::Format::R32_UINT, storage | transfer)?;
-        let tangent_sums = Buffer::new(
-            ctx,
-            "voxel tangent sums",
-            grid.voxels() * 12,
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuOnly,
-        )?;
+        let sums_dims = UVec3::new(grid.dims.x * 3, grid.dims.y, grid.dims.z);
+        let tangent_sums = volume_image(ctx, "voxel tangent sums", sums_dims, vk::Format::R32_SINT, storage | transfer)?;
         let info = Buffer::new(
             ctx,
             "volume info",
@@ -176,15 +177,16 @@ impl VolumeResources {
         let tangent = volume_image(ctx, "tangent volume", grid.dims, vk::Format::R8G8B8A8_SNORM, storage | sampled)?;
         let cells = grid.dims.map(|d| d.div_ceil(OCCUPANCY_CELL));
         let occupancy = volume_image(ctx, "occupancy", cells, vk::Format::R32_UINT, storage | sampled | transfer)?;
-        let half = grid.dims.map(|d| d.div_ceil(2).max(2));
-        let transmittance = volume_image(ctx, "transmittance volume", half, vk::Format::R8_UNORM, storage | sampled)?;
+        let cell = transmittance_cell(grid.dims);
+        let cells = grid.dims.map(|d| d.div_ceil(cell).max(2));
+        let transmittance = volume_image(ctx, "transmittance volume", cells, vk::Format::R8_UNORM, storage | sampled)?;
         Ok(VolumeResources { grid, counts, tangent_sums, info, density, tangent, occupancy, transmittance, counts_readback: None })
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
         vec![
             ("voxel_counts", self.counts.bytes),
-            ("voxel_tangent_sums", self.tangent_sums.size),
+            ("voxel_tangent_sums", self.tangent_sums.bytes),
             ("density_volume", self.density.bytes),
             ("tangent_volume", self.tangent.bytes),
             ("occupancy", self.occupancy.bytes),
@@ -193,10 +195,16 @@ impl VolumeResources {
     }
 
     pub fn destroy(&mut self, ctx: &GpuContext) {
-        for image in [&mut self.counts, &mut self.density, &mut self.tangent, &mut self.occupancy, &mut self.transmittance] {
+        for image in [
+            &mut self.counts,
+            &mut self.tangent_sums,
+            &mut self.density,
+            &mut self.tangent,
+            &mut self.occupancy,
+            &mut self.transmittance,
+        ] {
             image.destroy(ctx);
         }
-        self.tangent_sums.destroy(ctx);
         self.info.destroy(ctx);
         if let Some(b) = &mut self.counts_readback {
             b.destroy(ctx);
@@ -263,7 +271,7 @@ impl VoxelizePass {
                 binding(2, D::STORAGE_BUFFER, c),
                 binding(3, D::STORAGE_BUFFER, c),
                 binding(4, D::STORAGE_IMAGE, c),
-                binding(5, D::STORAGE_BUFFER, c),
+                binding(5, D::STORAGE_IMAGE, c),
                 binding(6, D::STORAGE_BUFFER, c),
                 binding(7, D::STORAGE_IMAGE, c),
                 binding(8, D::STORAGE_IMAGE, c),
@@ -288,7 +296,7 @@ impl VoxelizePass {
         let g = vk::ImageLayout::GENERAL;
         let s = &self.descriptors;
         s.write_image(ctx, 4, D::STORAGE_IMAGE, volume.counts.view, g, vk::Sampler::null());
-        s.write_buffer(ctx, 5, D::STORAGE_BUFFER, &volume.tangent_sums);
+        s.write_image(ctx, 5, D::STORAGE_IMAGE, volume.tangent_sums.view, g, vk::Sampler::null());
         s.write_buffer(ctx, 6, D::STORAGE_BUFFER, &volume.info);
         s.write_image(ctx, 7, D::STORAGE_IMAGE, volume.density.view, g, vk::Sampler::null());
         s.write_image(ctx, 8, D::STORAGE_IMAGE, volume.tangent.view, g, vk::Sampler::null());
@@ -313,7 +321,7 @@ impl VoxelizePass {
             &[
                 image(&volume.counts, Use::TransferDst),
                 image(&volume.occupancy, Use::TransferDst),
-                buffer(&volume.tangent_sums, Use::TransferDst),
+                image(&volume.tangent_sums, Use::TransferDst),
                 buffer(&volume.info, Use::TransferDst),
             ],
             |ctx, cmd| unsafe {
@@ -322,7 +330,7 @@ impl VoxelizePass {
                 let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
                 ctx.device.cmd_clear_color_image(cmd, volume.counts.raw, dst, &zero, &[range]);
                 ctx.device.cmd_clear_color_image(cmd, volume.occupancy.raw, dst, &zero, &[range]);
-                ctx.device.cmd_fill_buffer(cmd, volume.tangent_sums.raw, 0, vk::WHOLE_SIZE, 0);
+                ctx.device.cmd_clear_color_image(cmd, volume.tangent_sums.raw, dst, &zero, &[range]);
                 ctx.device.cmd_fill_buffer(cmd, volume.info.raw, 0, 4, 0);
                 ctx.device.cmd_update_buffer(cmd, volume.info.raw, 4, bytemuck::bytes_of(&elements));
             },
@@ -338,7 +346,7 @@ impl VoxelizePass {
                 buffer(&geometry.tangents, Use::StorageRead(Stage::Compute)),
                 buffer(&geometry.indices, Use::StorageRead(Stage::Compute)),
                 image(&volume.counts, Use::StorageWrite(Stage::Compute)),
-                buffer(&volume.tangent_sums, Use::StorageWrite(Stage::Compute)),
+                image(&volume.tangent_sums, Use::StorageWrite(Stage::Compute)),
                 buffer(&volume.info, Use::StorageWrite(Stage::Compute)),
             ],
             |ctx, cmd| unsafe {
@@ -352,7 +360,7 @@ impl VoxelizePass {
         frame.step(
             &[
                 image(&volume.counts, Use::StorageRead(Stage::Compute)),
-                buffer(&volume.tangent_sums, Use::StorageRead(Stage::Compute)),
+                image(&volume.tangent_sums, Use::StorageRead(Stage::Compute)),
                 buffer(&volume.info, Use::StorageRead(Stage::Compute)),
                 image(&volume.density, Use::StorageWrite(Stage::Compute)),
                 image(&volume.tangent, Use::StorageWrite(Stage::Compute)),
@@ -388,7 +396,7 @@ impl VoxelizePass {
     }
 }
 
-/// transmittance: (1 - alpha)^strands towards the light, once per (half-resolution) voxel.
+/// transmittance: (1 - alpha)^strands towards the light, once per 2³- or 4³-voxel cell.
 pub struct TransmittancePass {
     pipeline: Pipeline,
     descriptors: DescriptorSet,

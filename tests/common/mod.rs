@@ -59,11 +59,13 @@ pub fn render_many(
     let mut results = Vec::new();
     {
         let aspect = width as f32 / height as f32;
-        let first = Camera::framing(prepared.center, prepared.radius, distance_radii, &settings[0], aspect);
+        let (center, radius) = vkhr::render::framing_sphere(&prepared, &settings[0]);
+        let first = Camera::framing(center, radius, distance_radii, &settings[0], aspect);
         let mut renderer =
             Renderer::new(ctx, &prepared, &style.shading, &settings[0], &first, width, height).expect("renderer");
         for s in settings {
-            let camera = Camera::framing(prepared.center, prepared.radius, distance_radii, s, aspect);
+            let (center, radius) = vkhr::render::framing_sphere(&prepared, s);
+            let camera = Camera::framing(center, radius, distance_radii, s, aspect);
             let output = renderer.render(s, &camera, Submission::PerPass, true).expect("frame");
             let pixels = output.pixels.clone().unwrap();
             results.push(Rendered { output, pixels, width, height, camera, prepared: prepared.clone() });

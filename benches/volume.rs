@@ -1,0 +1,69 @@
+//! Volume path benchmark: voxelize, raymarch and raster per-pass GPU times at a near and a
+//! far distance for the TressFX ponytail and bear, and the speed-up of the raymarcher over
+//! the rasterizer at each, measured in one run (the paper: about 2x near, 5x far on a GPU).
+//!
+//! `cargo bench --bench volume` (VKHR_BENCH_SIZE=WxH, VKHR_BENCH_FRAMES=N). Writes
+//! `target/bench-volume.csv`.
+
+use std::sync::Arc;
+use vkhr::bench::{self, Case, Row};
+use vkhr::gpu::{ContextOptions, GpuContext};
+use vkhr::settings::RenderSettings;
+
+fn settings(assignments: &[&str]) -> RenderSettings {
+    let mut s = RenderSettings::default();
+    for a in assignments {
+        s.apply(a).expect("valid setting");
+    }
+    s
+}
+
+fn main() -> anyhow::Result<()> {
+    let (width, height) = std::env::var("VKHR_BENCH_SIZE")
+        .ok()
+        .and_then(|s| s.split_once('x').and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?))))
+        .unwrap_or((1280, 720));
+    let frames = std::env::var("VKHR_BENCH_FRAMES").ok().and_then(|s| s.parse().ok()).unwrap_or(3);
+    let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/tressfx");
+    let mut inputs: Vec<(&str, String)> = [("ponytail", "ponytail/ponytail.tfxproj"), ("bear", "bear/bear.tfxproj")]
+        .into_iter()
+        .map(|(n, f)| (n, format!("{assets}/{f}")))
+        .filter(|(_, p)| std::path::Path::new(p).exists())
+        .collect();
+    if inputs.is_empty() {
+        eprintln!("volume bench: {assets} is missing; using builtin:straight");
+        inputs.push(("straight", "builtin:straight".into()));
+    }
+    let raster = settings(&[]);
+    let raymarch = settings(&["renderer=raymarch", "shadows=volume"]);
+    let mut cases = Vec::new();
+    for (name, input) in &inputs {
+        for (where_, distance) in [("near", 2.0), ("far", 8.0)] {
+            for (method, s) in [("raster", &raster), ("raymarch", &raymarch)] {
+                cases.push(Case { label: format!("{name} {where_} {method}"), input: input.clone(), settings: s.clone(), distance });
+            }
+        }
+    }
+    let ctx = Arc::new(GpuContext::new(&ContextOptions::default().with_env())?);
+    eprintln!("volume bench on {} at {width}x{height}, {frames} frames after 1 warm-up", ctx.device_name);
+    let rows = bench::run(&ctx, &cases, width, height, 1, frames)?;
+    print!("{}", bench::table(&rows));
+    println!();
+    println!("{:<18} {:>12} {:>12} {:>9} {:>14}", "case", "raster ms", "raymarch ms", "speed-up", "voxelize share");
+    for pair in rows.chunks(2) {
+        let [r, m]: &[Row; 2] = pair.try_into().expect("raster and raymarch rows");
+        let voxelize = m.passes.iter().find(|(n, _)| *n == "voxelize").map_or(0.0, |(_, ms)| *ms);
+        println!(
+            "{:<18} {:>12.1} {:>12.1} {:>8.2}x {:>13.1}%",
+            r.case.label.trim_end_matches(" raster"),
+            r.frame_ms,
+            m.frame_ms,
+            r.frame_ms / m.frame_ms,
+            100.0 * voxelize / m.frame_ms
+        );
+    }
+    std::fs::create_dir_all("target")?;
+    std::fs::write("target/bench-volume.csv", bench::csv(&rows))?;
+    eprintln!("wrote target/bench-volume.csv");
+    Ok(())
+}

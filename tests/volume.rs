@@ -1,0 +1,275 @@
+//! The volume path on lavapipe: GPU voxelization against a CPU reference, gaps, the
+//! raymarcher's optimizations against the plain march, raymarch vs raster far away, ambient
+//! occlusion, and per-frame voxelization of animated hair.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use std::sync::Arc;
+use vkhr::hair::{self, prepare::prepare, HairStyle};
+use vkhr::render::camera::Camera;
+use vkhr::render::volume::{cpu_voxel_counts, VolumeGrid};
+use vkhr::render::{Renderer, Submission};
+use vkhr::settings::{RenderSettings, Voxelization};
+
+fn settings(assignments: &[&str]) -> RenderSettings {
+    let mut s = RenderSettings::default();
+    for a in assignments {
+        s.apply(a).unwrap_or_else(|e| panic!("{e}"));
+    }
+    s
+}
+
+/// Frames of `style` with the given settings, each with its image and (if asked) the
+/// voxel counts of that frame; validation checked at the end.
+struct Frame {
+    pixels: Vec<u8>,
+    counts: Option<Vec<u32>>,
+    grid: VolumeGrid,
+    output: vkhr::render::FrameOutput,
+}
+
+fn frames(style: &HairStyle, list: &[RenderSettings], w: u32, h: u32, distance: Option<f32>, counts: bool) -> Vec<Frame> {
+    let ctx = context();
+    let validation = ctx.validation.clone();
+    let prepared = prepare(style);
+    let mut out = Vec::new();
+    {
+        let aspect = w as f32 / h as f32;
+        let camera0 = Camera::framing(prepared.center, prepared.radius, distance, &list[0], aspect);
+        let mut renderer = Renderer::new(Arc::clone(&ctx), &prepared, &style.shading, &list[0], &camera0, w, h).unwrap();
+        renderer.read_voxel_counts(counts).unwrap();
+        for s in list {
+            let camera = Camera::framing(prepared.center, prepared.radius, distance, s, aspect);
+            let output = renderer.render(s, &camera, Submission::PerPass, true).unwrap();
+            out.push(Frame {
+                pixels: output.pixels.clone().unwrap(),
+                counts: renderer.voxel_counts().unwrap(),
+                grid: renderer.volume_grid(),
+                output,
+            });
+        }
+    }
+    drop(ctx);
+    assert_no_validation_errors(&validation);
+    out
+}
+
+/// A few hundred random short strands in a small box (deterministic).
+fn random_strands(count: usize, points: usize, seed: u64) -> HairStyle {
+    let mut state = seed;
+    let mut next = move || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((state >> 40) as f32) / (1u64 << 24) as f32
+    };
+    let mut segs = Vec::new();
+    for _ in 0..count {
+        let start = Vec3::new(next(), next(), next()) * 4.0;
+        let mut p = start;
+        let mut line = vec![p];
+        for _ in 1..points {
+            p += (Vec3::new(next(), next(), next()) - 0.5) * 0.9;
+            line.push(p);
+        }
+        segs.push(line);
+    }
+    let mut style = segments_style(&[]);
+    for line in segs {
+        style.strand_segments.push(line.len() as u32 - 1);
+        style.points.extend(line);
+    }
+    style.colors = None;
+    style
+}
+
+#[test]
+fn gpu_voxelization_equals_the_cpu_reference_in_both_modes() {
+    let style = random_strands(300, 6, 7);
+    let prepared = prepare(&style);
+    for mode in [Voxelization::Segments, Voxelization::Vertices] {
+        let name = vkhr::settings::SettingValue::show_setting(&mode);
+        let s = settings(&["renderer=raymarch", "volume_resolution=24", &format!("voxelization={name}")]);
+        let f = frames(&style, &[s], 96, 64, None, true).pop().unwrap();
+        let gpu = f.counts.unwrap();
+        let cpu = cpu_voxel_counts(&f.grid, &prepared.positions, &prepared.indices, mode);
+        assert_eq!(gpu.len(), cpu.len());
+        let total: u64 = cpu.iter().map(|&c| c as u64).sum();
+        let expected_total = match mode {
+            Voxelization::Vertices => prepared.positions.len() as u64,
+            Voxelization::Segments => total,
+        };
+        assert_eq!(total, expected_total);
+        let differing = gpu.iter().zip(&cpu).filter(|(a, b)| a != b).count();
+        assert_eq!(differing, 0, "{name}: {differing} voxels differ from the CPU reference (of {})", cpu.len());
+        assert!(total > 300, "{name}: too few voxel visits ({total}) to mean anything");
+    }
+}
+
+#[test]
+fn long_segments_leave_no_gaps_with_segments_and_gaps_with_vertices() {
+    // Ten long straight strands of two points each: each spans many voxels.
+    let lines: Vec<_> = (0..10)
+        .map(|i| {
+            let a = Vec3::new(0.0, i as f32 * 0.37, (i % 3) as f32);
+            let b = a + Vec3::new(8.0, 1.3, 2.0 - (i % 4) as f32);
+            (a, b, Vec3::splat(0.5))
+        })
+        .collect();
+    let style = segments_style(&lines);
+    let mut empty = Vec::new();
+    for mode in ["segments", "vertices"] {
+        let s = settings(&["renderer=raymarch", "volume_resolution=32", &format!("voxelization={mode}")]);
+        let f = frames(&style, &[s], 64, 48, None, true).pop().unwrap();
+        let counts = f.counts.unwrap();
+        let g = f.grid;
+        let mut gaps = 0;
+        for &(a, b, _) in &lines {
+            // Points every tenth of a voxel along the strand.
+            let n = ((b - a).length() / g.voxel * 10.0) as usize;
+            for k in 0..=n {
+                let p = a.lerp(b, k as f32 / n as f32);
+                let v = g.to_fixed(p).map(|c| (c >> 6) as u32);
+                let i = ((v[2] * g.dims.y + v[1]) * g.dims.x + v[0]) as usize;
+                if counts[i] == 0 {
+                    gaps += 1;
+                }
+            }
+        }
+        empty.push(gaps);
+    }
+    assert_eq!(empty[0], 0, "segment voxelization left {} empty samples along strands", empty[0]);
+    assert!(empty[1] > 100, "vertex voxelization left only {} gaps", empty[1]);
+}
+
+fn mae(a: &[u8], b: &[u8]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.len() as f64
+}
+
+fn max_diff(a: &[u8], b: &[u8]) -> u8 {
+    a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
+}
+
+#[test]
+fn raymarch_optimizations_stay_within_bounds_of_the_plain_march() {
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    let base = ["renderer=raymarch", "shadows=volume"];
+    let with = |extra: &[&str]| settings(&[&base[..], extra].concat());
+    let list = [
+        with(&[]),
+        with(&["empty_space_skipping=off"]),
+        with(&["early_termination=off"]),
+        with(&["transmittance_cache=off"]),
+        with(&["empty_space_skipping=off", "early_termination=off", "transmittance_cache=off"]),
+    ];
+    let f = frames(&style, &list, 160, 90, None, false);
+    let plain = &f[4];
+    // Skipping and early exit keep the samples on the same lattice: identical images.
+    assert_eq!(max_diff(&f[1].pixels, &f[0].pixels), 0, "empty-space skipping changed the image");
+    assert_eq!(max_diff(&f[2].pixels, &f[0].pixels), 0, "early termination changed the image");
+    // The transmittance volume is a trilinear cache of the per-pixel march at one value per
+    // 2³ (or 4³) voxels: it blurs shadow edges over a few voxels. Bound: mean error under half
+    // an 8-bit step, 99% of the channels within 12 steps, none beyond 64.
+    let e = mae(&f[0].pixels, &plain.pixels);
+    let m = max_diff(&f[0].pixels, &plain.pixels);
+    let mut diffs: Vec<u8> = f[0].pixels.iter().zip(&plain.pixels).map(|(a, b)| a.abs_diff(*b)).collect();
+    diffs.sort_unstable();
+    let p99 = diffs[diffs.len() * 99 / 100];
+    eprintln!("transmittance cache vs per-pixel march: MAE {e:.3}, p99 {p99}, max {m}");
+    assert!(e < 0.5 && p99 <= 12 && m <= 64, "optimized vs plain: MAE {e:.3}, p99 {p99}, max {m}");
+    // And they do less work: fewer samples per ray than the plain march.
+    let fast = f[0].output.volume.unwrap();
+    let slow = plain.output.volume.unwrap();
+    assert!(fast.samples_per_ray * 2.0 < slow.samples_per_ray, "{fast:?} vs {slow:?}");
+}
+
+#[test]
+fn far_away_the_raymarched_hair_agrees_with_the_rasterized_hair() {
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    let common = ["shadows=volume", "ambient_occlusion=off", "hair_color=0.6,0.45,0.3"];
+    let raster = settings(&common);
+    let march = settings(&[&common[..], &["renderer=raymarch"]].concat());
+    let f = frames(&style, &[raster.clone(), march], 320, 180, Some(8.0), false);
+    let bg = background_u8(&raster);
+    let (mut sum, mut both, mut only_one) = (0.0, 0usize, 0usize);
+    for (a, b) in f[0].pixels.chunks_exact(4).zip(f[1].pixels.chunks_exact(4)) {
+        let (ha, hb) = (a[..3] != bg, b[..3] != bg);
+        if ha && hb {
+            both += 1;
+            sum += (0..3).map(|c| (a[c] as f64 - b[c] as f64).abs()).sum::<f64>() / 3.0;
+        } else if ha != hb {
+            only_one += 1;
+        }
+    }
+    assert!(both > 200, "the silhouettes hardly overlap ({both} pixels)");
+    let mean = sum / both as f64;
+    // Far away a pixel covers many strands: both methods show their average; the bound
+    // allows for the isosurface shading one mean tangent where strands shade many.
+    assert!(mean < 20.0, "mean difference inside the silhouette {mean:.2} (8-bit)");
+    assert!((only_one as f64) < 0.5 * both as f64, "silhouettes disagree: {only_one} vs {both}");
+}
+
+/// A broom: roots packed in a small disc (dense), tips fanned out eight times wider (sparse).
+fn broom(strands: usize) -> HairStyle {
+    let mut style = segments_style(&[]);
+    for i in 0..strands {
+        // A sunflower spiral fills the disc evenly and deterministically.
+        let r = (i as f32 / strands as f32).sqrt() * 0.5;
+        let a = i as f32 * 2.399_963;
+        let root = Vec3::new(r * a.cos(), 0.0, r * a.sin());
+        let tip = Vec3::new(root.x * 8.0, -6.0, root.z * 8.0);
+        style.strand_segments.push(6);
+        style.points.extend((0..7).map(|k| root.lerp(tip, k as f32 / 6.0)));
+    }
+    style.colors = None;
+    style
+}
+
+#[test]
+fn ambient_occlusion_darkens_the_dense_interior_more_than_the_sparse_surface() {
+    let style = broom(3000);
+    let base = ["shading=ao", "transparency=off", "antialiasing=off", "camera_yaw=0", "camera_pitch=0", "shadows=none"];
+    let on = settings(&base);
+    let off = settings(&[&base[..], &["ambient_occlusion=off"]].concat());
+    let (w, h) = (200, 240);
+    let f = frames(&style, &[on.clone(), off], w, h, None, false);
+    let prepared = prepare(&style);
+    let cam = Camera::framing(prepared.center, prepared.radius, None, &on, w as f32 / h as f32);
+    let bg = background_u8(&on);
+    // Mean brightness of hair pixels in the rows where the strands are at height y0..y1.
+    let band = |pixels: &[u8], y0: f32, y1: f32| {
+        let top = cam.project(Vec3::new(0.0, y1, 0.0), w, h).unwrap().y.max(0.0) as u32;
+        let bottom = (cam.project(Vec3::new(0.0, y0, 0.0), w, h).unwrap().y as u32).min(h - 1);
+        let (mut sum, mut n) = (0.0, 0);
+        for y in top..=bottom {
+            for x in 0..w {
+                let p = &pixels[((y * w + x) * 4) as usize..][..3];
+                if p != bg {
+                    sum += p[1] as f64;
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 20, "band {y0}..{y1} has {n} hair pixels");
+        sum / n as f64
+    };
+    let (dense_on, sparse_on) = (band(&f[0].pixels, -1.0, -0.1), band(&f[0].pixels, -5.9, -5.0));
+    let (dense_off, sparse_off) = (band(&f[1].pixels, -1.0, -0.1), band(&f[1].pixels, -5.9, -5.0));
+    assert!(dense_on < sparse_on - 20.0, "with AO: dense {dense_on:.1}, sparse {sparse_on:.1}");
+    assert!((dense_off - sparse_off).abs() < 2.0, "without AO: dense {dense_off:.1}, sparse {sparse_off:.1}");
+}
+
+#[test]
+fn animated_frames_differ_in_volume_and_image() {
+    let (style, _) = hair::load("builtin:curly").unwrap();
+    let animated = settings(&["animate=on", "renderer=raymarch"]);
+    let list: Vec<_> = std::iter::repeat_n(animated, 10).collect();
+    let f = frames(&style, &list, 160, 90, None, true);
+    assert_ne!(f[0].counts, f[9].counts, "the volume did not follow the animation");
+    assert!(mae(&f[0].pixels, &f[9].pixels) > 0.05, "the image did not change");
+    // Still hair stays still.
+    let still = settings(&["renderer=raymarch"]);
+    let g = frames(&style, &[still.clone(), still], 160, 90, None, true);
+    assert_eq!(g[0].counts, g[1].counts);
+    assert!(g[0].pixels == g[1].pixels);
+}
