@@ -19,8 +19,12 @@ float march_transmittance(vec3 world, float alpha, float step) {
     vec3 size = vec3(frame.volume_size.xyz);
     vec3 p = (world - frame.volume_origin.xyz) / frame.volume_origin.w;  // voxels
     vec3 dir = frame.light_direction.xyz;
-    // Distance to leave the box along the light direction, in voxels.
-    vec3 t_exit = max((size - p) / max(dir, vec3(1e-6)), -p / min(dir, vec3(-1e-6)));
+    // Distance to leave the box along the light direction, in voxels: per axis, to the face
+    // the direction points at (an axis the light runs parallel to never ends the march).
+    vec3 t_exit;
+    for (int i = 0; i < 3; ++i) {
+        t_exit[i] = dir[i] > 1e-6 ? (size[i] - p[i]) / dir[i] : dir[i] < -1e-6 ? -p[i] / dir[i] : 1e30;
+    }
     float length_voxels = min(min(t_exit.x, t_exit.y), t_exit.z);
     int steps = int(ceil(max(length_voxels, 0.0) / step));
     float integral = 0.0;
