@@ -12,11 +12,8 @@ use vkhr::gpu::{ContextOptions, GpuContext};
 use vkhr::settings::RenderSettings;
 
 fn main() -> anyhow::Result<()> {
-    let (width, height) = std::env::var("VKHR_BENCH_SIZE")
-        .ok()
-        .and_then(|s| s.split_once('x').and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?))))
-        .unwrap_or((1280, 720));
-    let frames = std::env::var("VKHR_BENCH_FRAMES").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let (width, height) = bench::size_from_env();
+    let frames = bench::frames_from_env(5);
     let ponytail = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/tressfx/ponytail/ponytail.tfxproj");
     let mut inputs = vec![("straight", "builtin:straight".to_string())];
     if std::path::Path::new(ponytail).exists() {

@@ -19,11 +19,8 @@ fn settings(assignments: &[&str]) -> RenderSettings {
 }
 
 fn main() -> anyhow::Result<()> {
-    let (width, height) = std::env::var("VKHR_BENCH_SIZE")
-        .ok()
-        .and_then(|s| s.split_once('x').and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?))))
-        .unwrap_or((1280, 720));
-    let frames = std::env::var("VKHR_BENCH_FRAMES").ok().and_then(|s| s.parse().ok()).unwrap_or(3);
+    let (width, height) = bench::size_from_env();
+    let frames = bench::frames_from_env(3);
     let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/tressfx");
     let mut inputs: Vec<(&str, String)> = [("ponytail", "ponytail/ponytail.tfxproj"), ("bear", "bear/bear.tfxproj")]
         .into_iter()

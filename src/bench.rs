@@ -41,6 +41,19 @@ pub struct Row {
     pub memory_total: u64,
 }
 
+/// View size from `VKHR_BENCH_SIZE=WxH`, else 1280x720.
+pub fn size_from_env() -> (u32, u32) {
+    std::env::var("VKHR_BENCH_SIZE")
+        .ok()
+        .and_then(|s| s.split_once('x').and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?))))
+        .unwrap_or((1280, 720))
+}
+
+/// Measured frames from `VKHR_BENCH_FRAMES`, else `default`.
+pub fn frames_from_env(default: usize) -> usize {
+    std::env::var("VKHR_BENCH_FRAMES").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+}
+
 pub fn median(values: &mut [f64]) -> f64 {
     if values.is_empty() {
         return 0.0;

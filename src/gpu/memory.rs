@@ -7,6 +7,31 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
 
+/// Memory for an object with these requirements; `destroy` runs if allocation fails.
+fn allocate(
+    ctx: &GpuContext,
+    name: &str,
+    requirements: vk::MemoryRequirements,
+    location: MemoryLocation,
+    linear: bool,
+    destroy: impl FnOnce(),
+) -> Result<Allocation> {
+    ctx.allocator
+        .lock()
+        .unwrap()
+        .allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location,
+            linear,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        })
+        .map_err(|e| {
+            destroy();
+            anyhow!("cannot allocate {} bytes for {name}: {e}", requirements.size)
+        })
+}
+
 pub struct Buffer {
     pub raw: vk::Buffer,
     pub size: u64,
@@ -31,21 +56,7 @@ impl Buffer {
             )?
         };
         let requirements = unsafe { device.get_buffer_memory_requirements(raw) };
-        let allocation = ctx
-            .allocator
-            .lock()
-            .unwrap()
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location,
-                linear: true,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|e| {
-                unsafe { device.destroy_buffer(raw, None) };
-                anyhow!("cannot allocate {size} bytes for {name}: {e}")
-            })?;
+        let allocation = allocate(ctx, name, requirements, location, true, || unsafe { device.destroy_buffer(raw, None) })?;
         unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset())? };
         Ok(Buffer { raw, size, name: name.to_string(), allocation: Some(allocation) })
     }
@@ -139,21 +150,8 @@ impl Image {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         let raw = unsafe { device.create_image(&info, None)? };
         let requirements = unsafe { device.get_image_memory_requirements(raw) };
-        let allocation = ctx
-            .allocator
-            .lock()
-            .unwrap()
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location: MemoryLocation::GpuOnly,
-                linear: false,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|e| {
-                unsafe { device.destroy_image(raw, None) };
-                anyhow!("cannot allocate {} bytes for {name}: {e}", requirements.size)
-            })?;
+        let allocation =
+            allocate(ctx, name, requirements, MemoryLocation::GpuOnly, false, || unsafe { device.destroy_image(raw, None) })?;
         unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset())? };
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
