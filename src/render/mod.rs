@@ -292,7 +292,11 @@ impl Renderer {
         }
         if needs_volume(settings) {
             let grid = Self::grid_for(settings, camera, self.volume_bounds, self.hair_radius, self.height);
-            if grid != self.volume.grid {
+            // An automatic resolution changes with every zoom step; rebuilding the volumes
+            // costs more than a frame, so keep them until the voxel size is off by 25%.
+            let ratio = grid.voxel / self.volume.grid.voxel;
+            let close = settings.volume_resolution == 0 && (0.8..1.25).contains(&ratio);
+            if grid != self.volume.grid && !close {
                 self.rebuild_volume(grid)?;
             }
         }
