@@ -199,3 +199,149 @@ pub fn table(rows: &[Row]) -> String {
     }
     out
 }
+
+/// Mean absolute difference of two RGBA8 images, in 8-bit steps (RGB only).
+pub fn image_error(a: &[u8], b: &[u8]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        for c in 0..3 {
+            sum += (pa[c] as f64 - pb[c] as f64).abs();
+            n += 1;
+        }
+    }
+    if n == 0 { 0.0 } else { sum / n as f64 }
+}
+
+/// One point of a speed-against-accuracy sweep.
+#[derive(Clone, Debug)]
+pub struct TradeoffPoint {
+    pub sweep: String,
+    pub value: String,
+    pub frame_ms: f64,
+    /// Mean absolute error against the sweep's reference image (8-bit steps).
+    pub error: f64,
+}
+
+/// Render `input` with each settings variant (median GPU time after warm-up) and measure its
+/// image error against `reference` (rendered the same way).
+pub fn tradeoff(
+    ctx: &Arc<GpuContext>,
+    input: &str,
+    distance: f32,
+    width: u32,
+    height: u32,
+    frames: usize,
+    sweep: &str,
+    reference: &RenderSettings,
+    variants: &[(String, RenderSettings)],
+) -> Result<Vec<TradeoffPoint>> {
+    let (style, _) = hair::load(input)?;
+    let prepared = prepare(&style);
+    let render = |settings: &RenderSettings| -> Result<(f64, Vec<u8>)> {
+        let (center, radius) = crate::render::framing_sphere(&prepared, settings);
+        let camera = Camera::framing(center, radius, Some(distance), settings, width as f32 / height as f32);
+        let mut renderer = Renderer::new(ctx.clone(), &prepared, &style.shading, settings, &camera, width, height)?;
+        let mut times = Vec::new();
+        for _ in 0..1 + frames {
+            times.push(renderer.render(settings, &camera, Submission::PerPass, false)?.frame_ms);
+        }
+        let image = renderer.render(settings, &camera, Submission::Single, true)?.pixels.unwrap_or_default();
+        Ok((median(&mut times[1..].to_vec()), image))
+    };
+    let (_, truth) = render(reference)?;
+    let mut points = Vec::new();
+    for (value, settings) in variants {
+        let (ms, image) = render(settings)?;
+        let error = image_error(&image, &truth);
+        eprintln!("  {sweep} = {value}: {ms:.1} ms, error {error:.3}");
+        points.push(TradeoffPoint { sweep: sweep.into(), value: value.clone(), frame_ms: ms, error });
+    }
+    Ok(points)
+}
+
+pub fn tradeoff_csv(points: &[TradeoffPoint]) -> String {
+    let mut out = String::from("sweep,value,frame_ms,error\n");
+    for p in points {
+        let _ = writeln!(out, "{},{},{:.3},{:.4}", p.sweep, p.value, p.frame_ms, p.error);
+    }
+    out
+}
+
+/// A self-contained SVG chart: GPU frame time (x) against image error (y), one polyline per
+/// sweep, each point labelled with its value.
+pub fn tradeoff_svg(points: &[TradeoffPoint], title: &str) -> String {
+    let (w, h, m) = (720.0, 480.0, 60.0);
+    let max_x = points.iter().map(|p| p.frame_ms).fold(1e-9, f64::max) * 1.08;
+    let max_y = points.iter().map(|p| p.error).fold(1e-9, f64::max) * 1.15;
+    let x = |v: f64| m + v / max_x * (w - 2.0 * m);
+    let y = |v: f64| h - m - v / max_y * (h - 2.0 * m);
+    let colors = ["#d1495b", "#2e86ab", "#3b8b5a", "#e59f2b", "#6c4f9c"];
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n\
+         <rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n\
+         <text x=\"{m}\" y=\"24\" font-size=\"14\">{title}</text>\n\
+         <line x1=\"{m}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/>\n\
+         <line x1=\"{m}\" y1=\"{m}\" x2=\"{m}\" y2=\"{}\" stroke=\"black\"/>\n\
+         <text x=\"{}\" y=\"{}\" text-anchor=\"middle\">GPU frame time (ms)</text>\n\
+         <text x=\"16\" y=\"{}\" transform=\"rotate(-90 16 {})\" text-anchor=\"middle\">mean abs. error (8-bit)</text>\n",
+        h - m,
+        w - m,
+        h - m,
+        h - m,
+        w / 2.0,
+        h - 20.0,
+        h / 2.0,
+        h / 2.0
+    );
+    for i in 0..=4 {
+        let (vx, vy) = (max_x * i as f64 / 4.0, max_y * i as f64 / 4.0);
+        let _ = writeln!(svg, "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">{vx:.0}</text>", x(vx), h - m + 16.0);
+        let _ = writeln!(svg, "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{vy:.2}</text>", m - 6.0, y(vy) + 4.0);
+    }
+    let mut sweeps: Vec<&str> = Vec::new();
+    for p in points {
+        if !sweeps.contains(&p.sweep.as_str()) {
+            sweeps.push(&p.sweep);
+        }
+    }
+    for (i, sweep) in sweeps.iter().enumerate() {
+        let color = colors[i % colors.len()];
+        let series: Vec<&TradeoffPoint> = points.iter().filter(|p| p.sweep == *sweep).collect();
+        let path: Vec<String> = series.iter().map(|p| format!("{:.1},{:.1}", x(p.frame_ms), y(p.error))).collect();
+        let _ = writeln!(svg, "<polyline fill=\"none\" stroke=\"{color}\" stroke-width=\"2\" points=\"{}\"/>", path.join(" "));
+        for p in &series {
+            let (px, py) = (x(p.frame_ms), y(p.error));
+            let _ = writeln!(svg, "<circle cx=\"{px:.1}\" cy=\"{py:.1}\" r=\"4\" fill=\"{color}\"/>");
+            let _ = writeln!(svg, "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{color}\">{}</text>", px + 6.0, py - 6.0, p.value);
+        }
+        let _ = writeln!(svg, "<text x=\"{}\" y=\"{}\" fill=\"{color}\">{sweep}</text>", w - m - 160.0, m + 16.0 * i as f64);
+    }
+    svg.push_str("</svg>\n");
+    svg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn medians_and_image_errors() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
+        let a = [10u8, 20, 30, 255, 0, 0, 0, 255];
+        let b = [13u8, 20, 27, 0, 0, 6, 0, 0];
+        // |3| + |0| + |3| + |0| + |6| + |0| over 6 colour channels; alpha is ignored.
+        assert!((image_error(&a, &b) - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_chart_has_one_line_per_sweep_and_a_point_per_value() {
+        let p = |sweep: &str, value: &str, ms, error| TradeoffPoint { sweep: sweep.into(), value: value.into(), frame_ms: ms, error };
+        let points = [p("k_buffer", "1", 10.0, 1.0), p("k_buffer", "16", 20.0, 0.1), p("steps", "64", 5.0, 0.5)];
+        let svg = tradeoff_svg(&points, "t");
+        assert_eq!(svg.matches("<polyline").count(), 2);
+        assert_eq!(svg.matches("<circle").count(), 3);
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        assert_eq!(tradeoff_csv(&points).lines().count(), 4);
+    }
+}
