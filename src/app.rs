@@ -1,4 +1,4 @@
-//! The program: load, render headless, write what was asked for. Errors are classified so
+//! The program: load, then open the viewer or render headless and write what was asked for. Errors are classified so
 //! that `main` maps them to exit codes (2 for bad input or usage, 1 otherwise).
 
 use crate::cli::Cli;
@@ -71,10 +71,13 @@ pub fn run(cli: &Cli) -> Result<()> {
         return Ok(());
     }
 
-    if !cli.headless {
-        eprintln!("vkhr: the interactive viewer is not available yet; rendering headless");
-    }
     let prepared = hair::prepare::prepare(&style);
+    if !cli.headless && cli.screenshot.is_none() && cli.stats.is_none() {
+        match crate::viewer::event_loop() {
+            Ok(event_loop) => return crate::viewer::run(event_loop, cli, settings, prepared, style.shading.clone()),
+            Err(reason) => eprintln!("vkhr: no display ({reason}); rendering headless"),
+        }
+    }
     let options = ContextOptions { gpu: cli.gpu.clone(), validate: cli.validate, ..Default::default() }.with_env();
     let ctx = Arc::new(GpuContext::new(&options)?);
     let validation = ctx.validation.clone();

@@ -26,9 +26,14 @@ pub struct Cli {
     #[arg(value_name = "INPUT", default_value = "builtin:straight")]
     pub input: String,
 
-    /// Render offscreen, no window (the only mode until the viewer lands).
+    /// Render offscreen, no window. Without it (and without --screenshot, --stats, --export)
+    /// vkhr opens the interactive viewer, or renders headless when there is no display.
     #[arg(long)]
     pub headless: bool,
+
+    /// Viewer: present without waiting for vertical blank (IMMEDIATE or MAILBOX when offered).
+    #[arg(long)]
+    pub no_vsync: bool,
 
     /// Write the last frame to this PNG, then exit.
     #[arg(long, value_name = "PATH.png")]

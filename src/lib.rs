@@ -12,3 +12,4 @@ pub mod image_io;
 pub mod render;
 pub mod settings;
 pub mod stats;
+pub mod viewer;

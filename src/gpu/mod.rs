@@ -13,3 +13,5 @@ pub mod descriptors;
 pub mod pipeline;
 pub use descriptors::{binding, Binding, DescriptorSet};
 pub use pipeline::Pipeline;
+pub mod swapchain;
+pub use swapchain::Swapchain;

@@ -170,6 +170,48 @@ impl ResourceStates {
     }
 }
 
+/// Record into `cmd` the barriers that order `uses` after what `states` knows of, and update
+/// `states`. For command buffers recorded outside a `FrameRecorder` (the viewer's present).
+pub fn record_barriers(ctx: &GpuContext, states: &mut ResourceStates, cmd: vk::CommandBuffer, uses: &[(Resource<'_>, Use)]) {
+    let mut image_barriers = Vec::new();
+    let mut memory_barriers = Vec::new();
+    for (resource, how) in uses {
+        match resource {
+            Resource::Image(img) => {
+                if let Some((ss, sa, ds, da, old, new)) = states.transition(img.raw.as_raw(), true, *how) {
+                    image_barriers.push(
+                        vk::ImageMemoryBarrier2::default()
+                            .src_stage_mask(ss)
+                            .src_access_mask(sa)
+                            .dst_stage_mask(ds)
+                            .dst_access_mask(da)
+                            .old_layout(old)
+                            .new_layout(new)
+                            .image(img.raw)
+                            .subresource_range(crate::gpu::memory::full_range(img.aspect)),
+                    );
+                }
+            }
+            Resource::Buffer(buf) => {
+                if let Some((ss, sa, ds, da, _, _)) = states.transition(buf.raw.as_raw(), false, *how) {
+                    memory_barriers.push(
+                        vk::MemoryBarrier2::default()
+                            .src_stage_mask(ss)
+                            .src_access_mask(sa)
+                            .dst_stage_mask(ds)
+                            .dst_access_mask(da),
+                    );
+                }
+            }
+        }
+    }
+    if !image_barriers.is_empty() || !memory_barriers.is_empty() {
+        let dependency =
+            vk::DependencyInfo::default().image_memory_barriers(&image_barriers).memory_barriers(&memory_barriers);
+        unsafe { ctx.device.cmd_pipeline_barrier2(cmd, &dependency) };
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Submission {
     /// The whole frame in one command buffer (normal frames).
@@ -272,43 +314,7 @@ impl<'a> FrameRecorder<'a> {
     }
 
     fn emit_barriers(&mut self, cmd: vk::CommandBuffer, uses: &[(Resource<'_>, Use)]) {
-        let mut image_barriers = Vec::new();
-        let mut memory_barriers = Vec::new();
-        for (resource, how) in uses {
-            match resource {
-                Resource::Image(img) => {
-                    if let Some((ss, sa, ds, da, old, new)) = self.states.transition(img.raw.as_raw(), true, *how) {
-                        image_barriers.push(
-                            vk::ImageMemoryBarrier2::default()
-                                .src_stage_mask(ss)
-                                .src_access_mask(sa)
-                                .dst_stage_mask(ds)
-                                .dst_access_mask(da)
-                                .old_layout(old)
-                                .new_layout(new)
-                                .image(img.raw)
-                                .subresource_range(crate::gpu::memory::full_range(img.aspect)),
-                        );
-                    }
-                }
-                Resource::Buffer(buf) => {
-                    if let Some((ss, sa, ds, da, _, _)) = self.states.transition(buf.raw.as_raw(), false, *how) {
-                        memory_barriers.push(
-                            vk::MemoryBarrier2::default()
-                                .src_stage_mask(ss)
-                                .src_access_mask(sa)
-                                .dst_stage_mask(ds)
-                                .dst_access_mask(da),
-                        );
-                    }
-                }
-            }
-        }
-        if !image_barriers.is_empty() || !memory_barriers.is_empty() {
-            let dependency =
-                vk::DependencyInfo::default().image_memory_barriers(&image_barriers).memory_barriers(&memory_barriers);
-            unsafe { self.ctx.device.cmd_pipeline_barrier2(cmd, &dependency) };
-        }
+        record_barriers(self.ctx, self.states, cmd, uses);
     }
 
     /// Submit what is left and wait; returns (pass, ms) and the frame's GPU time.

@@ -517,6 +517,15 @@ impl Renderer {
         Ok(FrameOutput { passes, frame_ms, hair_pixels, ppll, volume, lod, pixels })
     }
 
+    /// Record into `cmd` (a command buffer the caller submits, after the last `render`) the
+    /// barrier that makes the output image a transfer source, and return the image and its
+    /// size. The renderer's tracked state follows, so the next frame orders its writes after
+    /// the caller's read (the viewer's blit into the swapchain).
+    pub fn output_for_transfer(&mut self, cmd: vk::CommandBuffer) -> (vk::Image, vk::Extent2D) {
+        graph::record_barriers(&self.ctx, &mut self.states, cmd, &[graph::image(&self.targets.output, graph::Use::TransferSrc)]);
+        (self.targets.output.raw, self.targets.extent())
+    }
+
     /// GPU memory by resource, in bytes.
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
         let mut out = self.geometry.memory();

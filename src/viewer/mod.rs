@@ -1,0 +1,349 @@
+//! The interactive viewer: a winit window, a swapchain, the same `Renderer` as headless.
+//!
+//! Mouse: left-drag orbits, middle-drag pans, the wheel zooms. Keys: Q/Esc quit, S saves a
+//! screenshot, T swaps the current and previous renderer, L toggles light rotation, F11
+//! toggles fullscreen. U (the settings panel) and R (shader reload) are not there yet.
+
+pub mod orbit;
+
+use crate::cli::Cli;
+use crate::gpu::swapchain::{self, Presented};
+use crate::gpu::{ContextOptions, GpuContext, Swapchain, ValidationCounts};
+use crate::hair::{PreparedHair, ShadingHints};
+use crate::render::{Renderer, Submission};
+use crate::settings::{RenderSettings, RendererKind, SettingValue};
+use anyhow::{Context as _, Result};
+use orbit::Orbit;
+use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+use std::path::PathBuf;
+use std::sync::Arc;
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Fullscreen, Window, WindowId};
+
+/// Degrees the light turns about +Y per frame while L is on.
+pub const LIGHT_DEGREES_PER_FRAME: f32 = 0.5;
+
+/// The event loop, or why there is none (no display): the caller then renders headless.
+pub fn event_loop() -> std::result::Result<EventLoop<()>, String> {
+    EventLoop::new().map_err(|e| e.to_string())
+}
+
+/// Run the viewer until the user quits. Errors (and validation errors) come back as `Err`.
+pub fn run(
+    event_loop: EventLoop<()>,
+    cli: &Cli,
+    settings: RenderSettings,
+    prepared: PreparedHair,
+    hints: ShadingHints,
+) -> Result<()> {
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let previous = if settings.renderer == RendererKind::Raymarch { RendererKind::Raster } else { RendererKind::Raymarch };
+    let mut app = Viewer {
+        cli: cli.clone(),
+        settings,
+        previous,
+        prepared,
+        hints,
+        live: None,
+        validation: None,
+        error: None,
+    };
+    event_loop.run_app(&mut app).context("the window's event loop failed")?;
+    // Everything on the GPU goes before the check, so that teardown is validated too.
+    app.live = None;
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    if let Some(validation) = &app.validation {
+        let errors = validation.errors();
+        if errors > 0 {
+            anyhow::bail!("the validation layer reported {errors} errors (first: {:?})", validation.messages().first());
+        }
+    }
+    Ok(())
+}
+
+struct Viewer {
+    cli: Cli,
+    settings: RenderSettings,
+    /// What T switches to.
+    previous: RendererKind,
+    prepared: PreparedHair,
+    hints: ShadingHints,
+    live: Option<Live>,
+    validation: Option<Arc<ValidationCounts>>,
+    error: Option<anyhow::Error>,
+}
+
+/// What exists while the window does. Fields drop in order: the renderer and the swapchain
+/// (surface) before the window, the context last.
+struct Live {
+    renderer: Renderer,
+    swapchain: Swapchain,
+    window: Arc<Window>,
+    ctx: Arc<GpuContext>,
+    orbit: Orbit,
+    rotate_light: bool,
+    screenshot: bool,
+    resized: bool,
+    cursor: Option<(f64, f64)>,
+    left: bool,
+    middle: bool,
+    frames: u64,
+}
+
+fn window_size(window: &Window) -> (u32, u32) {
+    let s = window.inner_size();
+    (s.width, s.height)
+}
+
+impl Viewer {
+    fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Live> {
+        let attributes = Window::default_attributes()
+            .with_title(format!("vkhr — {}", self.cli.input))
+            .with_inner_size(PhysicalSize::new(self.cli.width, self.cli.height))
+            .with_resizable(true);
+        let window = Arc::new(event_loop.create_window(attributes).context("cannot open a window")?);
+        let display = window.display_handle().context("no display handle")?.as_raw();
+        let handle = window.window_handle().context("no window handle")?.as_raw();
+        let options = ContextOptions {
+            gpu: self.cli.gpu.clone(),
+            validate: self.cli.validate,
+            instance_extensions: swapchain::required_instance_extensions(display)?,
+            device_extensions: swapchain::required_device_extensions(),
+        }
+        .with_env();
+        let ctx = Arc::new(GpuContext::new(&options)?);
+        self.validation = Some(ctx.validation.clone());
+        let (mut width, mut height) = window_size(&window);
+        if width == 0 || height == 0 {
+            (width, height) = (self.cli.width, self.cli.height);
+        }
+        let swapchain = Swapchain::new(ctx.clone(), display, handle, (width, height), !self.cli.no_vsync)?;
+        if swapchain.extent.width > 0 && swapchain.extent.height > 0 {
+            (width, height) = (swapchain.extent.width, swapchain.extent.height);
+        }
+        let (center, radius) = crate::render::framing_sphere(&self.prepared, &self.settings);
+        let orbit = Orbit::new(center, radius, self.cli.camera_distance, &self.settings, width as f32 / height as f32);
+        let camera = orbit.camera(&self.settings, width as f32 / height as f32);
+        let renderer = Renderer::new(ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, width, height)?;
+        println!("vkhr: viewer on {} ({}x{}, {:?})", ctx.device_name, width, height, swapchain.present_mode);
+        Ok(Live {
+            renderer,
+            swapchain,
+            window,
+            ctx,
+            orbit,
+            rotate_light: false,
+            screenshot: false,
+            resized: false,
+            cursor: None,
+            left: false,
+            middle: false,
+            frames: 0,
+        })
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, error: anyhow::Error) {
+        if self.error.is_none() {
+            self.error = Some(error);
+        }
+        event_loop.exit();
+    }
+
+    fn key(&mut self, event_loop: &ActiveEventLoop, key: KeyCode) {
+        let Some(live) = self.live.as_mut() else { return };
+        match key {
+            KeyCode::KeyQ | KeyCode::Escape => event_loop.exit(),
+            KeyCode::KeyS => live.screenshot = true,
+            KeyCode::KeyT => {
+                std::mem::swap(&mut self.settings.renderer, &mut self.previous);
+                log::info!("renderer: {}", self.settings.renderer.show_setting());
+            }
+            KeyCode::KeyL => {
+                live.rotate_light = !live.rotate_light;
+                log::info!("light rotation {}", if live.rotate_light { "on" } else { "off" });
+            }
+            KeyCode::F11 => {
+                let full = live.window.fullscreen().is_some();
+                live.window.set_fullscreen(if full { None } else { Some(Fullscreen::Borderless(None)) });
+            }
+            // TODO: the settings panel (egui) comes with a later milestone.
+            KeyCode::KeyU => log::warn!("U: the settings panel is not available yet"),
+            // TODO: shader hot reload comes with a later milestone.
+            KeyCode::KeyR => log::warn!("R: shader reload is not available yet"),
+            _ => {}
+        }
+    }
+
+    fn frame(&mut self) -> Result<()> {
+        let Some(live) = self.live.as_mut() else { return Ok(()) };
+        let size = window_size(&live.window);
+        if live.resized {
+            live.resized = false;
+            live.swapchain.recreate(size)?;
+        }
+        let extent = live.swapchain.extent;
+        if extent.width == 0 || extent.height == 0 {
+            // Minimised: nothing to draw until the window has an area again.
+            if size.0 > 0 && size.1 > 0 {
+                live.swapchain.recreate(size)?;
+            }
+            return Ok(());
+        }
+        let aspect = extent.width as f32 / extent.height as f32;
+        if (extent.width, extent.height) != (live.renderer.width, live.renderer.height) {
+            let camera = live.orbit.camera(&self.settings, aspect);
+            // The old renderer goes first: two at once may not fit in memory.
+            let old = std::mem::replace(
+                &mut live.renderer,
+                Renderer::new(live.ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, extent.width, extent.height)?,
+            );
+            drop(old);
+            log::info!("renderer resized to {}x{}", extent.width, extent.height);
+        }
+        if live.rotate_light {
+            let turn = glam::Quat::from_rotation_y(LIGHT_DEGREES_PER_FRAME.to_radians());
+            self.settings.light_direction = (turn * glam::Vec3::from(self.settings.light_direction)).to_array();
+        }
+        let camera = live.orbit.camera(&self.settings, aspect);
+        let screenshot = std::mem::take(&mut live.screenshot);
+        let output = live.renderer.render(&self.settings, &camera, Submission::Single, screenshot)?;
+        if screenshot {
+            let pixels = output.pixels.as_deref().context("the screenshot frame was not read back")?;
+            let path = screenshot_path();
+            crate::image_io::write_png(&path, live.renderer.width, live.renderer.height, pixels)?;
+            println!("vkhr: saved {}", path.display());
+        }
+        let renderer = &mut live.renderer;
+        match live.swapchain.present(size, |cmd| renderer.output_for_transfer(cmd))? {
+            Presented::Shown => live.frames += 1,
+            Presented::Recreated | Presented::Skipped => {}
+        }
+        Ok(())
+    }
+}
+
+impl ApplicationHandler for Viewer {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.live.is_some() || self.error.is_some() {
+            return;
+        }
+        match self.start(event_loop) {
+            Ok(live) => {
+                live.window.request_redraw();
+                self.live = Some(live);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        if self.live.is_none() {
+            return;
+        }
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(_) => {
+                if let Some(live) = self.live.as_mut() {
+                    live.resized = true;
+                }
+            }
+            WindowEvent::KeyboardInput { event, .. } => {
+                if event.state == ElementState::Pressed && !event.repeat {
+                    if let PhysicalKey::Code(code) = event.physical_key {
+                        self.key(event_loop, code);
+                    }
+                }
+            }
+            WindowEvent::MouseInput { state, button, .. } => {
+                let live = self.live.as_mut().unwrap();
+                let down = state == ElementState::Pressed;
+                match button {
+                    MouseButton::Left => live.left = down,
+                    MouseButton::Middle => live.middle = down,
+                    _ => {}
+                }
+            }
+            WindowEvent::CursorLeft { .. } => {
+                let live = self.live.as_mut().unwrap();
+                live.cursor = None;
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let fov = self.settings.fov;
+                let live = self.live.as_mut().unwrap();
+                if let Some((x, y)) = live.cursor {
+                    let (dx, dy) = ((position.x - x) as f32, (position.y - y) as f32);
+                    if live.left {
+                        live.orbit.rotate(dx, dy);
+                    } else if live.middle {
+                        live.orbit.pan_by(dx, dy, fov, live.renderer.height);
+                    }
+                }
+                live.cursor = Some((position.x, position.y));
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let live = self.live.as_mut().unwrap();
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                live.orbit.zoom(lines);
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.frame() {
+                    self.fail(event_loop, e);
+                    return;
+                }
+                if let Some(live) = &self.live {
+                    live.window.request_redraw();
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+        if let Some(live) = &self.live {
+            live.window.request_redraw();
+        }
+    }
+}
+
+/// `vkhr-YYYYMMDD-HHMMSS-mmm.png` (UTC) in the current directory.
+pub fn screenshot_path() -> PathBuf {
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+    PathBuf::from(screenshot_name(now.as_millis() as u64))
+}
+
+/// The screenshot file name for a time in milliseconds since 1970 (UTC).
+pub fn screenshot_name(unix_ms: u64) -> String {
+    let (secs, ms) = (unix_ms / 1000, unix_ms % 1000);
+    let (days, rest) = ((secs / 86_400) as i64, secs % 86_400);
+    let (hh, mm, ss) = (rest / 3600, (rest / 60) % 60, rest % 60);
+    // Days to a civil date (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + if month <= 2 { 1 } else { 0 };
+    format!("vkhr-{year:04}{month:02}{day:02}-{hh:02}{mm:02}{ss:02}-{ms:03}.png")
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn screenshot_names_are_utc_dates() {
+        assert_eq!(super::screenshot_name(0), "vkhr-19700101-000000-000.png");
+        // 2024-02-29 13:45:07.089 UTC
+        assert_eq!(super::screenshot_name(1_709_214_307_089), "vkhr-20240229-134507-089.png");
+    }
+}

@@ -1,0 +1,224 @@
+//! The viewer end to end: a real window under Xvfb, keys sent with xdotool, screenshots
+//! checked, a clean exit with no validation errors. Xvfb and xdotool are required
+//! (scripts/setup.sh installs them): without them these tests fail, they do not skip.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const BACKGROUND: [u8; 3] = [20, 20, 23];
+
+fn require(tool: &str) {
+    let found = Command::new("sh")
+        .args(["-c", &format!("command -v {tool}")])
+        .stdout(Stdio::null())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    assert!(found, "{tool} is not installed; the viewer tests need it (run scripts/setup.sh: apt-get install xvfb xdotool)");
+}
+
+/// Kills its child processes on drop, panics included.
+struct Reaper(Vec<Child>);
+
+impl Drop for Reaper {
+    fn drop(&mut self) {
+        for child in self.0.iter_mut().rev() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+/// Start Xvfb on a free display number (it picks one and reports it): returns ":N".
+fn start_xvfb(reaper: &mut Reaper) -> String {
+    require("Xvfb");
+    let mut child = Command::new("Xvfb")
+        .args(["-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start Xvfb");
+    let stdout = child.stdout.take().unwrap();
+    reaper.0.push(child);
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = BufReader::new(stdout).read_line(&mut line);
+        let _ = tx.send(line);
+    });
+    let line = rx.recv_timeout(Duration::from_secs(20)).expect("Xvfb did not report its display within 20 s");
+    let number: u32 = line.trim().parse().unwrap_or_else(|_| panic!("Xvfb reported {line:?} as its display"));
+    format!(":{number}")
+}
+
+fn xdotool(display: &str, args: &[&str]) -> (bool, String) {
+    // Bounded: `--sync` waits forever for what never happens.
+    let out = Command::new("timeout")
+        .arg("30")
+        .arg("xdotool")
+        .args(args)
+        .env("DISPLAY", display)
+        .output()
+        .expect("run xdotool");
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+fn pngs(dir: &Path) -> Vec<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .collect();
+    found.sort();
+    found
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_default()
+}
+
+struct Session {
+    display: String,
+    dir: PathBuf,
+    window: String,
+    started: Instant,
+}
+
+impl Session {
+    fn log(&self) -> String {
+        format!("stdout:\n{}\nstderr:\n{}", read(&self.dir.join("stdout.txt")), read(&self.dir.join("stderr.txt")))
+    }
+
+    fn key(&self, key: &str) {
+        let (ok, _) = xdotool(&self.display, &["key", "--window", &self.window, key]);
+        assert!(ok, "xdotool key {key} failed");
+    }
+
+    /// Send `key` and wait for a new PNG; returns its pixels.
+    fn screenshot(&self, vkhr: &mut Child) -> (PathBuf, image::RgbaImage) {
+        let before = pngs(&self.dir).len();
+        self.key("s");
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            let now = pngs(&self.dir);
+            if now.len() > before {
+                let path = now.iter().max_by_key(|p| p.metadata().and_then(|m| m.modified()).ok()).unwrap().clone();
+                // Written in one go by the program; wait until it decodes.
+                let decode_until = Instant::now() + Duration::from_secs(10);
+                loop {
+                    match image::open(&path) {
+                        Ok(img) => return (path, img.to_rgba8()),
+                        Err(e) if Instant::now() > decode_until => panic!("{}: {e}", path.display()),
+                        Err(_) => std::thread::sleep(Duration::from_millis(100)),
+                    }
+                }
+            }
+            if let Some(status) = vkhr.try_wait().unwrap() {
+                panic!("vkhr exited ({status}) before saving a screenshot\n{}", self.log());
+            }
+            assert!(Instant::now() < deadline, "no screenshot within 60 s of pressing S\n{}", self.log());
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
+fn hair_pixels(img: &image::RgbaImage) -> usize {
+    img.pixels().filter(|p| p.0[..3] != BACKGROUND).count()
+}
+
+#[test]
+fn viewer_opens_a_window_takes_screenshots_switches_renderer_and_quits_cleanly() {
+    require("xdotool");
+    let mut reaper = Reaper(Vec::new());
+    let display = start_xvfb(&mut reaper);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("viewer-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+
+    let vkhr = Command::new(env!("CARGO_BIN_EXE_vkhr"))
+        .args(["builtin:curly", "--width", "320", "--height", "240", "--validate"])
+        .env("DISPLAY", &display)
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(dir.join("stdout.txt")).unwrap())
+        .stderr(std::fs::File::create(dir.join("stderr.txt")).unwrap())
+        .spawn()
+        .expect("start vkhr");
+    reaper.0.push(vkhr);
+    let started = Instant::now();
+    let mut session = Session { display: display.clone(), dir: dir.clone(), window: String::new(), started };
+
+    // The window, then the first line the viewer prints once it renders.
+    let deadline = started + Duration::from_secs(60);
+    loop {
+        let (ok, out) = xdotool(&display, &["search", "--name", "vkhr"]);
+        if ok && !out.trim().is_empty() && read(&dir.join("stdout.txt")).contains("vkhr: viewer on") {
+            session.window = out.lines().next().unwrap().trim().to_string();
+            break;
+        }
+        if let Some(status) = reaper.0[1].try_wait().unwrap() {
+            panic!("vkhr exited ({status}) before its window appeared\n{}", session.log());
+        }
+        assert!(Instant::now() < deadline, "no vkhr window within 60 s\n{}", session.log());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    // winit takes keys only while its window has the input focus (no window manager gives it).
+    let (ok, _) = xdotool(&display, &["windowfocus", "--sync", &session.window]);
+    assert!(ok, "xdotool windowfocus failed\n{}", session.log());
+    let (ok, name) = xdotool(&display, &["getwindowname", &session.window]);
+    assert!(ok && name.trim() == "vkhr — builtin:curly", "window title {name:?}");
+
+    let (first_path, first) = session.screenshot(&mut reaper.0[1]);
+    let name = first_path.file_name().unwrap().to_string_lossy().into_owned();
+    assert!(name.starts_with("vkhr-") && name.len() == "vkhr-YYYYMMDD-HHMMSS-mmm.png".len(), "{name}");
+    assert_eq!(first.dimensions(), (320, 240));
+    let hair = hair_pixels(&first);
+    assert!(hair * 100 > 320 * 240, "the screenshot shows hair on only {hair} pixels");
+    assert!(read(&dir.join("stdout.txt")).contains(&name), "the saved path is not printed\n{}", session.log());
+
+    // T: the raymarcher, which looks different.
+    session.key("t");
+    let (_, second) = session.screenshot(&mut reaper.0[1]);
+    assert_eq!(second.dimensions(), (320, 240));
+    assert!(hair_pixels(&second) * 100 > 320 * 240, "the raymarched screenshot shows no hair");
+    let differing = first.pixels().zip(second.pixels()).filter(|(a, b)| a != b).count();
+    assert!(differing * 100 > 320 * 240, "raster and raymarch screenshots are (nearly) the same: {differing} pixels differ");
+
+    session.key("q");
+    let quit = Instant::now();
+    let status = loop {
+        if let Some(status) = reaper.0[1].try_wait().unwrap() {
+            break status;
+        }
+        assert!(quit.elapsed() < Duration::from_secs(60), "vkhr did not exit within 60 s of Q\n{}", session.log());
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let stderr = read(&dir.join("stderr.txt"));
+    assert_eq!(status.code(), Some(0), "{}", session.log());
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let bad: Vec<&str> =
+        stderr.lines().filter(|l| l.contains("validation") && l.to_ascii_lowercase().contains("error")).collect();
+    assert!(bad.is_empty(), "validation errors:\n{}", bad.join("\n"));
+    eprintln!("viewer test took {:.1} s", session.started.elapsed().as_secs_f64());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn without_a_display_vkhr_says_so_and_renders_headless() {
+    let out = Command::new(env!("CARGO_BIN_EXE_vkhr"))
+        .args(["builtin:curly", "--width", "64", "--height", "48", "--validate"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .expect("run vkhr");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let line = stderr.lines().find(|l| l.starts_with("vkhr: no display (")).unwrap_or_else(|| panic!("{stderr}"));
+    assert!(line.ends_with("); rendering headless"), "{line}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("64x48"), "no headless report");
+}
