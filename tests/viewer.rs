@@ -188,7 +188,17 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_and_quits_cleanly()
     let differing = first.pixels().zip(second.pixels()).filter(|(a, b)| a != b).count();
     assert!(differing * 100 > 320 * 240, "raster and raymarch screenshots are (nearly) the same: {differing} pixels differ");
 
-    session.key("q");
+    // Wheel towards the user over the window: zoom out, the hair covers less.
+    let (ok, _) = xdotool(&display, &["mousemove", "--window", &session.window, "160", "120", "click", "5", "click", "5", "click", "5"]);
+    assert!(ok, "xdotool click failed");
+    let (_, third) = session.screenshot(&mut reaper.0[1]);
+    let (before, after) = (hair_pixels(&second), hair_pixels(&third));
+    assert!(after * 10 < before * 9 && after > 0, "zooming out left {after} hair pixels of {before}");
+
+    // S then Q at once: the screenshot is still taken before the exit.
+    let shots = pngs(&dir).len();
+    let (ok, _) = xdotool(&display, &["key", "--window", &session.window, "s", "q"]);
+    assert!(ok, "xdotool key s q failed");
     let quit = Instant::now();
     let status = loop {
         if let Some(status) = reaper.0[1].try_wait().unwrap() {
@@ -199,6 +209,7 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_and_quits_cleanly()
     };
     let stderr = read(&dir.join("stderr.txt"));
     assert_eq!(status.code(), Some(0), "{}", session.log());
+    assert_eq!(pngs(&dir).len(), shots + 1, "the screenshot pressed just before Q is missing\n{}", session.log());
     assert!(!stderr.contains("panicked"), "{stderr}");
     let bad: Vec<&str> =
         stderr.lines().filter(|l| l.contains("validation") && l.to_ascii_lowercase().contains("error")).collect();

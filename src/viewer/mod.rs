@@ -158,7 +158,15 @@ impl Viewer {
     fn key(&mut self, event_loop: &ActiveEventLoop, key: KeyCode) {
         let Some(live) = self.live.as_mut() else { return };
         match key {
-            KeyCode::KeyQ | KeyCode::Escape => event_loop.exit(),
+            KeyCode::KeyQ | KeyCode::Escape => {
+                // An S pressed just before (in the same batch of events) still gets its frame.
+                if live.screenshot {
+                    if let Err(e) = self.frame() {
+                        return self.fail(event_loop, e);
+                    }
+                }
+                event_loop.exit();
+            }
             KeyCode::KeyS => live.screenshot = true,
             KeyCode::KeyT => {
                 std::mem::swap(&mut self.settings.renderer, &mut self.previous);
