@@ -230,6 +230,6 @@ fn without_a_display_vkhr_says_so_and_renders_headless() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     let line = stderr.lines().find(|l| l.starts_with("vkhr: no display (")).unwrap_or_else(|| panic!("{stderr}"));
-    assert!(line.ends_with("); rendering headless"), "{line}");
+    assert!(line.ends_with("); rendering headless") && !line.contains(".rs:"), "{line}");
     assert!(String::from_utf8_lossy(&out.stdout).contains("64x48"), "no headless report");
 }

@@ -29,7 +29,15 @@ pub const LIGHT_DEGREES_PER_FRAME: f32 = 0.5;
 
 /// The event loop, or why there is none (no display): the caller then renders headless.
 pub fn event_loop() -> std::result::Result<EventLoop<()>, String> {
-    EventLoop::new().map_err(|e| e.to_string())
+    EventLoop::new().map_err(|e| display_reason(&e.to_string()))
+}
+
+/// winit's error text without the source location it starts with ("os error at FILE:LINE: ").
+fn display_reason(text: &str) -> String {
+    match text.strip_prefix("os error at ").and_then(|rest| rest.split_once(": ")) {
+        Some((_, reason)) => reason.to_string(),
+        None => text.to_string(),
+    }
 }
 
 /// Run the viewer until the user quits. Errors (and validation errors) come back as `Err`.
@@ -348,6 +356,13 @@ pub fn screenshot_name(unix_ms: u64) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn display_reasons_lose_the_source_location() {
+        let text = "os error at /x/winit-0.30.13/src/platform_impl/linux/mod.rs:788: Failed to open connection to X server";
+        assert_eq!(super::display_reason(text), "Failed to open connection to X server");
+        assert_eq!(super::display_reason("something else"), "something else");
+    }
+
     #[test]
     fn screenshot_names_are_utc_dates() {
         assert_eq!(super::screenshot_name(0), "vkhr-19700101-000000-000.png");
