@@ -19,12 +19,21 @@ fn require(tool: &str) {
     assert!(found, "{tool} is not installed; the viewer tests need it (run scripts/setup.sh: apt-get install xvfb xdotool)");
 }
 
-/// Kills its child processes on drop, panics included.
+/// Ends its child processes on drop, panics included: SIGTERM first (Xvfb then removes its
+/// socket and lock file), SIGKILL after 3 s.
 struct Reaper(Vec<Child>);
 
 impl Drop for Reaper {
     fn drop(&mut self) {
         for child in self.0.iter_mut().rev() {
+            if matches!(child.try_wait(), Ok(Some(_))) {
+                continue;
+            }
+            let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+            let deadline = Instant::now() + Duration::from_secs(3);
+            while Instant::now() < deadline && matches!(child.try_wait(), Ok(None)) {
+                std::thread::sleep(Duration::from_millis(20));
+            }
             let _ = child.kill();
             let _ = child.wait();
         }
@@ -194,6 +203,16 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_and_quits_cleanly()
     let (_, third) = session.screenshot(&mut reaper.0[1]);
     let (before, after) = (hair_pixels(&second), hair_pixels(&third));
     assert!(after * 10 < before * 9 && after > 0, "zooming out left {after} hair pixels of {before}");
+
+    // Left-drag: the camera orbits, the picture changes.
+    let w = session.window.as_str();
+    let drag = ["mousemove", "--window", w, "100", "120", "mousedown", "1", "mousemove", "--window", w, "160", "130",
+        "mousemove", "--window", w, "220", "140", "mouseup", "1"];
+    let (ok, _) = xdotool(&display, &drag);
+    assert!(ok, "xdotool drag failed");
+    let (_, fourth) = session.screenshot(&mut reaper.0[1]);
+    let differing = third.pixels().zip(fourth.pixels()).filter(|(a, b)| a != b).count();
+    assert!(differing * 100 > 320 * 240, "orbiting changed only {differing} pixels");
 
     // S then Q at once: the screenshot is still taken before the exit.
     let shots = pngs(&dir).len();
