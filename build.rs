@@ -78,11 +78,9 @@ fn compile_options(root: &Path) -> shaderc::CompileOptions<'static> {
     options.set_include_callback(move |name, _kind, includer, _depth| {
         let beside = Path::new(includer).parent().map(|p| p.join(name));
         let candidates = [root.join(name), beside.unwrap_or_default()];
-        for candidate in candidates.iter().filter(|c| c.is_file()) {
-            let content = fs::read_to_string(candidate).map_err(|e| e.to_string())?;
-            return Ok(shaderc::ResolvedInclude { resolved_name: candidate.display().to_string(), content });
-        }
-        Err(format!("cannot find include {name}"))
+        let candidate = candidates.iter().find(|c| c.is_file()).ok_or_else(|| format!("cannot find include {name}"))?;
+        let content = fs::read_to_string(candidate).map_err(|e| e.to_string())?;
+        Ok(shaderc::ResolvedInclude { resolved_name: candidate.display().to_string(), content })
     });
     options
 }
