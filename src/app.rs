@@ -31,7 +31,12 @@ pub fn exit_code(error: &anyhow::Error) -> i32 {
 
 /// The settings the command line asks for: defaults, then `--renderer`, then each `--set`.
 pub fn settings_from(cli: &Cli) -> Result<RenderSettings> {
-    let mut settings = RenderSettings::default();
+    settings_over(RenderSettings::default(), cli)
+}
+
+/// `base` (e.g. a scene's settings), then `--renderer`, then each `--set`.
+pub fn settings_over(base: RenderSettings, cli: &Cli) -> Result<RenderSettings> {
+    let mut settings = base;
     if let Some(kind) = cli.renderer {
         settings.renderer = kind;
     }
@@ -42,17 +47,27 @@ pub fn settings_from(cli: &Cli) -> Result<RenderSettings> {
 }
 
 pub fn run(cli: &Cli) -> Result<()> {
-    let settings = settings_from(cli)?;
-    if cli.input.to_ascii_lowercase().ends_with(".ron") {
-        return Err(UsageError(format!("{}: scene files (.ron) are not available yet", cli.input)).into());
-    }
+    // A scene brings its hair, settings and camera; the command line still has the last word.
+    let (scene_settings, scene_hair, cli) = if cli.input.to_ascii_lowercase().ends_with(".ron") {
+        let scene = crate::scene::load(std::path::Path::new(&cli.input))?;
+        let mut cli = cli.clone();
+        cli.camera_distance = cli.camera_distance.or(scene.camera_distance);
+        (scene.settings, Some((scene.style, scene.report)), cli)
+    } else {
+        (RenderSettings::default(), None, cli.clone())
+    };
+    let cli = &cli;
+    let settings = settings_over(scene_settings, cli)?;
     if let Some(d) = cli.camera_distance {
         if !(d.is_finite() && d > 0.0) {
             return Err(UsageError(format!("--camera-distance must be a positive number of radii, got {d}")).into());
         }
     }
 
-    let (style, report) = hair::load(&cli.input)?;
+    let (style, report) = match scene_hair {
+        Some(loaded) => loaded,
+        None => hair::load(&cli.input)?,
+    };
     for note in &report.notes {
         log::info!("{}: {note}", cli.input);
     }

@@ -10,6 +10,7 @@ pub mod gpu;
 pub mod hair;
 pub mod image_io;
 pub mod render;
+pub mod scene;
 pub mod settings;
 pub mod stats;
 pub mod viewer;

@@ -1,0 +1,126 @@
+//! RON scenes: every shipped scene loads, transforms and materials apply, the command line
+//! overrides the scene, relative paths resolve, and bad scenes get one-line errors.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use vkhr::scene;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn scenes_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes")
+}
+
+#[test]
+fn every_shipped_scene_loads() {
+    let mut count = 0;
+    for entry in std::fs::read_dir(scenes_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("ron") {
+            continue;
+        }
+        let s = scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.style.strands() > 0, "{}", path.display());
+        count += 1;
+    }
+    assert!(count >= 6, "only {count} scenes");
+    let ponytail = scene::load(&scenes_dir().join("ponytail.ron")).unwrap();
+    assert_eq!(ponytail.style.strands(), 24_665);
+    assert_eq!(ponytail.settings.fov, 25.0);
+    assert_eq!(ponytail.camera_distance, Some(2.67));
+}
+
+#[test]
+fn transforms_and_materials_apply_to_each_entry() {
+    let s = scene::load(&scenes_dir().join("pair.ron")).unwrap();
+    assert_eq!(s.style.strands(), 50_000 + 20_000);
+    let offsets = s.style.strand_offsets();
+    let split = offsets[50_000];
+    let mean_x = |pts: &[glam::Vec3]| pts.iter().map(|p| p.x).sum::<f32>() / pts.len() as f32;
+    assert!(mean_x(&s.style.points[..split]) < -10.0 && mean_x(&s.style.points[split..]) > 10.0);
+    let colors = s.style.colors.as_ref().unwrap();
+    assert_eq!(colors[0], glam::Vec3::new(0.75, 0.6, 0.35));
+    assert_eq!(colors[split], glam::Vec3::new(0.25, 0.12, 0.06));
+    let transparency = s.style.transparency.as_ref().unwrap();
+    assert!((transparency[split] - 0.1).abs() < 1e-6 && transparency[0] == 0.0);
+    // The point light becomes a direction from the hair towards it.
+    let d = glam::Vec3::from(s.settings.light_direction);
+    assert!(d.x > 0.0 && d.y > 0.0 && d.z < 0.0);
+}
+
+#[test]
+fn relative_paths_resolve_against_the_scene_file() {
+    let dir = scratch("relative");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (style, _) = vkhr::hair::load("builtin:curly").unwrap();
+    vkhr::hair::yuksel::write_file(&style, &dir.join("curly.hair")).unwrap();
+    let path = dir.join("scene.ron");
+    std::fs::write(&path, r#"(hair: [(path: "curly.hair", scale: 2.0)], settings: (k_buffer: 8))"#).unwrap();
+    let s = scene::load(&path).unwrap();
+    assert_eq!(s.style.strands(), style.strands());
+    assert_eq!(s.style.points[0], style.points[0] * 2.0);
+    assert_eq!(s.settings.k_buffer, 8);
+}
+
+fn vkhr(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_vkhr")).args(args).env("VKHR_VALIDATE", "1").output().unwrap()
+}
+
+#[test]
+fn the_command_line_overrides_the_scene() {
+    let json = scratch("crowd.json");
+    // A small crowd far enough away that every copy is raymarched (cheap on lavapipe).
+    let crowd = scratch("small-crowd.ron");
+    std::fs::write(
+        &crowd,
+        "(hair: [(path: \"builtin:curly\")], camera: (distance: Some(6.0)), \
+         settings: (renderer: hybrid, instances: 9, lod_near: 0.5, lod_far: 1.0))",
+    )
+    .unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![crowd.to_str().unwrap(), "--headless", "--width", "96", "--height", "64", "--stats", json.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = vkhr(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        stats
+    };
+    let from_scene = run(&[]);
+    assert_eq!(from_scene["settings"]["instances"], "9");
+    assert_eq!(from_scene["renderer"], "hybrid");
+    assert_eq!(from_scene["lod"]["levels"].as_array().unwrap().len(), 9);
+    assert_eq!(from_scene["camera_distance"].as_f64().unwrap().round(), 6.0);
+    let overridden = run(&["--set", "instances=4", "--renderer", "raymarch", "--camera-distance", "8"]);
+    assert_eq!(overridden["settings"]["instances"], "4");
+    assert_eq!(overridden["renderer"], "raymarch");
+    assert_eq!(overridden["camera_distance"].as_f64().unwrap().round(), 8.0);
+    assert_eq!(overridden["validation_errors"], 0);
+}
+
+/// Exit code 2 and one error line that names the scene and `what`.
+fn assert_bad_scene(text: &str, what: &str) {
+    let path = scratch(&format!("bad-{}.ron", what.replace(|c: char| !c.is_alphanumeric(), "_")));
+    std::fs::write(&path, text).unwrap();
+    let o = vkhr(&["--headless", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let line = err.lines().find(|l| l.contains("error")).unwrap_or_else(|| panic!("no error line: {err}"));
+    let name = Path::new(&path).file_name().unwrap().to_string_lossy().into_owned();
+    assert!(line.contains(&name) && line.contains(what), "{line:?} lacks {name} or {what:?}");
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn bad_scenes_get_one_line_errors() {
+    assert_bad_scene("(hair: [(path: \"builtin:curly\")", "line 1");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", colour: 1)])", "colour");
+    assert_bad_scene("(hair: [])", "no hair");
+    assert_bad_scene("(hair: [(path: \"missing.hair\")])", "missing.hair");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\")], meshes: [\"head.obj\"])", "not supported yet");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\")], settings: (k_buffer: 0))", "k_buffer");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: -1.0)])", "scale");
+}
