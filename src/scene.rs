@@ -131,13 +131,17 @@ pub fn parse(path: &Path, text: &str) -> Result<SceneFile, LoadError> {
             }
         }
     }
-    // The settings' own range checks, through the one place that knows them.
+    check_settings(path, &file.settings)?;
+    Ok(file)
+}
+
+/// The settings' own range checks, through the one place that knows them (`set`).
+fn check_settings(path: &Path, settings: &RenderSettings) -> Result<(), LoadError> {
     let mut checked = RenderSettings::default();
     for name in RenderSettings::names() {
-        let value = file.settings.get(name).unwrap_or_default();
-        checked.set(name, &value).map_err(|e| LoadError::new(path, e.to_string()))?;
+        checked.set(name, &settings.get(name).unwrap_or_default()).map_err(|e| LoadError::new(path, e.to_string()))?;
     }
-    Ok(file)
+    Ok(())
 }
 
 /// Load a scene file and everything it references.
@@ -189,11 +193,8 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
             report.notes.push(format!("{} lights: only the first is shaded", file.lights.len()));
         }
     }
-    // Re-validate what the scene's camera and lights set.
-    let mut checked = RenderSettings::default();
-    for name in RenderSettings::names() {
-        checked.set(name, &settings.get(name).unwrap_or_default()).map_err(|e| LoadError::new(path, e.to_string()))?;
-    }
+    // The scene's camera and lights set settings too.
+    check_settings(path, &settings)?;
     Ok(Scene { style, report, settings, camera_distance: file.camera.distance })
 }
 
