@@ -134,6 +134,22 @@ impl Session {
     }
 }
 
+/// Grow the window, give it time to draw, and save what the X server shows (imagemagick).
+fn capture(session: &Session, path: &str) {
+    require("import");
+    let (ok, _) = xdotool(&session.display, &["windowsize", &session.window, "900", "640"]);
+    assert!(ok, "xdotool windowsize failed");
+    std::thread::sleep(Duration::from_secs(15));
+    let ok = Command::new("import")
+        .args(["-window", &session.window, path])
+        .env("DISPLAY", &session.display)
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    assert!(ok, "import -window failed");
+    eprintln!("saved {path}");
+}
+
 fn hair_pixels(img: &image::RgbaImage) -> usize {
     img.pixels().filter(|p| p.0[..3] != BACKGROUND).count()
 }
@@ -150,6 +166,8 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_and_quits_cleanly()
     let vkhr = Command::new(env!("CARGO_BIN_EXE_vkhr"))
         .args(["builtin:curly", "--width", "320", "--height", "240", "--validate"])
         .env("DISPLAY", &display)
+        // The viewer's key log lines (U: "settings panel shown").
+        .env("RUST_LOG", "vkhr::viewer=info")
         .env_remove("WAYLAND_DISPLAY")
         .current_dir(&dir)
         .stdin(Stdio::null())
@@ -213,6 +231,19 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_and_quits_cleanly()
     let (_, fourth) = session.screenshot(&mut reaper.0[1]);
     let differing = third.pixels().zip(fourth.pixels()).filter(|(a, b)| a != b).count();
     assert!(differing * 100 > 320 * 240, "orbiting changed only {differing} pixels");
+
+    // U: the settings panel over the window. Screenshots come from the renderer's output, so
+    // the next one is the same picture (nothing else changed), without the panel.
+    session.key("u");
+    std::thread::sleep(Duration::from_millis(500));
+    let (_, fifth) = session.screenshot(&mut reaper.0[1]);
+    let differing = fourth.pixels().zip(fifth.pixels()).filter(|(a, b)| a != b).count();
+    assert!(differing * 100 < 320 * 240, "the screenshot with the panel shown differs on {differing} pixels");
+    assert!(read(&dir.join("stderr.txt")).contains("settings panel shown"), "U did not show the panel\n{}", session.log());
+    // Opt-in: a picture of the real window with the panel, grown to 900x640 (as docs/viewer.png).
+    if let Ok(path) = std::env::var("VKHR_VIEWER_CAPTURE") {
+        capture(&session, &path);
+    }
 
     // S then Q at once: the screenshot is still taken before the exit.
     let shots = pngs(&dir).len();

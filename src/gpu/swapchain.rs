@@ -40,6 +40,8 @@ pub struct Swapchain {
     surface: vk::SurfaceKHR,
     swapchain: vk::SwapchainKHR,
     images: Vec<vk::Image>,
+    /// One per image, when the images can be colour attachments (for an overlay).
+    views: Vec<vk::ImageView>,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     pub present_mode: vk::PresentModeKHR,
@@ -87,6 +89,7 @@ impl Swapchain {
             surface,
             swapchain: vk::SwapchainKHR::null(),
             images: Vec::new(),
+            views: Vec::new(),
             format: vk::Format::UNDEFINED,
             extent: vk::Extent2D { width: 0, height: 0 },
             present_mode: vk::PresentModeKHR::FIFO,
@@ -143,6 +146,11 @@ impl Swapchain {
                 .find(|m| modes.contains(m))
                 .unwrap_or(vk::PresentModeKHR::FIFO)
         };
+        // Colour attachment too where offered: an overlay (the panel) is drawn after the blit.
+        let mut usage = vk::ImageUsageFlags::TRANSFER_DST;
+        if caps.supported_usage_flags.contains(vk::ImageUsageFlags::COLOR_ATTACHMENT) {
+            usage |= vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        }
         let mut count = caps.min_image_count + 1;
         if caps.max_image_count > 0 {
             count = count.min(caps.max_image_count);
@@ -154,7 +162,7 @@ impl Swapchain {
             .image_color_space(format.color_space)
             .image_extent(extent)
             .image_array_layers(1)
-            .image_usage(vk::ImageUsageFlags::TRANSFER_DST)
+            .image_usage(usage)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
             .pre_transform(caps.current_transform)
             .composite_alpha(Self::composite_alpha(caps.supported_composite_alpha))
@@ -167,9 +175,17 @@ impl Swapchain {
         }
         self.swapchain = created.context("cannot create the swapchain")?;
         self.images = unsafe { self.loader.get_swapchain_images(self.swapchain)? };
-        for _ in &self.images {
+        for &image in &self.images {
             let semaphore = unsafe { ctx.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None)? };
             self.blitted.push(semaphore);
+            if usage.contains(vk::ImageUsageFlags::COLOR_ATTACHMENT) {
+                let info = vk::ImageViewCreateInfo::default()
+                    .image(image)
+                    .view_type(vk::ImageViewType::TYPE_2D)
+                    .format(format.format)
+                    .subresource_range(crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR));
+                self.views.push(unsafe { ctx.device.create_image_view(&info, None)? });
+            }
         }
         self.format = format.format;
         self.extent = extent;
@@ -183,6 +199,11 @@ impl Swapchain {
             self.images.len()
         );
         Ok(())
+    }
+
+    /// Whether `present` can draw an overlay (the images are colour attachments).
+    pub fn supports_overlay(&self) -> bool {
+        !self.views.is_empty() && self.views.len() == self.images.len()
     }
 
     fn composite_alpha(supported: vk::CompositeAlphaFlagsKHR) -> vk::CompositeAlphaFlagsKHR {
@@ -199,6 +220,9 @@ impl Swapchain {
 
     fn destroy_images_and_semaphores(&mut self) {
         self.images.clear();
+        for view in self.views.drain(..) {
+            unsafe { self.ctx.device.destroy_image_view(view, None) };
+        }
         for semaphore in self.blitted.drain(..) {
             unsafe { self.ctx.device.destroy_semaphore(semaphore, None) };
         }
@@ -208,10 +232,14 @@ impl Swapchain {
     /// image in TRANSFER_SRC_OPTIMAL and return it with its size: `Renderer::output_for_transfer`),
     /// blit it over the whole swapchain image, present, and wait for the blit. `size` is the
     /// window's inner size, for recreation when the swapchain is out of date or suboptimal.
+    /// `overlay`, if any, records draws over the blitted image inside a dynamic rendering
+    /// pass (one colour attachment of `format`, loaded and stored, no depth); it is skipped
+    /// where the images cannot be colour attachments (`supports_overlay`).
     pub fn present(
         &mut self,
         size: (u32, u32),
         prepare: impl FnOnce(vk::CommandBuffer) -> (vk::Image, vk::Extent2D),
+        overlay: Option<&mut dyn FnMut(vk::CommandBuffer, vk::Extent2D) -> Result<()>>,
     ) -> Result<Presented> {
         if self.swapchain == vk::SwapchainKHR::null() {
             if size.0 == 0 || size.1 == 0 {
@@ -253,15 +281,23 @@ impl Swapchain {
             .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
             .image(image)
             .subresource_range(range);
-        let to_present = vk::ImageMemoryBarrier2::default()
-            .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
-            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::NONE)
-            .dst_access_mask(vk::AccessFlags2::NONE)
-            .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-            .new_layout(vk::ImageLayout::PRESENT_SRC_KHR)
-            .image(image)
-            .subresource_range(range);
+        let overlay = overlay.filter(|_| self.supports_overlay());
+        let to_present = if overlay.is_some() {
+            vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)
+                .src_access_mask(vk::AccessFlags2::COLOR_ATTACHMENT_WRITE)
+                .old_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        } else {
+            vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+        }
+        .dst_stage_mask(vk::PipelineStageFlags2::NONE)
+        .dst_access_mask(vk::AccessFlags2::NONE)
+        .new_layout(vk::ImageLayout::PRESENT_SRC_KHR)
+        .image(image)
+        .subresource_range(range);
         let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
         let corner = |e: vk::Extent2D| [vk::Offset3D::default(), vk::Offset3D { x: e.width as i32, y: e.height as i32, z: 1 }];
         let region = vk::ImageBlit::default()
@@ -280,6 +316,38 @@ impl Swapchain {
                 &[region],
                 vk::Filter::NEAREST,
             );
+        }
+        if let Some(draw) = overlay {
+            let to_attachment = vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
+                .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)
+                .dst_access_mask(vk::AccessFlags2::COLOR_ATTACHMENT_READ | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE)
+                .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+                .new_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .image(image)
+                .subresource_range(range);
+            let attachments = [vk::RenderingAttachmentInfo::default()
+                .image_view(self.views[index as usize])
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::LOAD)
+                .store_op(vk::AttachmentStoreOp::STORE)];
+            let rendering = vk::RenderingInfo::default()
+                .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent })
+                .layer_count(1)
+                .color_attachments(&attachments);
+            unsafe {
+                device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&[to_attachment]));
+                device.cmd_begin_rendering(cmd, &rendering);
+            }
+            let drawn = draw(cmd, self.extent);
+            unsafe { device.cmd_end_rendering(cmd) };
+            if let Err(e) = drawn {
+                unsafe { device.end_command_buffer(cmd)? };
+                return Err(e.context("recording the overlay"));
+            }
+        }
+        unsafe {
             device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&[to_present]));
             device.end_command_buffer(cmd)?;
         }

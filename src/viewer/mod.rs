@@ -2,9 +2,12 @@
 //!
 //! Mouse: left-drag orbits, middle-drag pans, the wheel zooms. Keys: Q/Esc quit, S saves a
 //! screenshot, T swaps the current and previous renderer, L toggles light rotation, F11
-//! toggles fullscreen. U (the settings panel) and R (shader reload) are not there yet.
+//! toggles fullscreen, U toggles the settings panel (egui). R (shader reload) is not there yet.
+//! While the panel has the keyboard focus (typing a value) or the pointer, the shortcuts and
+//! the orbit do not react. Screenshots come from the renderer's output: never with the panel.
 
 pub mod orbit;
+pub mod panel;
 
 use crate::cli::Cli;
 use crate::gpu::swapchain::{self, Presented};
@@ -14,6 +17,7 @@ use crate::render::{Renderer, Submission};
 use crate::settings::{RenderSettings, RendererKind, SettingValue};
 use anyhow::{Context as _, Result};
 use orbit::Orbit;
+use panel::PanelStats;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -90,6 +94,8 @@ struct Viewer {
 /// What exists while the window does. Fields drop in order: the renderer and the swapchain
 /// (surface) before the window, the context last.
 struct Live {
+    /// Before the renderer and the context: its Vulkan objects go first.
+    gui: Gui,
     renderer: Renderer,
     swapchain: Swapchain,
     window: Arc<Window>,
@@ -102,6 +108,55 @@ struct Live {
     left: bool,
     middle: bool,
     frames: u64,
+    /// The settings panel is shown (U).
+    panel: bool,
+    stats: PanelStats,
+    /// `animate` and `animation_amplitude` the renderer was made with (they need a new one).
+    built_animation: (bool, f32),
+}
+
+/// The settings panel's egui state and its Vulkan painter.
+struct Gui {
+    painter: egui_ash_renderer::Renderer<egui_ash_renderer::allocator::DefaultAllocator>,
+    ctx: egui::Context,
+    state: egui_winit::State,
+}
+
+impl Gui {
+    fn new(ctx: &GpuContext, window: &Window, format: ash::vk::Format) -> Result<Gui> {
+        let painter = egui_ash_renderer::Renderer::with_default_allocator(
+            &ctx.instance,
+            ctx.physical_device,
+            ctx.device.clone(),
+            egui_ash_renderer::RenderMode::DynamicRendering(egui_ash_renderer::DynamicRendering {
+                color_attachment_format: format,
+                depth_attachment_format: None,
+                stencil_attachment_format: None,
+            }),
+            // One frame in flight (present waits); a UNORM swapchain: the shader encodes sRGB.
+            egui_ash_renderer::Options { in_flight_frames: 1, srgb_framebuffer: false, ..Default::default() },
+        )
+        .context("cannot create the panel's renderer")?;
+        let egui_ctx = egui::Context::default();
+        let max_side = ctx.properties.limits.max_image_dimension2_d as usize;
+        let state = egui_winit::State::new(
+            egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(max_side),
+        );
+        Ok(Gui { painter, ctx: egui_ctx, state })
+    }
+
+    fn wants_keyboard(&self) -> bool {
+        self.ctx.egui_wants_keyboard_input()
+    }
+
+    fn wants_pointer(&self) -> bool {
+        self.ctx.egui_wants_pointer_input() || self.ctx.is_pointer_over_egui()
+    }
 }
 
 fn window_size(window: &Window) -> (u32, u32) {
@@ -139,8 +194,10 @@ impl Viewer {
         let orbit = Orbit::new(center, radius, self.cli.camera_distance, &self.settings, width as f32 / height as f32);
         let camera = orbit.camera(&self.settings, width as f32 / height as f32);
         let renderer = Renderer::new(ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, width, height)?;
+        let gui = Gui::new(&ctx, &window, swapchain.format)?;
         println!("vkhr: viewer on {} ({}x{}, {:?})", ctx.device_name, width, height, swapchain.present_mode);
         Ok(Live {
+            gui,
             renderer,
             swapchain,
             window,
@@ -153,6 +210,9 @@ impl Viewer {
             left: false,
             middle: false,
             frames: 0,
+            panel: false,
+            stats: PanelStats::default(),
+            built_animation: (self.settings.animate, self.settings.animation_amplitude),
         })
     }
 
@@ -188,8 +248,14 @@ impl Viewer {
                 let full = live.window.fullscreen().is_some();
                 live.window.set_fullscreen(if full { None } else { Some(Fullscreen::Borderless(None)) });
             }
-            // TODO: the settings panel (egui) comes with a later milestone.
-            KeyCode::KeyU => log::warn!("U: the settings panel is not available yet"),
+            KeyCode::KeyU => {
+                live.panel = !live.panel;
+                if !live.panel {
+                    // Nothing stays focused (or keeps the keys) while the panel is hidden.
+                    live.gui.ctx.memory_mut(|m| m.stop_text_input());
+                }
+                log::info!("settings panel {}", if live.panel { "shown" } else { "hidden" });
+            }
             // TODO: shader hot reload comes with a later milestone.
             KeyCode::KeyR => log::warn!("R: shader reload is not available yet"),
             _ => {}
@@ -212,6 +278,46 @@ impl Viewer {
             return Ok(());
         }
         let aspect = extent.width as f32 / extent.height as f32;
+        // The panel first: its edits apply to this frame.
+        let mut ui_output = None;
+        if live.panel {
+            let input = live.gui.state.take_egui_input(&live.window);
+            let (settings, stats) = (&mut self.settings, &live.stats);
+            let mut changed = Vec::new();
+            let output = live.gui.ctx.run_ui(input, |ui| {
+                egui::Window::new("vkhr settings")
+                    .default_pos([8.0, 8.0])
+                    .default_width(300.0)
+                    .default_height((extent.height as f32 - 40.0).max(120.0))
+                    .show(ui.ctx(), |ui| {
+                        egui::ScrollArea::vertical().show(ui, |ui| {
+                            changed = panel::settings_panel(ui, settings, stats);
+                        });
+                    });
+            });
+            live.gui.state.handle_platform_output(&live.window, output.platform_output.clone());
+            if changed.iter().any(|n| *n == "camera_yaw" || *n == "camera_pitch") {
+                live.orbit.yaw = self.settings.camera_yaw;
+                live.orbit.pitch = self.settings.camera_pitch;
+            }
+            if !changed.is_empty() {
+                log::info!("panel: changed {}", changed.join(", "));
+            }
+            ui_output = Some(output);
+        }
+        let animation = (self.settings.animate, self.settings.animation_amplitude);
+        if animation != live.built_animation {
+            // Animation sizes the volume and needs its own pass: a new renderer.
+            let camera = live.orbit.camera(&self.settings, aspect);
+            let (width, height) = (live.renderer.width, live.renderer.height);
+            let old = std::mem::replace(
+                &mut live.renderer,
+                Renderer::new(live.ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, width, height)?,
+            );
+            drop(old);
+            live.built_animation = animation;
+            log::info!("renderer rebuilt (animate {})", animation.0);
+        }
         if (extent.width, extent.height) != (live.renderer.width, live.renderer.height) {
             let camera = live.orbit.camera(&self.settings, aspect);
             // The old renderer goes first: two at once may not fit in memory.
@@ -229,6 +335,7 @@ impl Viewer {
         let camera = live.orbit.camera(&self.settings, aspect);
         let screenshot = std::mem::take(&mut live.screenshot);
         let output = live.renderer.render(&self.settings, &camera, Submission::Single, screenshot)?;
+        live.stats.record(&output, live.renderer.memory());
         if screenshot {
             let pixels = output.pixels.as_deref().context("the screenshot frame was not read back")?;
             let path = screenshot_path();
@@ -236,9 +343,34 @@ impl Viewer {
             println!("vkhr: saved {}", path.display());
         }
         let renderer = &mut live.renderer;
-        match live.swapchain.present(size, |cmd| renderer.output_for_transfer(cmd))? {
-            Presented::Shown => live.frames += 1,
-            Presented::Recreated | Presented::Skipped => {}
+        let Some(mut ui) = ui_output else {
+            match live.swapchain.present(size, |cmd| renderer.output_for_transfer(cmd), None)? {
+                Presented::Shown => live.frames += 1,
+                Presented::Recreated | Presented::Skipped => {}
+            }
+            return Ok(());
+        };
+        let gui = &mut live.gui;
+        // Taken out first: egui asserts that no delta is dropped unapplied, errors included.
+        let set: Vec<_> = ui.textures_delta.set.drain().collect();
+        let free: Vec<_> = ui.textures_delta.free.drain().collect();
+        // egui 0.36: several deltas per texture, applied in order.
+        for (id, deltas) in &set {
+            for delta in deltas {
+                gui.painter.set_texture(live.ctx.queue, live.ctx.command_pool, *id, delta).context("panel texture upload")?;
+            }
+        }
+        let primitives = gui.ctx.tessellate(ui.shapes, ui.pixels_per_point);
+        let ppp = ui.pixels_per_point;
+        let mut draw = |cmd: ash::vk::CommandBuffer, extent: ash::vk::Extent2D| -> Result<()> {
+            gui.painter.cmd_draw(cmd, extent, ppp, &primitives).context("drawing the panel")
+        };
+        let presented = live.swapchain.present(size, |cmd| renderer.output_for_transfer(cmd), Some(&mut draw))?;
+        if presented == Presented::Shown {
+            live.frames += 1;
+        }
+        for id in &free {
+            live.gui.painter.free_texture(*id).context("freeing a panel texture")?;
         }
         Ok(())
     }
@@ -259,8 +391,13 @@ impl ApplicationHandler for Viewer {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        if self.live.is_none() {
-            return;
+        let Some(live) = self.live.as_mut() else { return };
+        // The panel sees events first; what it uses does not reach the shortcuts or the orbit.
+        let (mut egui_keys, mut egui_pointer) = (false, false);
+        if live.panel {
+            let response = live.gui.state.on_window_event(&live.window, &event);
+            egui_keys = response.consumed || live.gui.wants_keyboard();
+            egui_pointer = live.gui.wants_pointer();
         }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
@@ -270,7 +407,7 @@ impl ApplicationHandler for Viewer {
                 }
             }
             WindowEvent::KeyboardInput { event, .. } => {
-                if event.state == ElementState::Pressed && !event.repeat {
+                if event.state == ElementState::Pressed && !event.repeat && !egui_keys {
                     if let PhysicalKey::Code(code) = event.physical_key {
                         self.key(event_loop, code);
                     }
@@ -279,6 +416,10 @@ impl ApplicationHandler for Viewer {
             WindowEvent::MouseInput { state, button, .. } => {
                 let live = self.live.as_mut().unwrap();
                 let down = state == ElementState::Pressed;
+                if down && egui_pointer {
+                    // A press on the panel: no orbit or pan (releases always count).
+                    return;
+                }
                 match button {
                     MouseButton::Left => live.left = down,
                     MouseButton::Middle => live.middle = down,
@@ -296,12 +437,15 @@ impl ApplicationHandler for Viewer {
                     let (dx, dy) = ((position.x - x) as f32, (position.y - y) as f32);
                     if live.left {
                         live.orbit.rotate(dx, dy);
+                        self.settings.camera_yaw = live.orbit.yaw;
+                        self.settings.camera_pitch = live.orbit.pitch;
                     } else if live.middle {
                         live.orbit.pan_by(dx, dy, fov, live.renderer.height);
                     }
                 }
                 live.cursor = Some((position.x, position.y));
             }
+            WindowEvent::MouseWheel { .. } if egui_pointer => {}
             WindowEvent::MouseWheel { delta, .. } => {
                 let live = self.live.as_mut().unwrap();
                 let lines = match delta {

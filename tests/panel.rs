@@ -1,0 +1,163 @@
+//! The settings panel, headless with egui_kittest: controls found by their labels (the
+//! settings' names), changed, and the `RenderSettings` checked; then the next frame (a real
+//! frame on lavapipe with validation) differs.
+
+mod common;
+
+use egui::accesskit::{Action, ActionData, ActionRequest, Role};
+use egui_kittest::kittest::{NodeT, Queryable};
+use egui_kittest::Harness;
+use vkhr::hair;
+use vkhr::settings::{RenderSettings, RendererKind, ShadowMode};
+use vkhr::viewer::panel::{settings_panel, PanelStats};
+
+#[derive(Default)]
+struct State {
+    settings: RenderSettings,
+    stats: PanelStats,
+    changed: Vec<&'static str>,
+}
+
+fn harness(settings: RenderSettings) -> Harness<'static, State> {
+    let state = State { settings, ..Default::default() };
+    Harness::builder().with_size((460.0, 1800.0)).build_ui_state(
+        |ui, s: &mut State| {
+            let changed = settings_panel(ui, &mut s.settings, &s.stats);
+            s.changed.extend(changed);
+        },
+        state,
+    )
+}
+
+/// Set a slider's value as a screen reader would (the AccessKit SetValue action).
+fn set_value(h: &mut Harness<'static, State>, label: &str, value: f64) {
+    let (target_node, target_tree) = h.get_by_role_and_label(Role::Slider, label).accesskit_node().locate();
+    h.event(egui::Event::AccessKitActionRequest(ActionRequest {
+        action: Action::SetValue,
+        target_node,
+        target_tree,
+        data: Some(ActionData::NumericValue(value)),
+    }));
+    h.run();
+}
+
+#[test]
+fn controls_found_by_name_edit_the_settings() {
+    let mut h = harness(RenderSettings::default());
+    h.run();
+    assert!(h.state().changed.is_empty(), "showing the panel changed {:?}", h.state().changed);
+
+    // Checkbox.
+    h.get_by_role_and_label(Role::CheckBox, "antialiasing").click();
+    h.run();
+    assert!(!h.state().settings.antialiasing);
+    assert_eq!(h.state().changed, vec!["antialiasing"]);
+
+    // Combo: open it, pick an entry.
+    h.get_by_role_and_label(Role::ComboBox, "renderer").click();
+    h.run();
+    h.get_by_label("raymarch").click();
+    h.run();
+    assert_eq!(h.state().settings.renderer, RendererKind::Raymarch);
+
+    // Slider.
+    set_value(&mut h, "k_buffer", 4.0);
+    assert_eq!(h.state().settings.k_buffer, 4);
+    set_value(&mut h, "hair_alpha", 0.25);
+    assert_eq!(h.state().settings.hair_alpha, 0.25);
+
+    // A closed section opens; its combo edits the setting.
+    h.get_by_label("Shadows & AO").click();
+    h.run();
+    h.get_by_role_and_label(Role::ComboBox, "shadows").click();
+    h.run();
+    h.get_by_label("volume").click();
+    h.run();
+    assert_eq!(h.state().settings.shadows, ShadowMode::Volume);
+
+    // A value `set` refuses never reaches the settings (volume_resolution 1..3 is invalid).
+    h.get_by_label("Volume").click();
+    h.run();
+    set_value(&mut h, "volume_resolution", 2.0);
+    assert_eq!(h.state().settings.volume_resolution, 0);
+    set_value(&mut h, "volume_resolution", 64.0);
+    assert_eq!(h.state().settings.volume_resolution, 64);
+
+    // Whatever the panel did, the result is what the CLI would accept.
+    let s = h.state().settings.clone();
+    let mut again = RenderSettings::default();
+    for name in RenderSettings::names() {
+        again.set(name, &s.get(name).unwrap()).unwrap();
+    }
+    assert_eq!(again, s);
+}
+
+#[test]
+fn auto_checkboxes_switch_between_auto_and_a_value() {
+    let mut h = harness(RenderSettings::default());
+    h.run();
+    h.get_by_label("Material & light").click();
+    h.run();
+    h.get_by_role_and_label(Role::CheckBox, "specular_exponent auto").click();
+    h.run();
+    assert_eq!(h.state().settings.specular_exponent, Some(80.0));
+    set_value(&mut h, "specular_exponent", 20.0);
+    assert_eq!(h.state().settings.specular_exponent, Some(20.0));
+    h.get_by_role_and_label(Role::CheckBox, "hair_color auto").click();
+    h.run();
+    assert!(h.state().settings.hair_color.is_some());
+    h.get_by_role_and_label(Role::CheckBox, "hair_color auto").click();
+    h.run();
+    assert_eq!(h.state().settings.hair_color, None);
+}
+
+#[test]
+fn values_outside_the_sliders_are_left_alone() {
+    // strand_width 20 is valid for the CLI but beyond the slider's range: showing it keeps it.
+    let mut s = RenderSettings::default();
+    s.set("strand_width", "20").unwrap();
+    let mut h = harness(s.clone());
+    h.run();
+    assert_eq!(h.state().settings, s);
+}
+
+#[test]
+fn the_next_frame_differs_after_a_panel_edit() {
+    let before = RenderSettings::default();
+    let mut h = harness(before.clone());
+    h.run();
+    h.get_by_role_and_label(Role::CheckBox, "transparency").click();
+    h.run();
+    set_value(&mut h, "strand_width", 3.0);
+    let after = h.state().settings.clone();
+    assert!(!after.transparency && after.strand_width == 3.0);
+
+    let (style, _) = hair::load("builtin:curly").unwrap();
+    let frames = common::render_many(&style, &[before, after], 96, 64, None);
+    let differing = frames[0].pixels.chunks_exact(4).zip(frames[1].pixels.chunks_exact(4)).filter(|(a, b)| a != b).count();
+    assert!(differing > 96 * 64 / 50, "only {differing} pixels differ after the edit");
+}
+
+#[test]
+fn typing_a_value_takes_the_keyboard_from_the_shortcuts() {
+    let mut h = harness(RenderSettings::default());
+    h.run();
+    assert!(!h.ctx.egui_wants_keyboard_input());
+    // Clicking a checkbox or a combo keeps the shortcuts working.
+    h.get_by_role_and_label(Role::CheckBox, "antialiasing").click();
+    h.run();
+    assert!(!h.ctx.egui_wants_keyboard_input(), "a clicked checkbox took the keyboard");
+    // A click on a slider's value box starts editing it as text: the viewer then ignores its
+    // shortcuts (it asks `egui_wants_keyboard_input`), so typing "s" saves no screenshot.
+    let value = h.get_all_by_role(Role::SpinButton).find(|n| n.value().as_deref() == Some("16")).expect("k_buffer's value box");
+    value.click();
+    h.run();
+    assert!(h.ctx.egui_wants_keyboard_input(), "editing a value does not take the keyboard");
+    h.key_press(egui::Key::Backspace);
+    h.key_press(egui::Key::Backspace);
+    h.run();
+    h.get_all_by_role(Role::SpinButton).next().unwrap().type_text("8");
+    h.key_press(egui::Key::Enter);
+    h.run();
+    assert_eq!(h.state().settings.k_buffer, 8);
+}
