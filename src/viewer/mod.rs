@@ -110,6 +110,8 @@ struct Live {
     frames: u64,
     /// The settings panel is shown (U).
     panel: bool,
+    /// Submit each pass on its own (the panel's checkbox): exact per-pass times on lavapipe.
+    profile_passes: bool,
     stats: PanelStats,
     /// `animate` and `animation_amplitude` the renderer was made with (they need a new one).
     built_animation: (bool, f32),
@@ -211,6 +213,7 @@ impl Viewer {
             middle: false,
             frames: 0,
             panel: false,
+            profile_passes: false,
             stats: PanelStats::default(),
             built_animation: (self.settings.animate, self.settings.animation_amplitude),
         })
@@ -282,7 +285,7 @@ impl Viewer {
         let mut ui_output = None;
         if live.panel {
             let input = live.gui.state.take_egui_input(&live.window);
-            let (settings, stats) = (&mut self.settings, &live.stats);
+            let (settings, stats, profile) = (&mut self.settings, &live.stats, &mut live.profile_passes);
             let mut changed = Vec::new();
             let output = live.gui.ctx.run_ui(input, |ui| {
                 egui::Window::new("vkhr settings")
@@ -291,6 +294,10 @@ impl Viewer {
                     .default_height((extent.height as f32 - 40.0).max(120.0))
                     .show(ui.ctx(), |ui| {
                         egui::ScrollArea::vertical().show(ui, |ui| {
+                            ui.checkbox(profile, "per-pass timing").on_hover_text(
+                                "Submit each pass on its own: exact per-pass GPU times on lavapipe, \
+                                 where the split inside one submission is not (slower frames)",
+                            );
                             changed = panel::settings_panel(ui, settings, stats);
                         });
                     });
@@ -334,7 +341,8 @@ impl Viewer {
         }
         let camera = live.orbit.camera(&self.settings, aspect);
         let screenshot = std::mem::take(&mut live.screenshot);
-        let output = live.renderer.render(&self.settings, &camera, Submission::Single, screenshot)?;
+        let submission = if live.panel && live.profile_passes { Submission::PerPass } else { Submission::Single };
+        let output = live.renderer.render(&self.settings, &camera, submission, screenshot)?;
         live.stats.record(&output, live.renderer.memory());
         if screenshot {
             let pixels = output.pixels.as_deref().context("the screenshot frame was not read back")?;
