@@ -31,6 +31,18 @@ if ! command -v cargo >/dev/null 2>&1; then
   fi
 fi
 
+# The crate needs Rust 1.95 or newer (egui 0.36); update an older rustup toolchain.
+rust_minor=$(rustc --version 2>/dev/null | sed -n 's/^rustc 1\.\([0-9]*\).*/\1/p')
+if [ -n "$rust_minor" ] && [ "$rust_minor" -lt 95 ]; then
+  if command -v rustup >/dev/null 2>&1; then
+    echo "setup: Rust 1.$rust_minor is too old (1.95 needed); updating the stable toolchain"
+    rustup update stable && rustup default stable
+  else
+    echo "setup: Rust 1.$rust_minor is too old (1.95 needed); install a newer toolchain with rustup" >&2
+    exit 1
+  fi
+fi
+
 # A runtime dir keeps the Vulkan loader and Mesa quiet when no session provides one.
 if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
   export XDG_RUNTIME_DIR="/tmp/xdg-runtime-$(id -u)"
