@@ -4,7 +4,7 @@
 use crate::cli::Cli;
 use crate::gpu::context::GpuChoiceError;
 use crate::gpu::{ContextOptions, GpuContext};
-use crate::hair::{self, LoadError};
+use crate::hair::{self, HairStyle, LoadError, LoadReport};
 use crate::render::camera::Camera;
 use crate::render::{Renderer, Submission};
 use crate::settings::{RenderSettings, SettingError};
@@ -46,13 +46,50 @@ pub fn settings_over(base: RenderSettings, cli: &Cli) -> Result<RenderSettings> 
     Ok(settings)
 }
 
+/// What one INPUT brings: hair, and for a `.ron` scene its settings and camera distance.
+#[derive(Clone, Debug)]
+pub struct LoadedInput {
+    pub style: HairStyle,
+    pub report: LoadReport,
+    /// Some for a scene file.
+    pub scene: Option<SceneExtras>,
+}
+
+/// A scene's settings and camera distance (in radii).
+#[derive(Clone, Debug)]
+pub struct SceneExtras {
+    pub settings: RenderSettings,
+    pub camera_distance: Option<f32>,
+}
+
+/// Is `input` a scene file (`.ron`)?
+pub fn is_scene(input: &str) -> bool {
+    input.to_ascii_lowercase().ends_with(".ron")
+}
+
+/// Load an INPUT as the command line does (and the viewer, for a dropped file): a `.ron`
+/// scene through `scene::load`, anything else (`.hair`, `.tfx`, `.tfxproj`, `builtin:`)
+/// through `hair::load`. The error is one line, `path: problem`.
+pub fn load_input(input: &str) -> std::result::Result<LoadedInput, LoadError> {
+    if is_scene(input) {
+        let scene = crate::scene::load(std::path::Path::new(input))?;
+        let extras = SceneExtras { settings: scene.settings, camera_distance: scene.camera_distance };
+        Ok(LoadedInput { style: scene.style, report: scene.report, scene: Some(extras) })
+    } else {
+        let (style, report) = hair::load(input)?;
+        Ok(LoadedInput { style, report, scene: None })
+    }
+}
+
 pub fn run(cli: &Cli) -> Result<()> {
     // A scene brings its hair, settings and camera; the command line still has the last word.
-    let (scene_settings, scene_hair, cli) = if cli.input.to_ascii_lowercase().ends_with(".ron") {
-        let scene = crate::scene::load(std::path::Path::new(&cli.input))?;
+    // (Plain hair loads after the settings are checked, as before: usage errors come first.)
+    let (scene_settings, scene_hair, cli) = if is_scene(&cli.input) {
+        let loaded = load_input(&cli.input)?;
+        let extras = loaded.scene.expect("a scene");
         let mut cli = cli.clone();
-        cli.camera_distance = cli.camera_distance.or(scene.camera_distance);
-        (scene.settings, Some((scene.style, scene.report)), cli)
+        cli.camera_distance = cli.camera_distance.or(extras.camera_distance);
+        (extras.settings, Some((loaded.style, loaded.report)), cli)
     } else {
         (RenderSettings::default(), None, cli.clone())
     };
@@ -66,7 +103,10 @@ pub fn run(cli: &Cli) -> Result<()> {
 
     let (style, report) = match scene_hair {
         Some(loaded) => loaded,
-        None => hair::load(&cli.input)?,
+        None => {
+            let loaded = load_input(&cli.input)?;
+            (loaded.style, loaded.report)
+        }
     };
     for note in &report.notes {
         log::info!("{}: {note}", cli.input);

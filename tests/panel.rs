@@ -161,3 +161,15 @@ fn typing_a_value_takes_the_keyboard_from_the_shortcuts() {
     h.run();
     assert_eq!(h.state().settings.k_buffer, 8);
 }
+
+#[test]
+fn a_message_shows_at_the_top_of_the_panel() {
+    let mut h = harness(RenderSettings::default());
+    h.run();
+    assert!(h.query_by_label_contains("composite.comp:37").is_none());
+    h.state_mut().stats.message = Some("shaders/composite/composite.comp:37: error: syntax error".into());
+    h.run();
+    let message = h.get_by_label_contains("composite.comp:37");
+    let antialiasing = h.get_by_role_and_label(Role::CheckBox, "antialiasing");
+    assert!(message.rect().top() < antialiasing.rect().top(), "the message is not above the controls");
+}

@@ -150,24 +150,52 @@ fn capture(session: &Session, path: &str) {
     eprintln!("saved {path}");
 }
 
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        let target = to.join(path.file_name().unwrap());
+        if path.is_dir() {
+            copy_dir(&path, &target);
+        } else {
+            std::fs::copy(&path, &target).unwrap();
+        }
+    }
+}
+
+/// Wait (60 s at most) until the viewer's `file` (stdout.txt, stderr.txt) contains `text`.
+fn wait_for(session: &Session, vkhr: &mut Child, file: &str, text: &str) {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !read(&session.dir.join(file)).contains(text) {
+        if let Some(status) = vkhr.try_wait().unwrap() {
+            panic!("vkhr exited ({status}) while waiting for {text:?}\n{}", session.log());
+        }
+        assert!(Instant::now() < deadline, "no {text:?} in {file} within 60 s\n{}", session.log());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
 fn hair_pixels(img: &image::RgbaImage) -> usize {
     img.pixels().filter(|p| p.0[..3] != BACKGROUND).count()
 }
 
 #[test]
-fn viewer_opens_a_window_takes_screenshots_switches_renderer_and_quits_cleanly() {
+fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and_quits_cleanly() {
     require("xdotool");
     let mut reaper = Reaper(Vec::new());
     let display = start_xvfb(&mut reaper);
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("viewer-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
+    copy_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders"), &dir.join("shaders"));
 
     let vkhr = Command::new(env!("CARGO_BIN_EXE_vkhr"))
         .args(["builtin:curly", "--width", "320", "--height", "240", "--validate"])
         .env("DISPLAY", &display)
         // The viewer's key log lines (U: "settings panel shown").
         .env("RUST_LOG", "vkhr::viewer=info")
+        // Where R reads the shaders (a copy the test edits).
+        .env("VKHR_SHADERS", dir.join("shaders"))
         .env_remove("WAYLAND_DISPLAY")
         .current_dir(&dir)
         .stdin(Stdio::null())
@@ -244,6 +272,26 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_and_quits_cleanly()
     if let Ok(path) = std::env::var("VKHR_VIEWER_CAPTURE") {
         capture(&session, &path);
     }
+
+    // R with a GLSL error: the message on stderr, the old pipelines keep running.
+    let composite = dir.join("shaders/composite/composite.comp");
+    let source = std::fs::read_to_string(&composite).unwrap();
+    std::fs::write(&composite, format!("{source}\nsyntax error\n")).unwrap();
+    session.key("r");
+    wait_for(&session, &mut reaper.0[1], "stderr.txt", "composite.comp:");
+    let (_, sixth) = session.screenshot(&mut reaper.0[1]);
+    assert_eq!(fifth.as_raw(), sixth.as_raw(), "a failed reload changed the picture");
+    // R with a visible change: every pixel green.
+    let green = source.replace(
+        "imageStore(output_image, p, vec4(linear_to_srgb(color), 1.0));",
+        "imageStore(output_image, p, vec4(0.0, 1.0, 0.0, 1.0));",
+    );
+    assert_ne!(green, source, "composite.comp changed: update this test");
+    std::fs::write(&composite, green).unwrap();
+    session.key("r");
+    wait_for(&session, &mut reaper.0[1], "stdout.txt", "reloaded");
+    let (_, seventh) = session.screenshot(&mut reaper.0[1]);
+    assert!(seventh.pixels().all(|p| p.0 == [0, 255, 0, 255]), "the reloaded shader is not in use\n{}", session.log());
 
     // S then Q at once: the screenshot is still taken before the exit.
     let shots = pngs(&dir).len();

@@ -4,6 +4,7 @@
 pub mod context;
 pub mod memory;
 pub mod profiler;
+pub mod shader_compiler;
 pub mod shaders;
 
 pub use context::{ContextOptions, GpuContext, ValidationCounts};

@@ -2,7 +2,10 @@
 //!
 //! Mouse: left-drag orbits, middle-drag pans, the wheel zooms. Keys: Q/Esc quit, S saves a
 //! screenshot, T swaps the current and previous renderer, L toggles light rotation, F11
-//! toggles fullscreen, U toggles the settings panel (egui). R (shader reload) is not there yet.
+//! toggles fullscreen, U toggles the settings panel (egui), R recompiles the shaders (from
+//! `VKHR_SHADERS`, else `./shaders`, else the source tree's) and rebuilds the renderer: a GLSL
+//! error shows in the panel and the old pipelines keep running. A file dropped on the window
+//! loads like a command-line INPUT (a load error shows in the panel; the old hair stays).
 //! While the panel has the keyboard focus (typing a value) or the pointer, the shortcuts and
 //! the orbit do not react. Screenshots come from the renderer's output: never with the panel.
 
@@ -259,9 +262,93 @@ impl Viewer {
                 }
                 log::info!("settings panel {}", if live.panel { "shown" } else { "hidden" });
             }
-            // TODO: shader hot reload comes with a later milestone.
-            KeyCode::KeyR => log::warn!("R: shader reload is not available yet"),
+            KeyCode::KeyR => self.reload_shaders(),
             _ => {}
+        }
+    }
+
+    /// An error for the user: on stderr (one line per error) and in red in the panel (shown).
+    fn show_message(&mut self, text: String) {
+        for line in text.lines() {
+            eprintln!("vkhr: {line}");
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.stats.message = Some(text);
+            live.panel = true;
+        }
+    }
+
+    /// R: recompile every shader; on success a new renderer (all pipelines from the new
+    /// modules), on error the running one stays.
+    fn reload_shaders(&mut self) {
+        let dir = shader_dir();
+        let count = match crate::gpu::shaders::reload_from(&dir) {
+            Ok(count) => count,
+            Err(text) => return self.show_message(text),
+        };
+        let Some(live) = self.live.as_mut() else { return };
+        let aspect = live.renderer.width as f32 / live.renderer.height as f32;
+        let camera = live.orbit.camera(&self.settings, aspect);
+        let (width, height) = (live.renderer.width, live.renderer.height);
+        // Built beside the old one, so that a failure leaves the old pipelines running.
+        match Renderer::new(live.ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, width, height) {
+            Ok(renderer) => {
+                live.renderer = renderer;
+                live.built_animation = (self.settings.animate, self.settings.animation_amplitude);
+                live.stats.message = None;
+                println!("vkhr: reloaded {count} shader stages from {}", dir.display());
+            }
+            Err(e) => self.show_message(format!("shader reload: {e:#}")),
+        }
+    }
+
+    /// A file dropped on the window: load it like a command-line INPUT and render it instead.
+    /// A scene brings its settings (then the command line's `--renderer`/`--set`) and camera.
+    fn load_dropped(&mut self, path: PathBuf) {
+        let input = path.display().to_string();
+        let loaded = match crate::app::load_input(&input) {
+            Ok(loaded) => loaded,
+            Err(e) => return self.show_message(e.to_string()),
+        };
+        let (mut settings, mut distance) = (self.settings.clone(), self.cli.camera_distance);
+        if let Some(extras) = &loaded.scene {
+            settings = match crate::app::settings_over(extras.settings.clone(), &self.cli) {
+                Ok(s) => s,
+                Err(e) => return self.show_message(format!("{input}: {e:#}")),
+            };
+            distance = self.cli.camera_distance.or(extras.camera_distance);
+        }
+        for note in &loaded.report.notes {
+            log::info!("{input}: {note}");
+        }
+        if loaded.report.dropped_strands > 0 {
+            eprintln!("vkhr: {input}: dropped {} strands with non-finite points", loaded.report.dropped_strands);
+        }
+        let prepared = crate::hair::prepare::prepare(&loaded.style);
+        let Some(live) = self.live.as_mut() else { return };
+        let (width, height) = (live.renderer.width, live.renderer.height);
+        let aspect = width as f32 / height as f32;
+        let (center, radius) = crate::render::framing_sphere(&prepared, &settings);
+        let orbit = Orbit::new(center, radius, distance, &settings, aspect);
+        let camera = orbit.camera(&settings, aspect);
+        match Renderer::new(live.ctx.clone(), &prepared, &loaded.style.shading, &settings, &camera, width, height) {
+            Ok(renderer) => {
+                live.renderer = renderer;
+                live.orbit = orbit;
+                live.built_animation = (settings.animate, settings.animation_amplitude);
+                live.stats.message = None;
+                live.window.set_title(&format!("vkhr — {input}"));
+                println!("vkhr: loaded {input} ({} strands, {} segments)", prepared.strands, prepared.segments);
+                if settings.renderer == self.previous {
+                    self.previous = self.settings.renderer;
+                }
+                self.prepared = prepared;
+                self.hints = loaded.style.shading;
+                self.settings = settings;
+                self.cli.input = input;
+                self.cli.camera_distance = distance;
+            }
+            Err(e) => self.show_message(format!("{input}: {e:#}")),
         }
     }
 
@@ -409,6 +496,7 @@ impl ApplicationHandler for Viewer {
         }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::DroppedFile(path) => self.load_dropped(path),
             WindowEvent::Resized(_) => {
                 if let Some(live) = self.live.as_mut() {
                     live.resized = true;
@@ -480,6 +568,19 @@ impl ApplicationHandler for Viewer {
             live.window.request_redraw();
         }
     }
+}
+
+/// Where R reads the shaders: `VKHR_SHADERS`, else `./shaders` if it is a folder, else the
+/// source tree's `shaders/`.
+pub fn shader_dir() -> PathBuf {
+    if let Some(dir) = std::env::var_os("VKHR_SHADERS") {
+        return PathBuf::from(dir);
+    }
+    let local = std::path::Path::new("shaders");
+    if local.is_dir() {
+        return local.to_path_buf();
+    }
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"))
 }
 
 /// `vkhr-YYYYMMDD-HHMMSS-mmm.png` (UTC) in the current directory.

@@ -27,6 +27,9 @@ pub struct PanelStats {
     pub lod: LodStats,
     /// GPU memory by resource, in bytes.
     pub memory: Vec<(&'static str, u64)>,
+    /// An error to show at the top of the panel, in red: a shader reload (R) that did not
+    /// compile, a dropped file that did not load. Cleared by the next success.
+    pub message: Option<String>,
 }
 
 impl PanelStats {
@@ -61,6 +64,10 @@ pub fn changed(a: &RenderSettings, b: &RenderSettings) -> Vec<&'static str> {
 /// Draw the panel into `ui`; edits go into `settings` (only valid ones). Returns the names of
 /// the settings that changed.
 pub fn settings_panel(ui: &mut Ui, settings: &mut RenderSettings, stats: &PanelStats) -> Vec<&'static str> {
+    if let Some(message) = &stats.message {
+        ui.colored_label(Color32::from_rgb(255, 80, 80), message);
+        ui.separator();
+    }
     let mut next = settings.clone();
     controls(ui, &mut next);
     let mut applied = Vec::new();
