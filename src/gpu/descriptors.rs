@@ -15,6 +15,11 @@ pub const fn binding(binding: u32, kind: vk::DescriptorType, stages: vk::ShaderS
     Binding { binding, kind, stages }
 }
 
+/// Bindings 0, 1, 2, ... of the given kinds, all visible to `stages`.
+pub fn sequential(kinds: &[vk::DescriptorType], stages: vk::ShaderStageFlags) -> Vec<Binding> {
+    kinds.iter().enumerate().map(|(i, &kind)| binding(i as u32, kind, stages)).collect()
+}
+
 pub struct DescriptorSet {
     pub layout: vk::DescriptorSetLayout,
     pub set: vk::DescriptorSet,

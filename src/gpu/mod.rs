@@ -12,7 +12,7 @@ pub use memory::{Buffer, Image};
 pub use profiler::Profiler;
 pub mod descriptors;
 pub mod pipeline;
-pub use descriptors::{binding, Binding, DescriptorSet};
+pub use descriptors::{binding, sequential, Binding, DescriptorSet};
 pub use pipeline::Pipeline;
 pub mod swapchain;
 pub use swapchain::Swapchain;

@@ -6,7 +6,7 @@
 use super::geometry::HairGeometry;
 use super::graph::{buffer, FrameRecorder, Stage, Use};
 use crate::gpu::pipeline;
-use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Pipeline};
+use crate::gpu::{sequential, Buffer, DescriptorSet, GpuContext, Pipeline};
 use crate::hair::PreparedHair;
 use anyhow::Result;
 use ash::vk;
@@ -27,16 +27,8 @@ impl AnimatePass {
         let rest = Buffer::with_data(ctx, "rest positions", bytemuck::cast_slice(&hair.positions), storage)?;
         let table = strand_table(hair);
         let strands = Buffer::with_data(ctx, "strand table", bytemuck::cast_slice(&table), storage)?;
-        let descriptors = DescriptorSet::new(
-            ctx,
-            &[
-                binding(0, D::UNIFORM_BUFFER, c),
-                binding(1, D::STORAGE_BUFFER, c),
-                binding(2, D::STORAGE_BUFFER, c),
-                binding(3, D::STORAGE_BUFFER, c),
-                binding(4, D::STORAGE_BUFFER, c),
-            ],
-        )?;
+        let kinds = [D::UNIFORM_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER];
+        let descriptors = DescriptorSet::new(ctx, &sequential(&kinds, c))?;
         descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);

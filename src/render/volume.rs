@@ -10,7 +10,7 @@
 use super::geometry::HairGeometry;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use crate::gpu::pipeline;
-use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Image, Pipeline};
+use crate::gpu::{binding, sequential, Buffer, DescriptorSet, GpuContext, Image, Pipeline};
 use crate::settings::{RenderSettings, Voxelization};
 use anyhow::Result;
 use ash::vk;
@@ -263,21 +263,21 @@ impl VoxelizePass {
     pub fn new(ctx: &GpuContext, geometry: &HairGeometry, uniforms: &Buffer, volume: &VolumeResources) -> Result<VoxelizePass> {
         use vk::DescriptorType as D;
         let c = vk::ShaderStageFlags::COMPUTE;
-        let descriptors = DescriptorSet::new(
-            ctx,
-            &[
-                binding(0, D::UNIFORM_BUFFER, c),
-                binding(1, D::STORAGE_BUFFER, c),
-                binding(2, D::STORAGE_BUFFER, c),
-                binding(3, D::STORAGE_BUFFER, c),
-                binding(4, D::STORAGE_IMAGE, c),
-                binding(5, D::STORAGE_IMAGE, c),
-                binding(6, D::STORAGE_BUFFER, c),
-                binding(7, D::STORAGE_IMAGE, c),
-                binding(8, D::STORAGE_IMAGE, c),
-                binding(9, D::STORAGE_IMAGE, c),
-            ],
-        )?;
+        // 0 frame, 1-3 positions / tangents / indices, 4 counts, 5 tangent sums, 6 info,
+        // 7 density, 8 tangent, 9 occupancy.
+        let kinds = [
+            D::UNIFORM_BUFFER,
+            D::STORAGE_BUFFER,
+            D::STORAGE_BUFFER,
+            D::STORAGE_BUFFER,
+            D::STORAGE_IMAGE,
+            D::STORAGE_IMAGE,
+            D::STORAGE_BUFFER,
+            D::STORAGE_IMAGE,
+            D::STORAGE_IMAGE,
+            D::STORAGE_IMAGE,
+        ];
+        let descriptors = DescriptorSet::new(ctx, &sequential(&kinds, c))?;
         descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);
