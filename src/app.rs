@@ -6,7 +6,9 @@ use crate::gpu::context::GpuChoiceError;
 use crate::gpu::{ContextOptions, GpuContext};
 use crate::hair::{self, HairStyle, LoadError, LoadReport};
 use crate::render::camera::Camera;
-use crate::render::{Renderer, Submission};
+use crate::mesh::Mesh;
+use crate::render::{PreparedStyle, Renderer, SceneContent, Submission};
+use crate::scene::SceneStyle;
 use crate::settings::{RenderSettings, SettingError};
 use crate::stats::{self, LoadStats, Stats};
 use anyhow::{Context as _, Result};
@@ -46,13 +48,40 @@ pub fn settings_over(base: RenderSettings, cli: &Cli) -> Result<RenderSettings> 
     Ok(settings)
 }
 
-/// What one INPUT brings: hair, and for a `.ron` scene its settings and camera distance.
+/// What one INPUT brings: hair styles (one for a hair file), meshes, and for a `.ron` scene
+/// its settings and camera distance.
 #[derive(Clone, Debug)]
 pub struct LoadedInput {
-    pub style: HairStyle,
+    pub styles: Vec<SceneStyle>,
+    pub meshes: Vec<Mesh>,
     pub report: LoadReport,
     /// Some for a scene file.
     pub scene: Option<SceneExtras>,
+}
+
+impl LoadedInput {
+    /// Every style's strands as one style (for `--export`).
+    pub fn merged_style(&self, input: &str) -> HairStyle {
+        crate::scene::merge(std::path::Path::new(input), self.styles.iter().map(|s| s.style.clone()).collect())
+    }
+
+    /// What the renderer draws: each style prepared, with its material's width and exponent.
+    pub fn prepare(&self) -> SceneContent {
+        let styles = self
+            .styles
+            .iter()
+            .map(|s| {
+                let mut hints = s.style.shading.clone();
+                hints.specular_exponent = s.exponent.or(hints.specular_exponent);
+                PreparedStyle { hair: hair::prepare::prepare(&s.style), hints, width: s.width }
+            })
+            .collect();
+        SceneContent { styles, meshes: self.meshes.clone() }
+    }
+
+    pub fn strands(&self) -> usize {
+        self.styles.iter().map(|s| s.style.strands()).sum()
+    }
 }
 
 /// A scene's settings and camera distance (in radii).
@@ -74,10 +103,11 @@ pub fn load_input(input: &str) -> std::result::Result<LoadedInput, LoadError> {
     if is_scene(input) {
         let scene = crate::scene::load(std::path::Path::new(input))?;
         let extras = SceneExtras { settings: scene.settings, camera_distance: scene.camera_distance };
-        Ok(LoadedInput { style: scene.style, report: scene.report, scene: Some(extras) })
+        Ok(LoadedInput { styles: scene.styles, meshes: scene.meshes, report: scene.report, scene: Some(extras) })
     } else {
         let (style, report) = hair::load(input)?;
-        Ok(LoadedInput { style, report, scene: None })
+        let styles = vec![SceneStyle { style, width: None, exponent: None }];
+        Ok(LoadedInput { styles, meshes: Vec::new(), report, scene: None })
     }
 }
 
@@ -86,10 +116,10 @@ pub fn run(cli: &Cli) -> Result<()> {
     // (Plain hair loads after the settings are checked, as before: usage errors come first.)
     let (scene_settings, scene_hair, cli) = if is_scene(&cli.input) {
         let loaded = load_input(&cli.input)?;
-        let extras = loaded.scene.expect("a scene");
+        let extras = loaded.scene.clone().expect("a scene");
         let mut cli = cli.clone();
         cli.camera_distance = cli.camera_distance.or(extras.camera_distance);
-        (extras.settings, Some((loaded.style, loaded.report)), cli)
+        (extras.settings, Some(loaded), cli)
     } else {
         (RenderSettings::default(), None, cli.clone())
     };
@@ -101,13 +131,11 @@ pub fn run(cli: &Cli) -> Result<()> {
         }
     }
 
-    let (style, report) = match scene_hair {
+    let loaded = match scene_hair {
         Some(loaded) => loaded,
-        None => {
-            let loaded = load_input(&cli.input)?;
-            (loaded.style, loaded.report)
-        }
+        None => load_input(&cli.input)?,
     };
+    let report = &loaded.report;
     for note in &report.notes {
         log::info!("{}: {note}", cli.input);
     }
@@ -116,6 +144,7 @@ pub fn run(cli: &Cli) -> Result<()> {
     }
 
     if let Some(path) = &cli.export {
+        let style = loaded.merged_style(&cli.input);
         hair::yuksel::write_file(&style, path)?;
         println!(
             "wrote {} ({} strands, {} points)",
@@ -126,10 +155,10 @@ pub fn run(cli: &Cli) -> Result<()> {
         return Ok(());
     }
 
-    let prepared = hair::prepare::prepare(&style);
+    let content = loaded.prepare();
     if !cli.headless && cli.screenshot.is_none() && cli.stats.is_none() {
         match crate::viewer::event_loop() {
-            Ok(event_loop) => return crate::viewer::run(event_loop, cli, settings, prepared, style.shading.clone()),
+            Ok(event_loop) => return crate::viewer::run(event_loop, cli, settings, content),
             Err(reason) => eprintln!("vkhr: no display ({reason}); rendering headless"),
         }
     }
@@ -140,11 +169,11 @@ pub fn run(cli: &Cli) -> Result<()> {
 
     let (width, height) = (cli.width, cli.height);
     let aspect = width as f32 / height as f32;
-    let (center, radius) = crate::render::framing_sphere(&prepared, &settings);
+    let (center, radius) = content.framing_sphere(&settings);
     let camera = Camera::framing(center, radius, cli.camera_distance, &settings, aspect);
     let submission = if cli.stats.is_some() { Submission::PerPass } else { Submission::Single };
 
-    let mut renderer = Renderer::new(ctx, &prepared, &style.shading, &settings, &camera, width, height)?;
+    let mut renderer = Renderer::for_scene(ctx, &content.refs(), &content.meshes, &settings, &camera, width, height)?;
     let mut output = None;
     for frame in 0..cli.frames {
         let last = frame + 1 == cli.frames;
@@ -164,8 +193,10 @@ pub fn run(cli: &Cli) -> Result<()> {
             device: device.clone(),
             input: cli.input.clone(),
             renderer: crate::settings::SettingValue::show_setting(&settings.renderer),
-            strands: prepared.strands,
-            segments: prepared.segments,
+            strands: content.strands(),
+            segments: content.segments(),
+            styles: content.styles.len(),
+            meshes: content.meshes.len(),
             width,
             height,
             frames: cli.frames,
@@ -190,8 +221,8 @@ pub fn run(cli: &Cli) -> Result<()> {
     println!(
         "vkhr: {} ({} strands, {} segments) at {width}x{height} on {device}: {:.1} ms GPU, {:.1}% hair pixels{}",
         cli.input,
-        prepared.strands,
-        prepared.segments,
+        content.strands(),
+        content.segments(),
         output.frame_ms,
         100.0 * output.hair_pixels as f64 / (width as f64 * height as f64),
         cli.screenshot.as_ref().map(|p| format!(" -> {}", p.display())).unwrap_or_default()

@@ -13,10 +13,15 @@
 //! )
 //! ```
 //!
-//! This version draws every hair entry as one merged style (one level of detail, and the
-//! first entry's width and exponent for all); meshes are not drawn yet.
+//! Every hair entry is a style of its own: its own level of detail, volume, width and
+//! exponent. `meshes` lists opaque `.obj` meshes (a head under the hair), Lambert shaded:
+//!
+//! ```ron
+//! meshes: [(path: "../meshes/head.obj", color: Some((0.62, 0.52, 0.46)))],
+//! ```
 
 use crate::hair::{self, HairStyle, LoadError, LoadReport};
+use crate::mesh::Mesh;
 use crate::settings::RenderSettings;
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
@@ -51,9 +56,10 @@ pub struct Material {
     pub color: Option<[f32; 3]>,
     /// Opacity factor of this entry's strands (times `hair_alpha`).
     pub alpha: Option<f32>,
-    /// Strand width in pixels (`strand_width`; the first entry that sets it wins).
+    /// Strand width in pixels of this entry (instead of `strand_width`).
     pub width: Option<f32>,
-    /// Kajiya-Kay exponent (`specular_exponent`; the first entry that sets it wins).
+    /// Kajiya-Kay exponent of this entry (instead of the file's; an explicit
+    /// `specular_exponent` setting still wins).
     pub exponent: Option<f32>,
 }
 
@@ -87,18 +93,52 @@ pub struct SceneFile {
     pub lights: Vec<Light>,
     #[serde(default)]
     pub settings: RenderSettings,
-    /// `.obj` meshes (not drawn yet: a scene that lists any is refused).
+    /// Opaque `.obj` meshes.
     #[serde(default)]
-    pub meshes: Vec<String>,
+    pub meshes: Vec<MeshEntry>,
 }
 
-/// A loaded scene: the merged hair, the settings it asks for, and the camera distance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshEntry {
+    /// `.obj`, relative to the scene file.
+    pub path: String,
+    #[serde(default)]
+    pub translate: [f32; 3],
+    /// Degrees about +Y, applied after `scale` and before `translate`.
+    #[serde(default)]
+    pub rotate_y: f32,
+    #[serde(default = "one")]
+    pub scale: f32,
+    /// sRGB albedo (default `mesh::DEFAULT_ALBEDO_SRGB`).
+    #[serde(default)]
+    pub color: Option<[f32; 3]>,
+}
+
+/// One placed hair entry of a scene, with the material terms that stay per style.
+#[derive(Clone, Debug)]
+pub struct SceneStyle {
+    /// Transformed, with the material's colour and alpha applied.
+    pub style: HairStyle,
+    pub width: Option<f32>,
+    pub exponent: Option<f32>,
+}
+
+/// A loaded scene: its hair styles and meshes, the settings it asks for, and the camera distance.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    pub style: HairStyle,
+    pub styles: Vec<SceneStyle>,
+    pub meshes: Vec<Mesh>,
     pub report: LoadReport,
     pub settings: RenderSettings,
     pub camera_distance: Option<f32>,
+}
+
+impl Scene {
+    /// Every style's strands in one style (`--export`).
+    pub fn merged(&self, name: &Path) -> HairStyle {
+        merge(name, self.styles.iter().map(|s| s.style.clone()).collect())
+    }
 }
 
 fn resolve(scene_dir: &Path, path: &str) -> String {
@@ -118,8 +158,15 @@ pub fn parse(path: &Path, text: &str) -> Result<SceneFile, LoadError> {
     if file.hair.is_empty() {
         return Err(LoadError::new(path, "the scene lists no hair"));
     }
-    if let Some(mesh) = file.meshes.first() {
-        return Err(LoadError::new(path, format!("meshes are not supported yet ({mesh})")));
+    for mesh in &file.meshes {
+        if !(mesh.scale.is_finite() && mesh.scale > 0.0) {
+            return Err(LoadError::new(path, format!("{}: scale must be a positive number", mesh.path)));
+        }
+        if let Some(c) = mesh.color {
+            if !c.iter().all(|v| (0.0..=1.0).contains(v)) {
+                return Err(LoadError::new(path, format!("{}: color components must lie in [0, 1]", mesh.path)));
+            }
+        }
     }
     for entry in &file.hair {
         if !(entry.scale.is_finite() && entry.scale > 0.0) {
@@ -161,15 +208,24 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
         report.dropped_strands += r.dropped_strands;
         report.notes.extend(r.notes);
         place(&mut style, entry);
-        if let (Some(w), true) = (entry.material.width, styles.is_empty()) {
-            settings.strand_width = w;
+        for (what, value, range) in [("width", entry.material.width, 0.1..=64.0), ("exponent", entry.material.exponent, 1.0..=10_000.0)] {
+            if let Some(v) = value {
+                if !range.contains(&v) {
+                    return Err(LoadError::new(path, format!("{}: material {what} must lie in [{}, {}]", entry.path, range.start(), range.end())));
+                }
+            }
         }
-        if let (Some(e), None) = (entry.material.exponent, settings.specular_exponent) {
-            settings.specular_exponent = Some(e);
-        }
-        styles.push(style);
+        styles.push(SceneStyle { style, width: entry.material.width, exponent: entry.material.exponent });
     }
-    let style = merge(path, styles);
+    let mut meshes = Vec::new();
+    for entry in &file.meshes {
+        let mesh_path = PathBuf::from(resolve(&dir, &entry.path));
+        let mut mesh = crate::mesh::load(&mesh_path).map_err(|e| LoadError::new(path, e.to_string()))?;
+        mesh.place(Vec3::from(entry.translate), entry.rotate_y, entry.scale);
+        let srgb = entry.color.unwrap_or(crate::mesh::DEFAULT_ALBEDO_SRGB);
+        mesh.albedo = Vec3::from(srgb).map(crate::render::uniforms::srgb_to_linear);
+        meshes.push(mesh);
+    }
     if let Some(y) = file.camera.yaw {
         settings.camera_yaw = y;
     }
@@ -183,7 +239,7 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
         let (direction, intensity) = match light {
             Light::Directional { direction, intensity } => (*direction, *intensity),
             Light::Point { position, intensity } => {
-                let centre = bounds_centre(&style.points);
+                let centre = bounds_centre(styles.iter().flat_map(|s| &s.style.points));
                 ((Vec3::from(*position) - centre).to_array(), *intensity)
             }
         };
@@ -195,11 +251,11 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
     }
     // The scene's camera and lights set settings too.
     check_settings(path, &settings)?;
-    Ok(Scene { style, report, settings, camera_distance: file.camera.distance })
+    Ok(Scene { styles, meshes, report, settings, camera_distance: file.camera.distance })
 }
 
-fn bounds_centre(points: &[Vec3]) -> Vec3 {
-    let (lo, hi) = points.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+fn bounds_centre<'a>(points: impl Iterator<Item = &'a Vec3>) -> Vec3 {
+    let (lo, hi) = points.fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
     (lo + hi) * 0.5
 }
 
@@ -226,7 +282,7 @@ fn place(style: &mut HairStyle, entry: &HairEntry) {
 
 /// One style holding every entry's strands (per-point arrays filled in from the defaults of
 /// the entries that have none).
-fn merge(path: &Path, mut styles: Vec<HairStyle>) -> HairStyle {
+pub fn merge(path: &Path, mut styles: Vec<HairStyle>) -> HairStyle {
     if styles.len() == 1 {
         return styles.pop().unwrap();
     }

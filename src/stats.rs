@@ -16,6 +16,9 @@ pub struct Stats {
     pub renderer: String,
     pub strands: usize,
     pub segments: usize,
+    /// Hair styles and meshes in the frame.
+    pub styles: usize,
+    pub meshes: usize,
     pub width: u32,
     pub height: u32,
     pub frames: u32,

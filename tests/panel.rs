@@ -173,3 +173,43 @@ fn a_message_shows_at_the_top_of_the_panel() {
     let antialiasing = h.get_by_role_and_label(Role::CheckBox, "antialiasing");
     assert!(message.rect().top() < antialiasing.rect().top(), "the message is not above the controls");
 }
+
+#[test]
+fn the_scene_picker_lists_the_shipped_scenes_and_returns_the_one_picked() {
+    use vkhr::viewer::panel::{scene_choices, scene_picker};
+    let choices = scene_choices("builtin:straight");
+    assert_eq!(&choices[..3], ["builtin:straight", "builtin:curly", "builtin:fur"]);
+    for scene in ["head.ron", "pair.ron", "crowd.ron"] {
+        assert!(choices.iter().any(|c| c.ends_with(scene)), "{scene} is not offered: {choices:?}");
+    }
+    // An input outside the list is offered too (it is what is on show).
+    assert!(scene_choices("/elsewhere/own.hair").contains(&"/elsewhere/own.hair".to_string()));
+
+    #[derive(Default)]
+    struct Picker {
+        current: String,
+        choices: Vec<String>,
+        picked: Vec<String>,
+    }
+    let state = Picker { current: "builtin:straight".into(), choices, picked: Vec::new() };
+    let mut h = Harness::builder().with_size((460.0, 600.0)).build_ui_state(
+        |ui, s: &mut Picker| {
+            if let Some(p) = scene_picker(ui, &s.current, &s.choices) {
+                s.picked.push(p);
+            }
+        },
+        state,
+    );
+    h.run();
+    assert!(h.state().picked.is_empty(), "showing the picker picked something");
+    h.get_by_role_and_label(Role::ComboBox, "scene").click();
+    h.run();
+    h.get_by_label("pair.ron").click();
+    h.run();
+    let picked = &h.state().picked;
+    assert_eq!(picked.len(), 1, "{picked:?}");
+    assert!(picked[0].ends_with("pair.ron"), "{picked:?}");
+    // What it returns loads as the command line would load it.
+    let loaded = vkhr::app::load_input(&picked[0]).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded.styles.len(), 2);
+}

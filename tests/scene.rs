@@ -24,12 +24,12 @@ fn every_shipped_scene_loads() {
             continue;
         }
         let s = scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        assert!(s.style.strands() > 0, "{}", path.display());
+        assert!(!s.styles.is_empty() && s.styles.iter().all(|st| st.style.strands() > 0), "{}", path.display());
         count += 1;
     }
     assert!(count >= 6, "only {count} scenes");
     let ponytail = scene::load(&scenes_dir().join("ponytail.ron")).unwrap();
-    assert_eq!(ponytail.style.strands(), 24_665);
+    assert_eq!(ponytail.styles.iter().map(|s| s.style.strands()).sum::<usize>(), 24_665);
     assert_eq!(ponytail.settings.fov, 25.0);
     assert_eq!(ponytail.camera_distance, Some(2.67));
 }
@@ -37,16 +37,22 @@ fn every_shipped_scene_loads() {
 #[test]
 fn transforms_and_materials_apply_to_each_entry() {
     let s = scene::load(&scenes_dir().join("pair.ron")).unwrap();
-    assert_eq!(s.style.strands(), 50_000 + 20_000);
-    let offsets = s.style.strand_offsets();
-    let split = offsets[50_000];
+    // Two entries, two styles: each keeps its own transform, colour, alpha and material.
+    assert_eq!(s.styles.len(), 2);
+    let (a, b) = (&s.styles[0].style, &s.styles[1].style);
+    assert_eq!((a.strands(), b.strands()), (50_000, 20_000));
     let mean_x = |pts: &[glam::Vec3]| pts.iter().map(|p| p.x).sum::<f32>() / pts.len() as f32;
-    assert!(mean_x(&s.style.points[..split]) < -10.0 && mean_x(&s.style.points[split..]) > 10.0);
-    let colors = s.style.colors.as_ref().unwrap();
-    assert_eq!(colors[0], glam::Vec3::new(0.75, 0.6, 0.35));
-    assert_eq!(colors[split], glam::Vec3::new(0.25, 0.12, 0.06));
-    let transparency = s.style.transparency.as_ref().unwrap();
-    assert!((transparency[split] - 0.1).abs() < 1e-6 && transparency[0] == 0.0);
+    assert!(mean_x(&a.points) < -10.0 && mean_x(&b.points) > 10.0);
+    assert_eq!(a.colors.as_ref().unwrap()[0], glam::Vec3::new(0.75, 0.6, 0.35));
+    assert_eq!(b.colors.as_ref().unwrap()[0], glam::Vec3::new(0.25, 0.12, 0.06));
+    assert!((b.transparency.as_ref().unwrap()[0] - 0.1).abs() < 1e-6);
+    assert!(a.transparency.as_ref().is_none_or(|t| t[0] == 0.0));
+    assert_eq!((s.styles[0].width, s.styles[1].width), (None, Some(2.0)));
+    assert_eq!((s.styles[0].exponent, s.styles[1].exponent), (None, Some(40.0)));
+    // The export path still merges them into one style, curly's strands after straight's.
+    let merged = s.merged(std::path::Path::new("pair"));
+    assert_eq!(merged.strands(), 70_000);
+    assert_eq!(merged.colors.as_ref().unwrap()[merged.strand_offsets()[50_000]], glam::Vec3::new(0.25, 0.12, 0.06));
     // The point light becomes a direction from the hair towards it.
     let d = glam::Vec3::from(s.settings.light_direction);
     assert!(d.x > 0.0 && d.y > 0.0 && d.z < 0.0);
@@ -61,8 +67,8 @@ fn relative_paths_resolve_against_the_scene_file() {
     let path = dir.join("scene.ron");
     std::fs::write(&path, r#"(hair: [(path: "curly.hair", scale: 2.0)], settings: (k_buffer: 8))"#).unwrap();
     let s = scene::load(&path).unwrap();
-    assert_eq!(s.style.strands(), style.strands());
-    assert_eq!(s.style.points[0], style.points[0] * 2.0);
+    assert_eq!(s.styles[0].style.strands(), style.strands());
+    assert_eq!(s.styles[0].style.points[0], style.points[0] * 2.0);
     assert_eq!(s.settings.k_buffer, 8);
 }
 
@@ -120,7 +126,11 @@ fn bad_scenes_get_one_line_errors() {
     assert_bad_scene("(hair: [(path: \"builtin:curly\", colour: 1)])", "colour");
     assert_bad_scene("(hair: [])", "no hair");
     assert_bad_scene("(hair: [(path: \"missing.hair\")])", "missing.hair");
-    assert_bad_scene("(hair: [(path: \"builtin:curly\")], meshes: [\"head.obj\"])", "not supported yet");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\")], meshes: [(path: \"absent.obj\")])", "absent.obj");
+    std::fs::write(scratch("broken.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
+    assert_bad_scene("(hair: [(path: \"builtin:curly\")], meshes: [(path: \"broken.obj\")])", "broken.obj: line 3: `3`: position 3 does not exist");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\")], meshes: [(path: \"head.png\")])", "expected .obj");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", material: (width: Some(0.0)))])", "material width");
     assert_bad_scene("(hair: [(path: \"builtin:curly\")], settings: (k_buffer: 0))", "k_buffer");
     assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: -1.0)])", "scale");
 }
@@ -131,14 +141,15 @@ fn bad_scenes_get_one_line_errors() {
 fn load_input_takes_scenes_hair_files_and_reports_bad_ones() {
     let ron = scenes_dir().join("curly.ron");
     let loaded = vkhr::app::load_input(ron.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
-    assert!(loaded.style.strands() > 0);
+    assert!(loaded.strands() > 0);
     assert!(loaded.scene.is_some(), "a .ron input brings scene settings");
 
     let (style, _) = vkhr::hair::load("builtin:curly").unwrap();
     let hair = scratch("dropped.hair");
     vkhr::hair::yuksel::write_file(&style, &hair).unwrap();
     let loaded = vkhr::app::load_input(hair.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(loaded.style.strands(), style.strands());
+    assert_eq!(loaded.strands(), style.strands());
+    assert_eq!(loaded.styles.len(), 1);
     assert!(loaded.scene.is_none());
 
     let bad = scratch("garbage.hair");

@@ -134,20 +134,19 @@ impl Session {
     }
 }
 
-/// Grow the window, give it time to draw, and save what the X server shows (imagemagick).
-fn capture(session: &Session, path: &str) {
+/// Save what the X server shows of the viewer's window (imagemagick's `import`): the frame
+/// with the panel over it, as a user sees it.
+fn capture(session: &Session, path: &Path) -> image::RgbaImage {
     require("import");
-    let (ok, _) = xdotool(&session.display, &["windowsize", &session.window, "900", "640"]);
-    assert!(ok, "xdotool windowsize failed");
-    std::thread::sleep(Duration::from_secs(15));
     let ok = Command::new("import")
-        .args(["-window", &session.window, path])
+        .args(["-window", &session.window])
+        .arg(path)
         .env("DISPLAY", &session.display)
         .status()
         .map(|s| s.success())
         .unwrap_or(false);
     assert!(ok, "import -window failed");
-    eprintln!("saved {path}");
+    image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgba8()
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -179,18 +178,19 @@ fn hair_pixels(img: &image::RgbaImage) -> usize {
     img.pixels().filter(|p| p.0[..3] != BACKGROUND).count()
 }
 
-#[test]
-fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and_quits_cleanly() {
-    require("xdotool");
-    let mut reaper = Reaper(Vec::new());
-    let display = start_xvfb(&mut reaper);
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("viewer-{}", std::process::id()));
+/// Xvfb, a scratch folder with a copy of the shaders (R reads them there), and the viewer
+/// started in it with `args`; returns once its window shows and has the input focus. The
+/// viewer is `reaper.0[1]`.
+fn launch(reaper: &mut Reaper, tag: &str, args: &[&str]) -> Session {
+    let display = start_xvfb(reaper);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     copy_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders"), &dir.join("shaders"));
 
     let vkhr = Command::new(env!("CARGO_BIN_EXE_vkhr"))
-        .args(["builtin:curly", "--width", "320", "--height", "240", "--validate"])
+        .args(args)
+        .arg("--validate")
         .env("DISPLAY", &display)
         // The viewer's key log lines (U: "settings panel shown").
         .env("RUST_LOG", "vkhr::viewer=info")
@@ -224,6 +224,15 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and
     // winit takes keys only while its window has the input focus (no window manager gives it).
     let (ok, _) = xdotool(&display, &["windowfocus", "--sync", &session.window]);
     assert!(ok, "xdotool windowfocus failed\n{}", session.log());
+    session
+}
+
+#[test]
+fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and_quits_cleanly() {
+    require("xdotool");
+    let mut reaper = Reaper(Vec::new());
+    let session = launch(&mut reaper, "viewer", &["builtin:curly", "--width", "320", "--height", "240"]);
+    let (display, dir) = (session.display.clone(), session.dir.clone());
     let (ok, name) = xdotool(&display, &["getwindowname", &session.window]);
     assert!(ok && name.trim() == "vkhr — builtin:curly", "window title {name:?}");
 
@@ -268,10 +277,6 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and
     let differing = fourth.pixels().zip(fifth.pixels()).filter(|(a, b)| a != b).count();
     assert!(differing * 100 < 320 * 240, "the screenshot with the panel shown differs on {differing} pixels");
     assert!(read(&dir.join("stderr.txt")).contains("settings panel shown"), "U did not show the panel\n{}", session.log());
-    // Opt-in: a picture of the real window with the panel, grown to 900x640 (as docs/viewer.png).
-    if let Ok(path) = std::env::var("VKHR_VIEWER_CAPTURE") {
-        capture(&session, &path);
-    }
 
     // R with a GLSL error: the message on stderr, the old pipelines keep running.
     let composite = dir.join("shaders/composite/composite.comp");
@@ -314,6 +319,55 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and
     assert!(bad.is_empty(), "validation errors:\n{}", bad.join("\n"));
     eprintln!("viewer test took {:.1} s", session.started.elapsed().as_secs_f64());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The README's picture of the viewer: the real window with the panel open, taken here and
+/// checked (the panel is over the left of the frame, the rest is the frame). Written to
+/// `target/docs/viewer.png`; with `VKHR_UPDATE_DOCS=1` also to `docs/viewer.png`.
+#[test]
+fn readme_screenshot_of_the_viewer_with_the_panel() {
+    require("xdotool");
+    let mut reaper = Reaper(Vec::new());
+    let session = launch(&mut reaper, "readme", &["builtin:curly", "--width", "900", "--height", "640"]);
+    session.key("u");
+    wait_for(&session, &mut reaper.0[1], "stderr.txt", "settings panel shown");
+    // The frame without the panel (S never includes it), then the window as shown.
+    let (_, frame) = session.screenshot(&mut reaper.0[1]);
+    assert_eq!(frame.dimensions(), (900, 640));
+    std::thread::sleep(Duration::from_secs(3));
+    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/docs");
+    std::fs::create_dir_all(&out).unwrap();
+    let path = out.join("viewer.png");
+    let shown = capture(&session, &path);
+    assert_eq!(shown.dimensions(), (900, 640));
+    let differ = |xs: std::ops::Range<u32>| {
+        let mut n = 0;
+        for y in 0..640 {
+            for x in xs.clone() {
+                let (a, b) = (shown.get_pixel(x, y).0, frame.get_pixel(x, y).0);
+                n += (0..3).any(|i| (a[i] as i32 - b[i] as i32).abs() > 2) as u32;
+            }
+        }
+        n
+    };
+    let (panel, rest) = (differ(20..260), differ(700..900));
+    assert!(panel > 240 * 640 / 2, "the panel is not over the frame's left ({panel} pixels differ)");
+    assert!(rest < 200 * 640 / 50, "the window shows another frame than the renderer's ({rest} pixels differ)");
+    assert!(hair_pixels(&frame) * 20 > 900 * 640, "no hair in the frame");
+    if std::env::var_os("VKHR_UPDATE_DOCS").is_some_and(|v| v == "1") {
+        std::fs::copy(&path, Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/viewer.png")).unwrap();
+        eprintln!("updated docs/viewer.png");
+    }
+    session.key("q");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let status = loop {
+        if let Some(status) = reaper.0[1].try_wait().unwrap() {
+            break status;
+        }
+        assert!(Instant::now() < deadline, "Q did not quit within 60 s\n{}", session.log());
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert!(status.success(), "vkhr exited with {status}\n{}", session.log());
 }
 
 #[test]

@@ -1,14 +1,17 @@
 #version 460
-// Hair (premultiplied, linear) over the background, encoded to sRGB; counts hair pixels.
+// Hair (premultiplied, linear) over the meshes where they drew, else over the background,
+// encoded to sRGB; counts hair pixels.
 layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(set = 0, binding = 0, rgba16f) uniform readonly image2D hair_color;
 layout(set = 0, binding = 1, rgba8) uniform writeonly image2D output_image;
 layout(set = 0, binding = 2, std430) buffer Counters { uint hair_pixels; };
+layout(set = 0, binding = 3, rgba16f) uniform readonly image2D mesh_color;  // opaque where a mesh is
 
 layout(push_constant) uniform Push {
     vec4 background;  // linear rgb
     uvec2 size;
+    uint meshes;  // 1: mesh_color is the view's size
 } push;
 
 shared uint group_hair_pixels;
@@ -25,7 +28,12 @@ void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (all(lessThan(gl_GlobalInvocationID.xy, push.size))) {
         vec4 hair = imageLoad(hair_color, p);
-        vec3 color = hair.rgb + push.background.rgb * (1.0 - hair.a);
+        vec3 behind = push.background.rgb;
+        if (push.meshes != 0u) {
+            vec4 mesh = imageLoad(mesh_color, p);
+            behind = mix(behind, mesh.rgb, mesh.a);
+        }
+        vec3 color = hair.rgb + behind * (1.0 - hair.a);
         imageStore(output_image, p, vec4(linear_to_srgb(color), 1.0));
         if (hair.a > 0.0) atomicAdd(group_hair_pixels, 1u);
     }

@@ -1,21 +1,28 @@
-//! Clear: the frame's colour target (transparent black) and depth (1, far) before any
-//! pass draws into them.
+//! Clear: the frame's colour target (transparent black), depth (1, far) and, with meshes,
+//! the mesh layer (transparent) before any pass draws into them.
 //!
-//! Writes: colour target, depth.
+//! Writes: colour target, depth, mesh layer.
 
 use super::graph::{image, FrameRecorder, Use};
 use super::targets::Targets;
 use anyhow::Result;
 use ash::vk;
 
-pub fn add(frame: &mut FrameRecorder, targets: &Targets) -> Result<()> {
-    let uses = [image(&targets.color, Use::TransferDst), image(&targets.depth, Use::TransferDst)];
+pub fn add(frame: &mut FrameRecorder, targets: &Targets, meshes: bool) -> Result<()> {
+    let mut uses = vec![image(&targets.color, Use::TransferDst), image(&targets.depth, Use::TransferDst)];
+    if meshes {
+        uses.push(image(&targets.mesh_color, Use::TransferDst));
+    }
     frame.pass("clear", &uses, |ctx, cmd| unsafe {
         let color = vk::ClearColorValue { float32: [0.0; 4] };
         let depth = vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 };
         let color_range = crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR);
         let depth_range = crate::gpu::memory::full_range(vk::ImageAspectFlags::DEPTH);
         ctx.device.cmd_clear_color_image(cmd, targets.color.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &color, &[color_range]);
+        if meshes {
+            let layout = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
+            ctx.device.cmd_clear_color_image(cmd, targets.mesh_color.raw, layout, &color, &[color_range]);
+        }
         ctx.device.cmd_clear_depth_stencil_image(cmd, targets.depth.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &depth, &[depth_range]);
     })
 }

@@ -1,7 +1,8 @@
-//! Composite: the premultiplied hair colour over the background, encoded to sRGB into the
-//! RGBA8 output, counting the pixels that hair covers (alpha > 0).
+//! Composite: the premultiplied hair colour over the meshes' layer (where they drew) or the
+//! background, encoded to sRGB into the RGBA8 output, counting the pixels that hair covers
+//! (alpha > 0).
 //!
-//! Reads: hair colour target. Writes: output image, hair-pixel counter.
+//! Reads: hair colour target, mesh colour layer. Writes: output image, hair-pixel counter.
 
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::targets::Targets;
@@ -16,7 +17,9 @@ use bytemuck::{Pod, Zeroable};
 struct Push {
     background: [f32; 4],
     size: [u32; 2],
-    _pad: [u32; 2],
+    /// 1 when the scene has meshes (the layer is then the view's size).
+    meshes: u32,
+    _pad: u32,
 }
 
 pub struct CompositePass {
@@ -30,8 +33,14 @@ impl CompositePass {
         let stage = vk::ShaderStageFlags::COMPUTE;
         let descriptors = DescriptorSet::new(
             ctx,
-            &[binding(0, D::STORAGE_IMAGE, stage), binding(1, D::STORAGE_IMAGE, stage), binding(2, D::STORAGE_BUFFER, stage)],
+            &[
+                binding(0, D::STORAGE_IMAGE, stage),
+                binding(1, D::STORAGE_IMAGE, stage),
+                binding(2, D::STORAGE_BUFFER, stage),
+                binding(3, D::STORAGE_IMAGE, stage),
+            ],
         )?;
+        descriptors.write_image(ctx, 3, D::STORAGE_IMAGE, targets.mesh_color.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
         descriptors.write_image(ctx, 0, D::STORAGE_IMAGE, targets.color.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
         descriptors.write_image(ctx, 1, D::STORAGE_IMAGE, targets.output.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &targets.counters);
@@ -41,16 +50,18 @@ impl CompositePass {
     }
 
     /// `background` is linear RGB.
-    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, background: [f32; 3]) -> Result<()> {
+    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, background: [f32; 3], meshes: bool) -> Result<()> {
         let uses = [
             image(&targets.color, Use::StorageRead(Stage::Compute)),
+            image(&targets.mesh_color, Use::StorageRead(Stage::Compute)),
             image(&targets.output, Use::StorageWrite(Stage::Compute)),
             buffer(&targets.counters, Use::StorageWrite(Stage::Compute)),
         ];
         let push = Push {
             background: [background[0], background[1], background[2], 1.0],
             size: [targets.width, targets.height],
-            _pad: [0; 2],
+            meshes: meshes as u32,
+            _pad: 0,
         };
         frame.pass("composite", &uses, |ctx, cmd| unsafe {
             let device = &ctx.device;

@@ -227,6 +227,8 @@ pub struct FrameRecorder<'a> {
     states: &'a mut ResourceStates,
     submission: Submission,
     cmd: Option<vk::CommandBuffer>,
+    /// Passes opened with `begin_pass` and not yet ended: inside one, `pass` is a step.
+    open: u32,
 }
 
 impl<'a> FrameRecorder<'a> {
@@ -237,7 +239,7 @@ impl<'a> FrameRecorder<'a> {
         submission: Submission,
     ) -> FrameRecorder<'a> {
         profiler.begin_frame(ctx);
-        FrameRecorder { ctx, profiler, states, submission, cmd: None }
+        FrameRecorder { ctx, profiler, states, submission, cmd: None, open: 0 }
     }
 
     fn command_buffer(&mut self) -> Result<vk::CommandBuffer> {
@@ -266,22 +268,31 @@ impl<'a> FrameRecorder<'a> {
         Ok(())
     }
 
-    /// Add a pass: barriers for `uses`, a timestamp pair named `name`, then `record`.
+    /// Add a pass: barriers for `uses`, a timestamp pair named `name`, then `record`. Inside
+    /// an open pass (`begin_pass`) it is one more step of that pass: this is how one technique
+    /// records several hair styles under one timing.
     pub fn pass(
         &mut self,
         name: &'static str,
         uses: &[(Resource<'_>, Use)],
         record: impl FnOnce(&GpuContext, vk::CommandBuffer),
     ) -> Result<()> {
+        if self.open > 0 {
+            return self.step(uses, record);
+        }
         self.begin_pass(name)?;
         self.step(uses, record)?;
         self.end_pass()
     }
 
     /// Open a pass of several steps under one timestamp pair (e.g. clear, scatter, build).
+    /// Passes opened inside it are part of it: the outermost name and timing count.
     pub fn begin_pass(&mut self, name: &'static str) -> Result<()> {
         let cmd = self.command_buffer()?;
-        self.profiler.begin(self.ctx, cmd, name);
+        if self.open == 0 {
+            self.profiler.begin(self.ctx, cmd, name);
+        }
+        self.open += 1;
         Ok(())
     }
 
@@ -294,6 +305,11 @@ impl<'a> FrameRecorder<'a> {
     }
 
     pub fn end_pass(&mut self) -> Result<()> {
+        anyhow::ensure!(self.open > 0, "end_pass without begin_pass");
+        self.open -= 1;
+        if self.open > 0 {
+            return Ok(());
+        }
         let cmd = self.command_buffer()?;
         self.profiler.end(self.ctx, cmd);
         if self.submission == Submission::PerPass {

@@ -10,7 +10,7 @@
 use super::geometry::HairGeometry;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
-use super::shadow_map::ShadowMapPass;
+use super::shadow_map::ShadowMap;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
 use super::volume::VolumeResources;
 use crate::gpu::pipeline::{self, GraphicsDesc};
@@ -45,7 +45,7 @@ impl StrandPass {
         geometry: &HairGeometry,
         uniforms: &Buffer,
         instances: &Buffer,
-        shadow: &ShadowMapPass,
+        shadow: &ShadowMap,
         pool: &PpllPool,
         volume: &VolumeResources,
         sampler: vk::Sampler,
@@ -92,7 +92,7 @@ impl StrandPass {
         Ok(pass)
     }
 
-    pub fn bind_shadow_map(&self, ctx: &GpuContext, shadow: &ShadowMapPass) {
+    pub fn bind_shadow_map(&self, ctx: &GpuContext, shadow: &ShadowMap) {
         self.descriptors.write_image(
             ctx,
             4,
@@ -123,7 +123,7 @@ impl StrandPass {
         geometry: &HairGeometry,
         uniforms: &Buffer,
         instances: (&Buffer, u32),
-        shadow: &ShadowMapPass,
+        shadow: &ShadowMap,
         pool: &PpllPool,
         volume: &VolumeResources,
         transparent: bool,

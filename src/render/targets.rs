@@ -18,13 +18,15 @@ pub struct Targets {
     pub depth: Image,
     /// sRGB-encoded RGBA8 after compositing over the background.
     pub output: Image,
+    /// The meshes' opaque colour (alpha 1 where one drew); 1x1 and unused without meshes.
+    pub mesh_color: Image,
     pub readback: Buffer,
     /// Small host-visible counters written by the composite pass (hair pixels).
     pub counters: Buffer,
 }
 
 impl Targets {
-    pub fn new(ctx: &GpuContext, width: u32, height: u32) -> Result<Targets> {
+    pub fn new(ctx: &GpuContext, width: u32, height: u32, meshes: bool) -> Result<Targets> {
         let extent = vk::Extent3D { width, height, depth: 1 };
         let color = Image::new(
             ctx,
@@ -50,6 +52,14 @@ impl Targets {
             OUTPUT_FORMAT,
             vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
         )?;
+        let mesh_extent = if meshes { extent } else { vk::Extent3D { width: 1, height: 1, depth: 1 } };
+        let mesh_color = Image::new(
+            ctx,
+            "mesh color",
+            mesh_extent,
+            COLOR_FORMAT,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST,
+        )?;
         let readback = Buffer::new(
             ctx,
             "readback",
@@ -58,7 +68,7 @@ impl Targets {
             MemoryLocation::GpuToCpu,
         )?;
         let counters = Buffer::new(ctx, "counters", 16, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
-        Ok(Targets { width, height, color, depth, output, readback, counters })
+        Ok(Targets { width, height, color, depth, output, mesh_color, readback, counters })
     }
 
     pub fn extent(&self) -> vk::Extent2D {
@@ -70,12 +80,13 @@ impl Targets {
             ("color_target", self.color.bytes),
             ("depth_target", self.depth.bytes),
             ("output_image", self.output.bytes),
+            ("mesh_color", self.mesh_color.bytes),
             ("readback_buffer", self.readback.size),
         ]
     }
 
     pub fn destroy(&mut self, ctx: &GpuContext) {
-        for image in [&mut self.color, &mut self.depth, &mut self.output] {
+        for image in [&mut self.color, &mut self.depth, &mut self.output, &mut self.mesh_color] {
             image.destroy(ctx);
         }
         self.readback.destroy(ctx);

@@ -15,8 +15,8 @@ pub mod panel;
 use crate::cli::Cli;
 use crate::gpu::swapchain::{self, Presented};
 use crate::gpu::{ContextOptions, GpuContext, Swapchain, ValidationCounts};
-use crate::hair::{PreparedHair, ShadingHints};
-use crate::render::{Renderer, Submission};
+use crate::render::camera::Camera;
+use crate::render::{Renderer, SceneContent, Submission};
 use crate::settings::{RenderSettings, RendererKind, SettingValue};
 use anyhow::{Context as _, Result};
 use orbit::Orbit;
@@ -52,8 +52,7 @@ pub fn run(
     event_loop: EventLoop<()>,
     cli: &Cli,
     settings: RenderSettings,
-    prepared: PreparedHair,
-    hints: ShadingHints,
+    content: SceneContent,
 ) -> Result<()> {
     event_loop.set_control_flow(ControlFlow::Poll);
     let previous = if settings.renderer == RendererKind::Raymarch { RendererKind::Raster } else { RendererKind::Raymarch };
@@ -61,8 +60,8 @@ pub fn run(
         cli: cli.clone(),
         settings,
         previous,
-        prepared,
-        hints,
+        content,
+        scenes: panel::scene_choices(&cli.input),
         live: None,
         validation: None,
         error: None,
@@ -87,8 +86,10 @@ struct Viewer {
     settings: RenderSettings,
     /// What T switches to.
     previous: RendererKind,
-    prepared: PreparedHair,
-    hints: ShadingHints,
+    /// The hair styles and meshes on show.
+    content: SceneContent,
+    /// What the panel's scene picker offers.
+    scenes: Vec<String>,
     live: Option<Live>,
     validation: Option<Arc<ValidationCounts>>,
     error: Option<anyhow::Error>,
@@ -118,6 +119,8 @@ struct Live {
     stats: PanelStats,
     /// `animate` and `animation_amplitude` the renderer was made with (they need a new one).
     built_animation: (bool, f32),
+    /// A scene picked in the panel, loaded when the next frame starts.
+    pending_scene: Option<String>,
 }
 
 /// The settings panel's egui state and its Vulkan painter.
@@ -164,6 +167,10 @@ impl Gui {
     }
 }
 
+fn build(ctx: &Arc<GpuContext>, content: &SceneContent, settings: &RenderSettings, camera: &Camera, width: u32, height: u32) -> Result<Renderer> {
+    Renderer::for_scene(ctx.clone(), &content.refs(), &content.meshes, settings, camera, width, height)
+}
+
 fn window_size(window: &Window) -> (u32, u32) {
     let s = window.inner_size();
     (s.width, s.height)
@@ -195,10 +202,10 @@ impl Viewer {
         if swapchain.extent.width > 0 && swapchain.extent.height > 0 {
             (width, height) = (swapchain.extent.width, swapchain.extent.height);
         }
-        let (center, radius) = crate::render::framing_sphere(&self.prepared, &self.settings);
+        let (center, radius) = self.content.framing_sphere(&self.settings);
         let orbit = Orbit::new(center, radius, self.cli.camera_distance, &self.settings, width as f32 / height as f32);
         let camera = orbit.camera(&self.settings, width as f32 / height as f32);
-        let renderer = Renderer::new(ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, width, height)?;
+        let renderer = build(&ctx, &self.content, &self.settings, &camera, width, height)?;
         let gui = Gui::new(&ctx, &window, swapchain.format)?;
         println!("vkhr: viewer on {} ({}x{}, {:?})", ctx.device_name, width, height, swapchain.present_mode);
         Ok(Live {
@@ -219,6 +226,7 @@ impl Viewer {
             profile_passes: false,
             stats: PanelStats::default(),
             built_animation: (self.settings.animate, self.settings.animation_amplitude),
+            pending_scene: None,
         })
     }
 
@@ -291,7 +299,7 @@ impl Viewer {
         let camera = live.orbit.camera(&self.settings, aspect);
         let (width, height) = (live.renderer.width, live.renderer.height);
         // Built beside the old one, so that a failure leaves the old pipelines running.
-        match Renderer::new(live.ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, width, height) {
+        match build(&live.ctx, &self.content, &self.settings, &camera, width, height) {
             Ok(renderer) => {
                 live.renderer = renderer;
                 live.built_animation = (self.settings.animate, self.settings.animation_amplitude);
@@ -302,10 +310,10 @@ impl Viewer {
         }
     }
 
-    /// A file dropped on the window: load it like a command-line INPUT and render it instead.
-    /// A scene brings its settings (then the command line's `--renderer`/`--set`) and camera.
-    fn load_dropped(&mut self, path: PathBuf) {
-        let input = path.display().to_string();
+    /// A file dropped on the window or a scene picked in the panel: load it like a
+    /// command-line INPUT and render it instead. A scene brings its settings (then the command
+    /// line's `--renderer`/`--set`) and camera.
+    fn load(&mut self, input: String) {
         let loaded = match crate::app::load_input(&input) {
             Ok(loaded) => loaded,
             Err(e) => return self.show_message(e.to_string()),
@@ -324,26 +332,31 @@ impl Viewer {
         if loaded.report.dropped_strands > 0 {
             eprintln!("vkhr: {input}: dropped {} strands with non-finite points", loaded.report.dropped_strands);
         }
-        let prepared = crate::hair::prepare::prepare(&loaded.style);
+        let content = loaded.prepare();
         let Some(live) = self.live.as_mut() else { return };
         let (width, height) = (live.renderer.width, live.renderer.height);
         let aspect = width as f32 / height as f32;
-        let (center, radius) = crate::render::framing_sphere(&prepared, &settings);
+        let (center, radius) = content.framing_sphere(&settings);
         let orbit = Orbit::new(center, radius, distance, &settings, aspect);
         let camera = orbit.camera(&settings, aspect);
-        match Renderer::new(live.ctx.clone(), &prepared, &loaded.style.shading, &settings, &camera, width, height) {
+        match build(&live.ctx, &content, &settings, &camera, width, height) {
             Ok(renderer) => {
                 live.renderer = renderer;
                 live.orbit = orbit;
                 live.built_animation = (settings.animate, settings.animation_amplitude);
                 live.stats.message = None;
                 live.window.set_title(&format!("vkhr — {input}"));
-                println!("vkhr: loaded {input} ({} strands, {} segments)", prepared.strands, prepared.segments);
+                println!(
+                    "vkhr: loaded {input} ({} styles, {} strands, {} segments, {} meshes)",
+                    content.styles.len(),
+                    content.strands(),
+                    content.segments(),
+                    content.meshes.len()
+                );
                 if settings.renderer == self.previous {
                     self.previous = self.settings.renderer;
                 }
-                self.prepared = prepared;
-                self.hints = loaded.style.shading;
+                self.content = content;
                 self.settings = settings;
                 self.cli.input = input;
                 self.cli.camera_distance = distance;
@@ -353,6 +366,10 @@ impl Viewer {
     }
 
     fn frame(&mut self) -> Result<()> {
+        if let Some(scene) = self.live.as_mut().and_then(|l| l.pending_scene.take()) {
+            log::info!("panel: scene {scene}");
+            self.load(scene);
+        }
         let Some(live) = self.live.as_mut() else { return Ok(()) };
         let size = window_size(&live.window);
         if live.resized {
@@ -373,7 +390,9 @@ impl Viewer {
         if live.panel {
             let input = live.gui.state.take_egui_input(&live.window);
             let (settings, stats, profile) = (&mut self.settings, &live.stats, &mut live.profile_passes);
+            let (current, scenes) = (&self.cli.input, &self.scenes);
             let mut changed = Vec::new();
+            let mut picked = None;
             let output = live.gui.ctx.run_ui(input, |ui| {
                 egui::Window::new("vkhr settings")
                     .default_pos([8.0, 8.0])
@@ -381,6 +400,7 @@ impl Viewer {
                     .default_height((extent.height as f32 - 40.0).max(120.0))
                     .show(ui.ctx(), |ui| {
                         egui::ScrollArea::vertical().show(ui, |ui| {
+                            picked = panel::scene_picker(ui, current, scenes);
                             ui.checkbox(profile, "per-pass timing").on_hover_text(
                                 "Submit each pass on its own: exact per-pass GPU times on lavapipe, \
                                  where the split inside one submission is not (slower frames)",
@@ -398,6 +418,11 @@ impl Viewer {
                 log::info!("panel: changed {}", changed.join(", "));
             }
             ui_output = Some(output);
+            if picked.is_some() {
+                // Loaded at the start of the next frame: this one's panel output refers to
+                // the renderer it was laid out with.
+                live.pending_scene = picked;
+            }
         }
         let animation = (self.settings.animate, self.settings.animation_amplitude);
         if animation != live.built_animation {
@@ -406,7 +431,7 @@ impl Viewer {
             let (width, height) = (live.renderer.width, live.renderer.height);
             let old = std::mem::replace(
                 &mut live.renderer,
-                Renderer::new(live.ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, width, height)?,
+                build(&live.ctx, &self.content, &self.settings, &camera, width, height)?,
             );
             drop(old);
             live.built_animation = animation;
@@ -417,7 +442,7 @@ impl Viewer {
             // The old renderer goes first: two at once may not fit in memory.
             let old = std::mem::replace(
                 &mut live.renderer,
-                Renderer::new(live.ctx.clone(), &self.prepared, &self.hints, &self.settings, &camera, extent.width, extent.height)?,
+                build(&live.ctx, &self.content, &self.settings, &camera, extent.width, extent.height)?,
             );
             drop(old);
             log::info!("renderer resized to {}x{}", extent.width, extent.height);
@@ -496,7 +521,7 @@ impl ApplicationHandler for Viewer {
         }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
-            WindowEvent::DroppedFile(path) => self.load_dropped(path),
+            WindowEvent::DroppedFile(path) => self.load(path.display().to_string()),
             WindowEvent::Resized(_) => {
                 if let Some(live) = self.live.as_mut() {
                     live.resized = true;

@@ -47,6 +47,58 @@ impl PanelStats {
     }
 }
 
+/// What the scene picker offers: the built-in styles, then every `.ron` scene in
+/// `./assets/scenes`, in the source tree's `assets/scenes` and beside `current` (if that is a
+/// scene), and `current` itself. Paths as the command line would take them.
+pub fn scene_choices(current: &str) -> Vec<String> {
+    let mut choices: Vec<String> = crate::hair::procedural::NAMES.iter().map(|n| format!("builtin:{n}")).collect();
+    let mut dirs = vec![std::path::PathBuf::from("assets/scenes"), std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes"))];
+    if crate::app::is_scene(current) {
+        if let Some(parent) = std::path::Path::new(current).parent() {
+            dirs.push(parent.to_path_buf());
+        }
+    }
+    let mut seen = std::collections::HashSet::new();
+    for dir in dirs {
+        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        let mut found: Vec<_> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("ron")))
+            .collect();
+        found.sort();
+        for path in found {
+            let key = path.canonicalize().unwrap_or_else(|_| path.clone());
+            if seen.insert(key) {
+                choices.push(path.display().to_string());
+            }
+        }
+    }
+    let current_known = choices.iter().any(|c| {
+        c == current || std::path::Path::new(c).canonicalize().ok().is_some_and(|a| Some(a) == std::path::Path::new(current).canonicalize().ok())
+    });
+    if !current_known {
+        choices.push(current.to_string());
+    }
+    choices
+}
+
+/// The scene picker: a combo box of `choices` showing `current`. Returns the one picked this
+/// frame, if it differs from `current` (the caller loads it as it would a dropped file).
+pub fn scene_picker(ui: &mut Ui, current: &str, choices: &[String]) -> Option<String> {
+    let short = |c: &str| std::path::Path::new(c).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| c.to_string());
+    let mut picked = current.to_string();
+    ComboBox::from_label("scene")
+        .selected_text(short(current))
+        .show_ui(ui, |ui| {
+            for choice in choices {
+                ui.selectable_value(&mut picked, choice.clone(), short(choice)).on_hover_text(choice);
+            }
+        })
+        .response
+        .on_hover_text("Load a built-in style or a scene from assets/scenes (as if dropped on the window)");
+    (picked != current).then_some(picked)
+}
+
 /// The help text of a setting (from `RenderSettings::table()`), for hover text.
 fn help(name: &str) -> String {
     RenderSettings::table()

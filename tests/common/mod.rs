@@ -109,3 +109,51 @@ pub fn segments_style(segments: &[(Vec3, Vec3, Vec3)]) -> HairStyle {
         shading: Default::default(),
     }
 }
+
+/// Render a scene (several styles and meshes) with `camera` once per settings entry on one
+/// renderer; validation is checked at the end.
+pub fn render_scene(content: &vkhr::render::SceneContent, settings: &[RenderSettings], camera: &Camera, width: u32, height: u32) -> Vec<Rendered> {
+    let ctx = context();
+    let validation: Arc<ValidationCounts> = ctx.validation.clone();
+    let mut results = Vec::new();
+    {
+        let mut renderer = Renderer::for_scene(ctx, &content.refs(), &content.meshes, &settings[0], camera, width, height).expect("renderer");
+        for s in settings {
+            let output = renderer.render(s, camera, Submission::PerPass, true).expect("frame");
+            let pixels = output.pixels.clone().unwrap();
+            let prepared = content.styles[0].hair.clone();
+            results.push(Rendered { output, pixels, width, height, camera: *camera, prepared });
+        }
+    }
+    assert_no_validation_errors(&validation);
+    results
+}
+
+/// A square patch of `side` x `side` straight strands hanging down from y = `top`, centred on
+/// `center` (x, z), `length` long with `segments` segments, all one colour.
+pub fn patch_style(center: Vec3, side: u32, spacing: f32, length: f32, segments: u32, color: Vec3) -> HairStyle {
+    let mut points = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            let x = center.x + (i as f32 - (side - 1) as f32 * 0.5) * spacing;
+            let z = center.z + (j as f32 - (side - 1) as f32 * 0.5) * spacing;
+            for k in 0..=segments {
+                points.push(Vec3::new(x, center.y - length * k as f32 / segments as f32, z));
+            }
+        }
+    }
+    let n = points.len();
+    HairStyle {
+        name: "patch".into(),
+        strand_segments: vec![segments; (side * side) as usize],
+        points,
+        thickness: None,
+        transparency: None,
+        colors: Some(vec![color; n]),
+        default_thickness: vkhr::hair::DEFAULT_THICKNESS,
+        default_transparency: 0.0,
+        default_color: vkhr::hair::DEFAULT_COLOR,
+        info: String::new(),
+        shading: Default::default(),
+    }
+}
