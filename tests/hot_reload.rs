@@ -71,6 +71,15 @@ fn reload_installs_only_shaders_that_all_compile() {
     assert_ne!(changed, embedded);
     assert!(changed.chunks_exact(4).all(|p| p == [0, 255, 0, 255]), "not all green");
 
+    // A table replaced after a snapshot comes back with `restore_overrides` (what the viewer
+    // does when the stages compile but the renderer cannot be rebuilt from them).
+    let green_table = shaders::snapshot_overrides();
+    std::fs::write(&composite, &source).unwrap();
+    assert_eq!(shaders::reload_from(&dir), Ok(stages));
+    assert_eq!(image(&settings), embedded);
+    shaders::restore_overrides(green_table);
+    assert!(image(&settings).chunks_exact(4).all(|p| p == [0, 255, 0, 255]), "the snapshot was not restored");
+
     // Back to the embedded SPIR-V.
     shaders::clear_overrides();
     assert_eq!(image(&settings), embedded);

@@ -70,6 +70,18 @@ pub fn reload_from(dir: &Path) -> std::result::Result<usize, String> {
     Ok(count)
 }
 
+/// The override table as it is now, to put back with `restore_overrides` when what was built
+/// from a newer one fails (every stage compiled, but a pipeline did not).
+pub struct OverrideSnapshot(Option<HashMap<String, Vec<u32>>>);
+
+pub fn snapshot_overrides() -> OverrideSnapshot {
+    OverrideSnapshot(OVERRIDES.read().unwrap_or_else(|e| e.into_inner()).clone())
+}
+
+pub fn restore_overrides(snapshot: OverrideSnapshot) {
+    *OVERRIDES.write().unwrap_or_else(|e| e.into_inner()) = snapshot.0;
+}
+
 /// Back to the embedded SPIR-V only.
 pub fn clear_overrides() {
     *OVERRIDES.write().unwrap_or_else(|e| e.into_inner()) = None;

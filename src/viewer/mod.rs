@@ -290,6 +290,7 @@ impl Viewer {
     /// modules), on error the running one stays.
     fn reload_shaders(&mut self) {
         let dir = shader_dir();
+        let before = crate::gpu::shaders::snapshot_overrides();
         let count = match crate::gpu::shaders::reload_from(&dir) {
             Ok(count) => count,
             Err(text) => return self.show_message(text),
@@ -306,7 +307,12 @@ impl Viewer {
                 live.stats.message = None;
                 println!("vkhr: reloaded {count} shader stages from {}", dir.display());
             }
-            Err(e) => self.show_message(format!("shader reload: {e:#}")),
+            Err(e) => {
+                // The running renderer was built from the previous table: keep them together,
+                // so that a later rebuild (a resize) does not pick up the failed modules.
+                crate::gpu::shaders::restore_overrides(before);
+                self.show_message(format!("shader reload: {e:#}"));
+            }
         }
     }
 
