@@ -8,7 +8,7 @@
 //! shadow map. Writes: the mesh colour layer and depth; the shadow map (`add_shadow`).
 
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
-use super::shadow_map::{ShadowMap, SHADOW_FORMAT};
+use super::shadow_map::{shadow_desc, ShadowMap};
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Pipeline};
@@ -77,20 +77,7 @@ impl MeshPass {
             },
             layout,
         )?;
-        let shadow_pipeline = pipeline::graphics(
-            ctx,
-            &GraphicsDesc {
-                vertex: "meshes/mesh_shadow.vert",
-                fragment: None,
-                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                color_formats: &[],
-                depth_format: Some(SHADOW_FORMAT),
-                depth_test: true,
-                depth_write: true,
-                blend: false,
-            },
-            layout,
-        )?;
+        let shadow_pipeline = pipeline::graphics(ctx, &shadow_desc("meshes/mesh_shadow.vert", vk::PrimitiveTopology::TRIANGLE_LIST), layout)?;
         let pass = MeshPass { shade, shadow: shadow_pipeline, descriptors, positions, normals, albedo, indices, index_count };
         pass.bind_shadow_map(ctx, shadow);
         Ok(pass)

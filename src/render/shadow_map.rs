@@ -75,6 +75,20 @@ impl ShadowMap {
     }
 }
 
+/// A depth-only pipeline into the shadow map (strands as lines, meshes as triangles).
+pub fn shadow_desc(vertex: &str, topology: vk::PrimitiveTopology) -> GraphicsDesc<'_> {
+    GraphicsDesc {
+        vertex,
+        fragment: None,
+        topology,
+        color_formats: &[],
+        depth_format: Some(SHADOW_FORMAT),
+        depth_test: true,
+        depth_write: true,
+        blend: false,
+    }
+}
+
 /// Draws one hair style into the shadow map.
 pub struct ShadowMapPass {
     pipeline: Pipeline,
@@ -93,20 +107,7 @@ impl ShadowMapPass {
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
         let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
-        let pipeline = pipeline::graphics(
-            ctx,
-            &GraphicsDesc {
-                vertex: "shadow_map/shadow_map.vert",
-                fragment: None,
-                topology: vk::PrimitiveTopology::LINE_LIST,
-                color_formats: &[],
-                depth_format: Some(SHADOW_FORMAT),
-                depth_test: true,
-                depth_write: true,
-                blend: false,
-            },
-            layout,
-        )?;
+        let pipeline = pipeline::graphics(ctx, &shadow_desc("shadow_map/shadow_map.vert", vk::PrimitiveTopology::LINE_LIST), layout)?;
         Ok(ShadowMapPass { pipeline, descriptors })
     }
 
