@@ -191,6 +191,28 @@ struct StyleSlot {
     scene: SceneInfo,
 }
 
+impl StyleSlot {
+    fn destroy(&mut self, ctx: &GpuContext) {
+        self.strands.destroy(ctx);
+        self.shadow.destroy(ctx);
+        self.voxelize.destroy(ctx);
+        self.transmittance.destroy(ctx);
+        self.raymarch.destroy(ctx);
+        if let Some(a) = &mut self.animate {
+            a.destroy(ctx);
+        }
+        self.volume.destroy(ctx);
+        self.uniforms.destroy(ctx);
+        self.instances.destroy(ctx);
+        self.geometry.destroy(ctx);
+    }
+}
+
+/// A host-visible buffer for a copy of `grid`'s voxel counts.
+fn counts_readback(ctx: &GpuContext, grid: &VolumeGrid) -> Result<Buffer> {
+    Buffer::new(ctx, "voxel counts readback", grid.voxels() * 4, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu)
+}
+
 /// The renderer for a scene (hair styles and meshes) into one view size.
 pub struct Renderer {
     ctx: Arc<GpuContext>,
@@ -568,13 +590,7 @@ impl Renderer {
     pub fn read_voxel_counts(&mut self, enable: bool) -> Result<()> {
         let volume = &mut self.slots[0].volume;
         if enable && volume.counts_readback.is_none() {
-            volume.counts_readback = Some(Buffer::new(
-                &self.ctx,
-                "voxel counts readback",
-                volume.grid.voxels() * 4,
-                vk::BufferUsageFlags::TRANSFER_DST,
-                MemoryLocation::GpuToCpu,
-            )?);
+            volume.counts_readback = Some(counts_readback(&self.ctx, &volume.grid)?);
         }
         Ok(())
     }
@@ -643,13 +659,7 @@ impl Renderer {
                 if b.size != slot.volume.grid.voxels() * 4 {
                     let mut old = slot.volume.counts_readback.take().unwrap();
                     old.destroy(&ctx);
-                    slot.volume.counts_readback = Some(Buffer::new(
-                        &ctx,
-                        "voxel counts readback",
-                        slot.volume.grid.voxels() * 4,
-                        vk::BufferUsageFlags::TRANSFER_DST,
-                        MemoryLocation::GpuToCpu,
-                    )?);
+                    slot.volume.counts_readback = Some(counts_readback(&ctx, &slot.volume.grid)?);
                 }
             }
         }
@@ -863,18 +873,7 @@ impl Drop for Renderer {
             let _ = ctx.device.device_wait_idle();
         }
         for slot in &mut self.slots {
-            slot.strands.destroy(&ctx);
-            slot.shadow.destroy(&ctx);
-            slot.voxelize.destroy(&ctx);
-            slot.transmittance.destroy(&ctx);
-            slot.raymarch.destroy(&ctx);
-            if let Some(a) = &mut slot.animate {
-                a.destroy(&ctx);
-            }
-            slot.volume.destroy(&ctx);
-            slot.uniforms.destroy(&ctx);
-            slot.instances.destroy(&ctx);
-            slot.geometry.destroy(&ctx);
+            slot.destroy(&ctx);
         }
         if let Some(m) = &mut self.meshes {
             m.destroy(&ctx);
