@@ -1,5 +1,8 @@
 // Per-frame constants shared by every pass (matches `FrameUniforms` in src/render/uniforms.rs).
-layout(set = 0, binding = 0, std140) uniform FrameUniforms {
+// A read-only storage buffer, not a uniform block: Mesa 22's lavapipe recompiles every shader
+// whose control flow reads a uniform block each time its set is bound ("uniform inlining")
+// and never frees the variants, which leaked about 1.4 MiB per frame.
+layout(set = 0, binding = 0, std430) readonly buffer FrameUniforms {
     mat4 view_proj;
     mat4 light_view_proj;  // world -> light clip space (orthographic), depth 0..1
     vec4 eye;              // xyz camera position

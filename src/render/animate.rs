@@ -27,9 +27,9 @@ impl AnimatePass {
         let rest = Buffer::with_data(ctx, "rest positions", bytemuck::cast_slice(&hair.positions), storage)?;
         let table = strand_table(hair);
         let strands = Buffer::with_data(ctx, "strand table", bytemuck::cast_slice(&table), storage)?;
-        let kinds = [D::UNIFORM_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER];
+        let kinds = [D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER];
         let descriptors = DescriptorSet::new(ctx, &sequential(&kinds, c))?;
-        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);
         descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &rest);
@@ -41,7 +41,7 @@ impl AnimatePass {
 
     pub fn add(&self, frame: &mut FrameRecorder, geometry: &HairGeometry, uniforms: &Buffer) -> Result<()> {
         let uses = [
-            buffer(uniforms, Use::Uniform(Stage::Compute)),
+            buffer(uniforms, Use::StorageRead(Stage::Compute)),
             buffer(&self.rest, Use::StorageRead(Stage::Compute)),
             buffer(&self.strands, Use::StorageRead(Stage::Compute)),
             buffer(&geometry.positions, Use::StorageWrite(Stage::Compute)),

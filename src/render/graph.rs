@@ -40,7 +40,6 @@ pub enum Use {
     StorageRead(Stage),
     /// Storage write (or read-modify-write, atomics).
     StorageWrite(Stage),
-    Uniform(Stage),
     IndexInput,
     TransferSrc,
     TransferDst,
@@ -72,7 +71,6 @@ impl Use {
             Use::Sampled(s) => (s.flags(), A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
             Use::StorageRead(s) => (s.flags(), A::SHADER_STORAGE_READ, L::GENERAL),
             Use::StorageWrite(s) => (s.flags(), A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE, L::GENERAL),
-            Use::Uniform(s) => (s.flags(), A::UNIFORM_READ, L::UNDEFINED),
             Use::IndexInput => (S::INDEX_INPUT, A::INDEX_READ, L::UNDEFINED),
             Use::TransferSrc => (S::ALL_TRANSFER, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL),
             Use::TransferDst => (S::ALL_TRANSFER, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL),

@@ -49,7 +49,7 @@ impl MeshPass {
         let descriptors = DescriptorSet::new(
             ctx,
             &[
-                binding(0, D::UNIFORM_BUFFER, S::VERTEX | S::FRAGMENT),
+                binding(0, D::STORAGE_BUFFER, S::VERTEX | S::FRAGMENT),
                 binding(1, D::STORAGE_BUFFER, S::VERTEX),
                 binding(2, D::STORAGE_BUFFER, S::VERTEX),
                 binding(3, D::STORAGE_BUFFER, S::VERTEX),
@@ -57,7 +57,7 @@ impl MeshPass {
                 binding(21, D::STORAGE_BUFFER, S::VERTEX),
             ],
         )?;
-        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &positions);
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &normals);
         descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &albedo);
@@ -100,7 +100,7 @@ impl MeshPass {
     pub fn add_shadow(&self, frame: &mut FrameRecorder, map: &ShadowMap, uniforms: &Buffer, instances: (&Buffer, u32), clear: bool) -> Result<()> {
         let (instance_buffer, count) = instances;
         let mut uses = self.geometry_uses(Stage::Vertex);
-        uses.push(buffer(uniforms, Use::Uniform(Stage::Vertex)));
+        uses.push(buffer(uniforms, Use::StorageRead(Stage::Vertex)));
         uses.push(buffer(instance_buffer, Use::StorageRead(Stage::Vertex)));
         uses.push(image(&map.map, Use::DepthAttachment));
         frame.pass("shadow_map", &uses, |ctx, cmd| unsafe {
@@ -116,8 +116,8 @@ impl MeshPass {
         uses.extend([
             buffer(&self.normals, Use::StorageRead(Stage::Vertex)),
             buffer(&self.albedo, Use::StorageRead(Stage::Vertex)),
-            buffer(uniforms, Use::Uniform(Stage::Vertex)),
-            buffer(uniforms, Use::Uniform(Stage::Fragment)),
+            buffer(uniforms, Use::StorageRead(Stage::Vertex)),
+            buffer(uniforms, Use::StorageRead(Stage::Fragment)),
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
             image(&map.map, Use::Sampled(Stage::Fragment)),
             image(&targets.mesh_color, Use::ColorAttachment),

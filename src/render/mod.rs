@@ -400,7 +400,7 @@ impl Renderer {
             ctx,
             "frame uniforms",
             std::mem::size_of::<FrameUniforms>() as u64,
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
             MemoryLocation::CpuToGpu,
         )?;
         let instances = instance_buffer(ctx, offsets.len())?;

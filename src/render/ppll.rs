@@ -206,10 +206,10 @@ impl ResolvePass {
         use vk::DescriptorType as D;
         let stage = vk::ShaderStageFlags::COMPUTE;
         let mut bindings =
-            vec![binding(0, D::UNIFORM_BUFFER, stage), binding(1, D::STORAGE_IMAGE, stage), binding(2, D::STORAGE_BUFFER, stage)];
+            vec![binding(0, D::STORAGE_BUFFER, stage), binding(1, D::STORAGE_IMAGE, stage), binding(2, D::STORAGE_BUFFER, stage)];
         bindings.extend(PpllPool::bindings(stage));
         let descriptors = DescriptorSet::new(ctx, &bindings)?;
-        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
         descriptors.write_image(ctx, 1, D::STORAGE_IMAGE, targets.color.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &targets.counters);
         pool.write_descriptors(ctx, &descriptors);
@@ -225,7 +225,7 @@ impl ResolvePass {
 
     pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, uniforms: &Buffer, pool: &PpllPool) -> Result<()> {
         let mut uses = vec![
-            buffer(uniforms, Use::Uniform(Stage::Compute)),
+            buffer(uniforms, Use::StorageRead(Stage::Compute)),
             image(&pool.heads, Use::StorageRead(Stage::Compute)),
             buffer(&pool.counter, Use::StorageRead(Stage::Compute)),
             image(&targets.color, Use::StorageWrite(Stage::Compute)),

@@ -32,7 +32,7 @@ impl RaymarchPass {
         use vk::DescriptorType as D;
         use vk::ShaderStageFlags as S;
         let mut bindings = vec![
-            binding(0, D::UNIFORM_BUFFER, S::VERTEX | S::FRAGMENT),
+            binding(0, D::STORAGE_BUFFER, S::VERTEX | S::FRAGMENT),
             binding(21, D::STORAGE_BUFFER, S::VERTEX | S::FRAGMENT),
             binding(19, D::COMBINED_IMAGE_SAMPLER, S::FRAGMENT),
             binding(20, D::COMBINED_IMAGE_SAMPLER, S::FRAGMENT),
@@ -40,7 +40,7 @@ impl RaymarchPass {
         bindings.extend(PpllPool::bindings(S::FRAGMENT));
         bindings.extend(VolumeResources::sampled_bindings(S::FRAGMENT));
         let descriptors = DescriptorSet::new(ctx, &bindings)?;
-        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
         descriptors.write_image(
             ctx,
@@ -100,8 +100,8 @@ impl RaymarchPass {
     ) -> Result<()> {
         let (instance_buffer, first, count) = instances;
         let mut uses = vec![
-            buffer(uniforms, Use::Uniform(Stage::Vertex)),
-            buffer(uniforms, Use::Uniform(Stage::Fragment)),
+            buffer(uniforms, Use::StorageRead(Stage::Vertex)),
+            buffer(uniforms, Use::StorageRead(Stage::Fragment)),
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
             buffer(instance_buffer, Use::StorageRead(Stage::Fragment)),
             image(&volume.occupancy, Use::Sampled(Stage::Fragment)),

@@ -101,9 +101,9 @@ impl ShadowMapPass {
         use vk::ShaderStageFlags as S;
         let descriptors = DescriptorSet::new(
             ctx,
-            &[binding(0, D::UNIFORM_BUFFER, S::VERTEX), binding(1, D::STORAGE_BUFFER, S::VERTEX), binding(21, D::STORAGE_BUFFER, S::VERTEX)],
+            &[binding(0, D::STORAGE_BUFFER, S::VERTEX), binding(1, D::STORAGE_BUFFER, S::VERTEX), binding(21, D::STORAGE_BUFFER, S::VERTEX)],
         )?;
-        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
         let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
@@ -129,7 +129,7 @@ impl ShadowMapPass {
         let (instance_buffer, instance_count) = instances;
         let uses = [
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
-            buffer(uniforms, Use::Uniform(Stage::Vertex)),
+            buffer(uniforms, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.positions, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.indices, Use::IndexInput),
             image(&map.map, Use::DepthAttachment),

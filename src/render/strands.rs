@@ -53,7 +53,7 @@ impl StrandPass {
         use vk::DescriptorType as D;
         use vk::ShaderStageFlags as S;
         let mut bindings = vec![
-            binding(0, D::UNIFORM_BUFFER, S::VERTEX | S::FRAGMENT),
+            binding(0, D::STORAGE_BUFFER, S::VERTEX | S::FRAGMENT),
             binding(1, D::STORAGE_BUFFER, S::VERTEX),
             binding(2, D::STORAGE_BUFFER, S::VERTEX),
             binding(3, D::STORAGE_BUFFER, S::VERTEX),
@@ -63,7 +63,7 @@ impl StrandPass {
         bindings.extend(PpllPool::bindings(S::FRAGMENT));
         bindings.extend(VolumeResources::sampled_bindings(S::VERTEX));
         let descriptors = DescriptorSet::new(ctx, &bindings)?;
-        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);
         descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &geometry.colors);
@@ -132,8 +132,8 @@ impl StrandPass {
         let (instance_buffer, instance_count) = instances;
         let mut uses = vec![
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
-            buffer(uniforms, Use::Uniform(Stage::Vertex)),
-            buffer(uniforms, Use::Uniform(Stage::Fragment)),
+            buffer(uniforms, Use::StorageRead(Stage::Vertex)),
+            buffer(uniforms, Use::StorageRead(Stage::Fragment)),
             buffer(&geometry.positions, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.tangents, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.colors, Use::StorageRead(Stage::Vertex)),

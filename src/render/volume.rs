@@ -266,7 +266,7 @@ impl VoxelizePass {
         // 0 frame, 1-3 positions / tangents / indices, 4 counts, 5 tangent sums, 6 info,
         // 7 density, 8 tangent, 9 occupancy.
         let kinds = [
-            D::UNIFORM_BUFFER,
+            D::STORAGE_BUFFER,
             D::STORAGE_BUFFER,
             D::STORAGE_BUFFER,
             D::STORAGE_BUFFER,
@@ -278,7 +278,7 @@ impl VoxelizePass {
             D::STORAGE_IMAGE,
         ];
         let descriptors = DescriptorSet::new(ctx, &sequential(&kinds, c))?;
-        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
         descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
         descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);
         descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &geometry.indices);
@@ -341,7 +341,7 @@ impl VoxelizePass {
         };
         frame.step(
             &[
-                buffer(uniforms, Use::Uniform(Stage::Compute)),
+                buffer(uniforms, Use::StorageRead(Stage::Compute)),
                 buffer(&geometry.positions, Use::StorageRead(Stage::Compute)),
                 buffer(&geometry.tangents, Use::StorageRead(Stage::Compute)),
                 buffer(&geometry.indices, Use::StorageRead(Stage::Compute)),
@@ -406,10 +406,10 @@ impl TransmittancePass {
     pub fn new(ctx: &GpuContext, uniforms: &Buffer, volume: &VolumeResources, sampler: vk::Sampler) -> Result<TransmittancePass> {
         use vk::DescriptorType as D;
         let c = vk::ShaderStageFlags::COMPUTE;
-        let mut bindings = vec![binding(0, D::UNIFORM_BUFFER, c), binding(7, D::STORAGE_IMAGE, c)];
+        let mut bindings = vec![binding(0, D::STORAGE_BUFFER, c), binding(7, D::STORAGE_IMAGE, c)];
         bindings.extend(VolumeResources::sampled_bindings(c));
         let descriptors = DescriptorSet::new(ctx, &bindings)?;
-        descriptors.write_buffer(ctx, 0, D::UNIFORM_BUFFER, uniforms);
+        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
         let layout = pipeline::layout(ctx, &[descriptors.layout], 0, vk::ShaderStageFlags::empty())?;
         let pipeline = pipeline::compute(ctx, "volume/transmittance.comp", layout)?;
         let pass = TransmittancePass { pipeline, descriptors };
@@ -440,7 +440,7 @@ impl TransmittancePass {
 
     pub fn add(&self, frame: &mut FrameRecorder, uniforms: &Buffer, volume: &VolumeResources) -> Result<()> {
         let uses = [
-            buffer(uniforms, Use::Uniform(Stage::Compute)),
+            buffer(uniforms, Use::StorageRead(Stage::Compute)),
             image(&volume.density, Use::Sampled(Stage::Compute)),
             image(&volume.transmittance, Use::StorageWrite(Stage::Compute)),
         ];
