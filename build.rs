@@ -6,6 +6,9 @@
 #[path = "src/gpu/shader_compiler.rs"]
 #[allow(dead_code)]
 mod shader_compiler;
+#[path = "src/shader_interface.rs"]
+#[allow(dead_code)]
+mod shader_interface;
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -17,6 +20,7 @@ fn main() {
     fs::create_dir_all(&out).unwrap();
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=src/gpu/shader_compiler.rs");
+    println!("cargo:rerun-if-changed=src/shader_interface.rs");
     for path in shader_compiler::collect(&root).unwrap() {
         println!("cargo:rerun-if-changed={}", path.display());
     }

@@ -22,7 +22,11 @@ pub struct UsageError(pub String);
 /// Exit code for an error: 2 for the user's input, 1 for anything else.
 pub fn exit_code(error: &anyhow::Error) -> i32 {
     let user = error.chain().any(|e| {
-        e.is::<UsageError>() || e.is::<LoadError>() || e.is::<SettingError>() || e.is::<GpuChoiceError>()
+        e.is::<UsageError>()
+            || e.is::<LoadError>()
+            || e.is::<SettingError>()
+            || e.is::<GpuChoiceError>()
+            || e.is::<crate::render::limits::LimitError>()
     });
     if user {
         2

@@ -1,6 +1,6 @@
 //! GPU benchmarks: per-pass timestamps (one submission per pass, so the figures are right
 //! on every driver), median over frames after warm-up, several methods in one run so that
-//! their ratios are comparable. Used by `benches/` and by `vkhr --benchmark`.
+//! their ratios are comparable. Used by `benches/`.
 
 use crate::gpu::GpuContext;
 use crate::hair::{self, prepare::prepare};

@@ -13,5 +13,7 @@ pub mod mesh;
 pub mod render;
 pub mod scene;
 pub mod settings;
+pub mod shader_interface;
+pub mod soak;
 pub mod stats;
 pub mod viewer;

@@ -4,11 +4,12 @@
 // per strand. Tangents are recomputed from the moved neighbours, as preparation does.
 layout(local_size_x = 64) in;
 #include "common/frame.glsl"
+#include "common/linear.glsl"
 
-layout(set = 0, binding = 1, std430) writeonly buffer Positions { vec4 positions[]; };
-layout(set = 0, binding = 2, std430) writeonly buffer Tangents { vec4 tangents[]; };
-layout(set = 0, binding = 3, std430) readonly buffer Rest { vec4 rest[]; };
-layout(set = 0, binding = 4, std430) readonly buffer Strands { uvec2 strand_of[]; };  // first vertex, count
+layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) writeonly buffer Positions { vec4 positions[]; };
+layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) writeonly buffer Tangents { vec4 tangents[]; };
+layout(set = 0, binding = BINDING_REST_POSITIONS, std430) readonly buffer Rest { vec4 rest[]; };
+layout(set = 0, binding = BINDING_STRAND_TABLE, std430) readonly buffer Strands { uvec2 strand_of[]; };  // first vertex, count
 layout(push_constant) uniform Push { uint vertices; } push;
 
 vec3 moved(uint v, uint first, uint count) {
@@ -20,7 +21,7 @@ vec3 moved(uint v, uint first, uint count) {
 }
 
 void main() {
-    uint v = gl_GlobalInvocationID.x;
+    uint v = linear_invocation();
     if (v >= push.vertices) return;
     uvec2 strand = strand_of[v];
     uint first = strand.x;

@@ -1,6 +1,6 @@
 // The frame's hair instances: xyz offset, w level of detail (0 strands .. 1 volume). The
 // rasterized ones come first, then the raymarched ones; draws pick theirs by firstInstance.
-layout(set = 0, binding = 21, std430) readonly buffer Instances { vec4 instances[]; };
+layout(set = 0, binding = BINDING_INSTANCES, std430) readonly buffer Instances { vec4 instances[]; };
 
 // Ordered 4x4 dither threshold in (0, 1) for the per-pixel switch between the two paths.
 float lod_dither_threshold(ivec2 pixel) {

@@ -2,11 +2,12 @@
 // Hair (premultiplied, linear) over the meshes where they drew, else over the background,
 // encoded to sRGB; counts hair pixels.
 layout(local_size_x = 8, local_size_y = 8) in;
+#include "interface.glsl"
 
-layout(set = 0, binding = 0, rgba16f) uniform readonly image2D hair_color;
-layout(set = 0, binding = 1, rgba8) uniform writeonly image2D output_image;
-layout(set = 0, binding = 2, std430) buffer Counters { uint hair_pixels; };
-layout(set = 0, binding = 3, rgba16f) uniform readonly image2D mesh_color;  // opaque where a mesh is
+layout(set = 0, binding = BINDING_HAIR_COLOR_TARGET, rgba16f) uniform readonly image2D hair_color;
+layout(set = 0, binding = BINDING_OUTPUT_IMAGE, rgba8) uniform writeonly image2D output_image;
+layout(set = 0, binding = BINDING_COUNTERS, std430) buffer Counters { uint frame_counters[FRAME_COUNTER_SLOTS]; };
+layout(set = 0, binding = BINDING_MESH_COLOR, rgba16f) uniform readonly image2D mesh_color;  // opaque where a mesh is
 
 layout(push_constant) uniform Push {
     vec4 background;  // linear rgb
@@ -39,5 +40,5 @@ void main() {
     }
     barrier();
     // One global atomic per group keeps the counter cheap in host-visible memory.
-    if (gl_LocalInvocationIndex == 0 && group_hair_pixels > 0) atomicAdd(hair_pixels, group_hair_pixels);
+    if (gl_LocalInvocationIndex == 0 && group_hair_pixels > 0) atomicAdd(frame_counters[FRAME_COUNTER_HAIR_PIXELS], group_hair_pixels);
 }

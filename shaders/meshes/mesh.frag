@@ -3,7 +3,7 @@
 // approximate deep shadow map the strands use.
 #include "common/frame.glsl"
 
-layout(set = 0, binding = 4) uniform sampler2D shadow_map;
+layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "common/adsm.glsl"
 
 layout(location = 0) in vec3 world_position;

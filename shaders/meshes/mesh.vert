@@ -4,9 +4,9 @@
 #include "common/frame.glsl"
 #include "common/instances.glsl"
 
-layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[]; };  // xyz
-layout(set = 0, binding = 2, std430) readonly buffer Normals { vec4 normals[]; };      // xyz unit
-layout(set = 0, binding = 3, std430) readonly buffer Albedo { vec4 albedo[]; };        // linear rgb
+layout(set = 0, binding = BINDING_MESH_POSITIONS, std430) readonly buffer Positions { vec4 positions[]; };  // xyz
+layout(set = 0, binding = BINDING_MESH_NORMALS, std430) readonly buffer Normals { vec4 normals[]; };      // xyz unit
+layout(set = 0, binding = BINDING_MESH_ALBEDO, std430) readonly buffer Albedo { vec4 albedo[]; };        // linear rgb
 
 layout(location = 0) out vec3 world_position;
 layout(location = 1) out vec3 world_normal;

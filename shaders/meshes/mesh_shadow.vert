@@ -4,7 +4,7 @@
 #include "common/frame.glsl"
 #include "common/instances.glsl"
 
-layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[]; };
+layout(set = 0, binding = BINDING_MESH_POSITIONS, std430) readonly buffer Positions { vec4 positions[]; };
 
 void main() {
     vec3 world = positions[gl_VertexIndex].xyz + instances[gl_InstanceIndex].xyz;

@@ -1,25 +1,27 @@
 // The per-pixel linked list: a head image, a node pool split into storage-buffer chunks
 // (one binding may hold at most maxStorageBufferRange bytes: 128 MiB on lavapipe) and an
-// atomic fragment counter. A node is 12 bytes: next index, depth, packed colour.
-#ifndef PPLL_SET
-#define PPLL_SET 0
-#endif
-#ifndef PPLL_BINDING
-#define PPLL_BINDING 5
-#endif
-
+// atomic fragment counter. A node is PPLL_NODE_WORDS words: next index, depth, packed colour.
 const uint PPLL_END = 0xffffffffu;
 
-layout(set = PPLL_SET, binding = PPLL_BINDING + 0, r32ui) uniform coherent uimage2D ppll_heads;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 1, std430) coherent buffer PpllCounter { uint ppll_fragments; uint raymarch_rays; uint raymarch_samples; };
-layout(set = PPLL_SET, binding = PPLL_BINDING + 2, std430) coherent buffer PpllChunk0 { uint words[]; } chunk0;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 3, std430) coherent buffer PpllChunk1 { uint words[]; } chunk1;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 4, std430) coherent buffer PpllChunk2 { uint words[]; } chunk2;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 5, std430) coherent buffer PpllChunk3 { uint words[]; } chunk3;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 6, std430) coherent buffer PpllChunk4 { uint words[]; } chunk4;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 7, std430) coherent buffer PpllChunk5 { uint words[]; } chunk5;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 8, std430) coherent buffer PpllChunk6 { uint words[]; } chunk6;
-layout(set = PPLL_SET, binding = PPLL_BINDING + 9, std430) coherent buffer PpllChunk7 { uint words[]; } chunk7;
+layout(set = 0, binding = BINDING_PPLL_HEADS, r32ui) uniform coherent uimage2D ppll_heads;
+layout(set = 0, binding = BINDING_PPLL_COUNTER, std430) coherent buffer PpllCounter { uint ppll_counts[PPLL_COUNTER_SLOTS]; };
+#define ppll_fragments ppll_counts[PPLL_COUNTER_FRAGMENTS]
+#define raymarch_rays ppll_counts[PPLL_COUNTER_RAYMARCH_RAYS]
+#define raymarch_samples ppll_counts[PPLL_COUNTER_RAYMARCH_SAMPLES]
+layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 0, std430) coherent buffer PpllChunk0 { uint words[]; } chunk0;
+layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 1, std430) coherent buffer PpllChunk1 { uint words[]; } chunk1;
+layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 2, std430) coherent buffer PpllChunk2 { uint words[]; } chunk2;
+layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 3, std430) coherent buffer PpllChunk3 { uint words[]; } chunk3;
+layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 4, std430) coherent buffer PpllChunk4 { uint words[]; } chunk4;
+layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 5, std430) coherent buffer PpllChunk5 { uint words[]; } chunk5;
+layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 6, std430) coherent buffer PpllChunk6 { uint words[]; } chunk6;
+layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 7, std430) coherent buffer PpllChunk7 { uint words[]; } chunk7;
+#if PPLL_MAX_CHUNKS != 8
+#error "ppll.glsl declares 8 node chunks: update it with PPLL_MAX_CHUNKS"
+#endif
+#if PPLL_NODE_WORDS != 3
+#error "ppll.glsl stores 3 words per node: update it with PPLL_NODE_WORDS"
+#endif
 
 // One chunk's three words at `at`; a macro because GLSL cannot index separate blocks.
 #define PPLL_STORE(chunk_block) { chunk_block.words[at] = value.x; chunk_block.words[at + 1u] = value.y; chunk_block.words[at + 2u] = value.z; }
@@ -27,7 +29,7 @@ layout(set = PPLL_SET, binding = PPLL_BINDING + 9, std430) coherent buffer PpllC
 
 void ppll_store(uint node, uvec3 value) {
     uint chunk = node / frame.pool.x;
-    uint at = (node - chunk * frame.pool.x) * 3u;
+    uint at = (node - chunk * frame.pool.x) * uint(PPLL_NODE_WORDS);
     switch (chunk) {
         case 0u: PPLL_STORE(chunk0) break;
         case 1u: PPLL_STORE(chunk1) break;
@@ -42,7 +44,7 @@ void ppll_store(uint node, uvec3 value) {
 
 uvec3 ppll_load(uint node) {
     uint chunk = node / frame.pool.x;
-    uint at = (node - chunk * frame.pool.x) * 3u;
+    uint at = (node - chunk * frame.pool.x) * uint(PPLL_NODE_WORDS);
     switch (chunk) {
         case 0u: return PPLL_LOAD(chunk0);
         case 1u: return PPLL_LOAD(chunk1);

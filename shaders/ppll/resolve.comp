@@ -8,10 +8,9 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #include "common/frame.glsl"
 #include "ppll/ppll.glsl"
 
-layout(set = 0, binding = 1, rgba16f) uniform image2D color_target;  // premultiplied
-layout(set = 0, binding = 2, std430) buffer Counters { uint hair_pixels; uint fragments; uint rays; uint samples; } counters;
+layout(set = 0, binding = BINDING_HAIR_COLOR_TARGET, rgba16f) uniform image2D color_target;  // premultiplied
+layout(set = 0, binding = BINDING_COUNTERS, std430) buffer Counters { uint frame_counters[FRAME_COUNTER_SLOTS]; };
 
-const int MAX_K = 64;
 // Fixed-point scale of the summed -ln(1 - alpha): integer sums are associative.
 const float LOG_SCALE = 4096.0;
 
@@ -23,16 +22,16 @@ bool nearer(float da, uint ca, float db, uint cb) {
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (pixel == ivec2(0)) {
-        counters.fragments = ppll_fragments;
-        counters.rays = raymarch_rays;
-        counters.samples = raymarch_samples;
+        frame_counters[FRAME_COUNTER_FRAGMENTS] = ppll_fragments;
+        frame_counters[FRAME_COUNTER_RAYMARCH_RAYS] = raymarch_rays;
+        frame_counters[FRAME_COUNTER_RAYMARCH_SAMPLES] = raymarch_samples;
     }
     if (any(greaterThanEqual(gl_GlobalInvocationID.xy, uvec2(frame.viewport.xy)))) return;
     uint node = imageLoad(ppll_heads, pixel).r;
     if (node == PPLL_END) return;
 
-    float k_depth[MAX_K];
-    uint k_color[MAX_K];
+    float k_depth[MAX_K_BUFFER];
+    uint k_color[MAX_K_BUFFER];
     int k = int(frame.flags.z);
     int held = 0;
     // Fragments behind the k nearest: premultiplied colour and alpha sums, and the sum of

@@ -10,8 +10,8 @@ layout(early_fragment_tests) in;
 #include "ppll/ppll.glsl"
 #include "volume/sample_volume.glsl"
 #include "common/instances.glsl"
-layout(set = 0, binding = 19) uniform usampler3D occupancy;
-layout(set = 0, binding = 20) uniform sampler2D scene_depth;
+layout(set = 0, binding = BINDING_OCCUPANCY) uniform usampler3D occupancy;
+layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
 
 layout(location = 0) in vec3 world_position;
 layout(location = 1) flat in vec4 instance;

@@ -4,14 +4,14 @@
 #include "common/frame.glsl"
 #include "common/color.glsl"
 
-layout(set = 0, binding = 4) uniform sampler2D shadow_map;
+layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "common/adsm.glsl"
 #include "volume/sample_volume.glsl"
 #include "common/instances.glsl"
 
-layout(set = 0, binding = 1, std430) readonly buffer Positions { vec4 positions[]; };  // xyz, w thickness
-layout(set = 0, binding = 2, std430) readonly buffer Tangents { vec4 tangents[]; };
-layout(set = 0, binding = 3, std430) readonly buffer Colors { uint colors[]; };        // RGBA8, sRGB rgb
+layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) readonly buffer Positions { vec4 positions[]; };  // xyz, w thickness
+layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
+layout(set = 0, binding = BINDING_HAIR_COLORS, std430) readonly buffer Colors { uint colors[]; };        // RGBA8, sRGB rgb
 
 layout(location = 0) out vec3 world_position;
 layout(location = 1) out vec3 world_tangent;

@@ -1,8 +1,7 @@
 // Sampling the hair volumes: normalized density, mean tangent, light transmittance.
-// Bindings 16..19 in every set that reads the volume.
-layout(set = 0, binding = 16) uniform sampler3D density_volume;
-layout(set = 0, binding = 17) uniform sampler3D tangent_volume;
-layout(set = 0, binding = 18) uniform sampler3D transmittance_volume;
+layout(set = 0, binding = BINDING_DENSITY) uniform sampler3D density_volume;
+layout(set = 0, binding = BINDING_TANGENT_VOLUME) uniform sampler3D tangent_volume;
+layout(set = 0, binding = BINDING_TRANSMITTANCE) uniform sampler3D transmittance_volume;
 
 // World position -> normalized volume coordinates.
 vec3 volume_uvw(vec3 world) {

@@ -6,7 +6,7 @@ layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #include "common/frame.glsl"
 #include "volume/sample_volume.glsl"
 
-layout(set = 0, binding = 7, r8) uniform writeonly image3D transmittance_out;
+layout(set = 0, binding = BINDING_TRANSMITTANCE_OUT, r8) uniform writeonly image3D transmittance_out;
 
 void main() {
     ivec3 size = imageSize(transmittance_out);

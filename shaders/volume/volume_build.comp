@@ -5,12 +5,12 @@
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #include "common/frame.glsl"
 
-layout(set = 0, binding = 4, r32ui) uniform readonly uimage3D voxel_counts;
-layout(set = 0, binding = 5, r32i) uniform readonly iimage3D tangent_sums;
-layout(set = 0, binding = 6, std430) readonly buffer VolumeInfo { uint max_count; uint elements; } info;
-layout(set = 0, binding = 7, r8) uniform writeonly image3D density_out;
-layout(set = 0, binding = 8, rgba8_snorm) uniform writeonly image3D tangent_out;
-layout(set = 0, binding = 9, r32ui) uniform writeonly uimage3D occupancy;
+layout(set = 0, binding = BINDING_VOXEL_COUNTS, r32ui) uniform readonly uimage3D voxel_counts;
+layout(set = 0, binding = BINDING_VOXEL_TANGENT_SUMS, r32i) uniform readonly iimage3D tangent_sums;
+layout(set = 0, binding = BINDING_VOLUME_INFO, std430) readonly buffer VolumeInfo { uint max_count; uint elements; } info;
+layout(set = 0, binding = BINDING_DENSITY_OUT, r8) uniform writeonly image3D density_out;
+layout(set = 0, binding = BINDING_TANGENT_OUT, rgba8_snorm) uniform writeonly image3D tangent_out;
+layout(set = 0, binding = BINDING_OCCUPANCY_OUT, r32ui) uniform writeonly uimage3D occupancy;
 
 void main() {
     uvec3 size = frame.volume_size.xyz;

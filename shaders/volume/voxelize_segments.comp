@@ -5,11 +5,12 @@
 layout(local_size_x = 64) in;
 #include "common/frame.glsl"
 #include "volume/voxel.glsl"
+#include "common/linear.glsl"
 
 void main() {
     if (gl_LocalInvocationIndex == 0u) group_max = 0u;
     barrier();
-    uint segment = gl_GlobalInvocationID.x;
+    uint segment = linear_invocation();
     uint local_max = 0u;
     if (segment < info.elements) {
         vec3 a = positions[indices[2u * segment]].xyz;
@@ -17,15 +18,15 @@ void main() {
         ivec3 tq = quantize_tangent(normalize(b - a + vec3(0.0, 1e-20, 0.0)));
         ivec3 p0 = to_fixed(a);
         ivec3 p1 = to_fixed(b);
-        ivec3 v = p0 >> 6;
-        ivec3 last = p1 >> 6;
+        ivec3 v = p0 / VOXEL_FIXED_ONE;
+        ivec3 last = p1 / VOXEL_FIXED_ONE;
         ivec3 d = p1 - p0;
         ivec3 step_dir = ivec3(sign(d));
         ivec3 den = abs(d);
         // Fixed-point distance along each axis to the next voxel face in the walk direction.
         ivec3 num;
         for (int i = 0; i < 3; ++i) {
-            int face = step_dir[i] > 0 ? (v[i] + 1) * FIXED_ONE : v[i] * FIXED_ONE;
+            int face = step_dir[i] > 0 ? (v[i] + 1) * VOXEL_FIXED_ONE : v[i] * VOXEL_FIXED_ONE;
             num[i] = abs(face - p0[i]);
         }
         int remaining = abs(last.x - v.x) + abs(last.y - v.y) + abs(last.z - v.z);
@@ -39,7 +40,7 @@ void main() {
             }
             if (axis < 0) break;
             v[axis] += step_dir[axis];
-            num[axis] += FIXED_ONE;
+            num[axis] += VOXEL_FIXED_ONE;
             add_to_voxel(v, tq, local_max);
         }
     }

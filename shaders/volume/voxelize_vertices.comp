@@ -4,14 +4,15 @@
 layout(local_size_x = 64) in;
 #include "common/frame.glsl"
 #include "volume/voxel.glsl"
+#include "common/linear.glsl"
 
 void main() {
     if (gl_LocalInvocationIndex == 0u) group_max = 0u;
     barrier();
-    uint vertex = gl_GlobalInvocationID.x;
+    uint vertex = linear_invocation();
     uint local_max = 0u;
     if (vertex < info.elements) {
-        ivec3 v = to_fixed(positions[vertex].xyz) >> 6;
+        ivec3 v = to_fixed(positions[vertex].xyz) / VOXEL_FIXED_ONE;
         add_to_voxel(v, quantize_tangent(tangents[vertex].xyz), local_max);
     }
     atomicMax(group_max, local_max);

@@ -2,11 +2,11 @@
 //! messenger. Built headless; a surface extension list can be passed in so that the viewer
 //! adds a swapchain without restructuring.
 
-use anyhow::{anyhow, bail, Context as _, Result};
+use anyhow::{bail, Context as _, Result};
 use ash::vk;
+use super::device::{self, CommandBuffer, CommandPool, DeviceShared, InstanceOwner, Owned};
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use std::ffi::{c_void, CStr, CString};
-use std::mem::ManuallyDrop;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -72,21 +72,28 @@ pub struct GpuContext {
     pub entry: ash::Entry,
     pub instance: ash::Instance,
     pub physical_device: vk::PhysicalDevice,
+    /// The device's function table (the shared owner below destroys it).
     pub device: ash::Device,
     pub queue: vk::Queue,
     pub queue_family: u32,
     pub device_name: String,
     pub properties: vk::PhysicalDeviceProperties,
+    /// The largest single allocation the device allows (maintenance3).
+    pub max_allocation_size: u64,
+    /// Size of the largest device-local memory heap.
+    pub device_local_heap: u64,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period: f32,
     pub wide_lines: bool,
     pub line_width_range: [f32; 2],
     pub validation: Arc<ValidationCounts>,
-    pub allocator: ManuallyDrop<Mutex<Allocator>>,
-    pub command_pool: vk::CommandPool,
+    /// Owns the device, the allocator and (through it) the instance; every object holds it.
+    pub shared: Arc<DeviceShared>,
+    pub command_pool: Arc<CommandPool>,
     /// Nearest-filter, clamp-to-edge sampler for integer and exact lookups.
-    pub nearest_sampler: vk::Sampler,
-    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    nearest: Owned<vk::Sampler>,
+    /// Queue submission must not happen on two threads at once.
+    queue_lock: Mutex<()>,
 }
 
 unsafe extern "system" fn on_validation_message(
@@ -95,11 +102,15 @@ unsafe extern "system" fn on_validation_message(
     data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
     user: *mut c_void,
 ) -> vk::Bool32 {
-    let counts = &*(user as *const ValidationCounts);
-    let message = if data.is_null() || (*data).p_message.is_null() {
-        String::from("(no message)")
-    } else {
-        CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+    // SAFETY: `user` is the `ValidationCounts` the instance owner keeps alive for as long as
+    // the messenger exists; `data` and its message are valid for this call (the layer's rules).
+    let counts = unsafe { &*(user as *const ValidationCounts) };
+    let message = unsafe {
+        if data.is_null() || (*data).p_message.is_null() {
+            String::from("(no message)")
+        } else {
+            CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+        }
     };
     if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
         counts.errors.fetch_add(1, Ordering::Relaxed);
@@ -129,9 +140,11 @@ fn device_rank(kind: vk::PhysicalDeviceType) -> u32 {
 
 impl GpuContext {
     pub fn new(options: &ContextOptions) -> Result<Self> {
+        // SAFETY: loading the system's Vulkan loader; no other thread is loading it.
         let entry = unsafe { ash::Entry::load() }
             .map_err(|e| NoDeviceError(format!("cannot load the Vulkan loader ({e}); {INSTALL_HINT}")))?;
 
+        // SAFETY: plain queries on a loaded entry.
         let layers_available = unsafe { entry.enumerate_instance_layer_properties()? };
         let has_layer = layers_available
             .iter()
@@ -167,7 +180,7 @@ impl GpuContext {
                     | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
             )
             .pfn_user_callback(Some(on_validation_message))
-            .user_data(Arc::as_ptr(&validation) as *mut c_void);
+            .user_data(device::messenger_user_data(&validation));
         // A copy for the instance's pNext chain: chaining links it to `features`, and the
         // messenger created later must have no pNext.
         let mut instance_messenger = messenger_info;
@@ -179,31 +192,36 @@ impl GpuContext {
             // Chained here too so that instance creation itself is validated.
             instance_info = instance_info.push_next(&mut features).push_next(&mut instance_messenger);
         }
-        let instance = unsafe { entry.create_instance(&instance_info, None) }
+        // SAFETY: the create info and everything it points to live until the call returns.
+        let raw_instance = unsafe { entry.create_instance(&instance_info, None) }
             .map_err(|e| NoDeviceError(format!("cannot create a Vulkan 1.3 instance ({e}); {INSTALL_HINT}")))?;
-
-        let debug = if options.validate {
-            let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
+        // From here on the owner destroys the instance (and the messenger) on any early return.
+        let mut owner = InstanceOwner { entry: entry.clone(), raw: raw_instance, debug: None, validation: validation.clone() };
+        if options.validate {
+            let loader = ash::ext::debug_utils::Instance::new(&entry, &owner.raw);
+            // SAFETY: a valid create info without pNext; the user data outlives the messenger.
             let messenger = unsafe { loader.create_debug_utils_messenger(&messenger_info, None)? };
-            Some((loader, messenger))
-        } else {
-            None
-        };
+            owner.debug = Some((loader, messenger));
+        }
+        let instance = owner.raw.clone();
 
-        let (physical_device, queue_family, properties) = match Self::choose_device(&instance, options) {
-            Ok(choice) => choice,
-            Err(e) => {
-                unsafe {
-                    if let Some((loader, messenger)) = &debug {
-                        loader.destroy_debug_utils_messenger(*messenger, None);
-                    }
-                    instance.destroy_instance(None);
-                }
-                return Err(e);
-            }
-        };
+        let (physical_device, queue_family, properties) = Self::choose_device(&instance, options)?;
         let device_name = properties.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
+        // SAFETY: queries on a physical device of this instance.
         let supported = unsafe { instance.get_physical_device_features(physical_device) };
+        let mut maintenance3 = vk::PhysicalDeviceMaintenance3Properties::default();
+        let mut properties2 = vk::PhysicalDeviceProperties2::default().push_next(&mut maintenance3);
+        // SAFETY: as above; the chain lives across the call.
+        unsafe { instance.get_physical_device_properties2(physical_device, &mut properties2) };
+        let max_allocation_size = maintenance3.max_memory_allocation_size;
+        // SAFETY: as above.
+        let memory = unsafe { instance.get_physical_device_memory_properties(physical_device) };
+        let device_local_heap = memory.memory_heaps[..memory.memory_heap_count as usize]
+            .iter()
+            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0);
 
         let core = vk::PhysicalDeviceFeatures::default()
             .wide_lines(supported.wide_lines == vk::TRUE)
@@ -211,7 +229,7 @@ impl GpuContext {
             .vertex_pipeline_stores_and_atomics(supported.vertex_pipeline_stores_and_atomics == vk::TRUE)
             .shader_storage_image_extended_formats(supported.shader_storage_image_extended_formats == vk::TRUE);
         let mut features12 = vk::PhysicalDeviceVulkan12Features::default().host_query_reset(true);
-        // maintenance4 lets shaderc's LocalSizeId output validate (TOOLCHAIN.md).
+        // maintenance4: shaderc emits LocalSizeId for Vulkan 1.3, which needs it to validate.
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true)
@@ -227,59 +245,58 @@ impl GpuContext {
             .enabled_features(&core)
             .push_next(&mut features12)
             .push_next(&mut features13);
-        let device = unsafe { instance.create_device(physical_device, &device_info, None) }
+        // SAFETY: the create info's chain lives across the call; the physical device is this instance's.
+        let raw_device = unsafe { instance.create_device(physical_device, &device_info, None) }
             .with_context(|| format!("cannot create a logical device on {device_name}"))?;
-        let queue = unsafe { device.get_device_queue(queue_family, 0) };
-
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.clone(),
-            device: device.clone(),
+            device: raw_device.clone(),
             physical_device,
             debug_settings: Default::default(),
             buffer_device_address: false,
             allocation_sizes: Default::default(),
-        })
-        .map_err(|e| anyhow!("cannot create the memory allocator: {e}"))?;
-
-        let command_pool = unsafe {
-            device.create_command_pool(
-                &vk::CommandPoolCreateInfo::default()
-                    .queue_family_index(queue_family)
-                    .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
-                None,
-            )?
+        });
+        let allocator = match allocator {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: nothing was created from the device yet.
+                unsafe { raw_device.destroy_device(None) };
+                bail!("cannot create the memory allocator: {e}");
+            }
         };
-
-        let nearest_sampler = unsafe {
-            let edge = vk::SamplerAddressMode::CLAMP_TO_EDGE;
-            device.create_sampler(
-                &vk::SamplerCreateInfo::default()
-                    .mag_filter(vk::Filter::NEAREST)
-                    .min_filter(vk::Filter::NEAREST)
-                    .address_mode_u(edge)
-                    .address_mode_v(edge)
-                    .address_mode_w(edge),
-                None,
-            )?
-        };
+        // SAFETY: queue 0 of the family the device was created with.
+        let queue = unsafe { raw_device.get_device_queue(queue_family, 0) };
+        let shared = Arc::new(DeviceShared::new(raw_device.clone(), allocator, Arc::new(owner)));
+        let command_pool = CommandPool::new(&shared, queue_family)?;
+        let edge = vk::SamplerAddressMode::CLAMP_TO_EDGE;
+        let sampler_info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::NEAREST)
+            .min_filter(vk::Filter::NEAREST)
+            .address_mode_u(edge)
+            .address_mode_v(edge)
+            .address_mode_w(edge);
+        // SAFETY: a valid create info.
+        let nearest = Owned::create(&shared, "the nearest sampler", |d| unsafe { d.create_sampler(&sampler_info, None) })?;
         log::info!("using {device_name} ({:?})", properties.device_type);
         Ok(GpuContext {
             entry,
             instance,
             physical_device,
-            device,
+            device: raw_device,
             queue,
             queue_family,
             device_name,
+            max_allocation_size,
+            device_local_heap,
             timestamp_period: properties.limits.timestamp_period,
             wide_lines: supported.wide_lines == vk::TRUE,
             line_width_range: properties.limits.line_width_range,
             properties,
             validation,
-            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            shared,
             command_pool,
-            nearest_sampler,
-            debug,
+            nearest,
+            queue_lock: Mutex::new(()),
         })
     }
 
@@ -287,10 +304,12 @@ impl GpuContext {
         instance: &ash::Instance,
         options: &ContextOptions,
     ) -> Result<(vk::PhysicalDevice, u32, vk::PhysicalDeviceProperties)> {
+        // SAFETY: queries on a live instance and the physical devices it returns.
         let devices = unsafe { instance.enumerate_physical_devices()? };
         let mut candidates = Vec::new();
         let mut names = Vec::new();
         for device in devices {
+            // SAFETY: as above.
             let props = unsafe { instance.get_physical_device_properties(device) };
             let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
             names.push(name.clone());
@@ -298,6 +317,7 @@ impl GpuContext {
                 log::info!("skipping {name}: Vulkan 1.3 is required");
                 continue;
             }
+            // SAFETY: as above.
             let families = unsafe { instance.get_physical_device_queue_family_properties(device) };
             let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
             let Some(family) = families.iter().position(|f| f.queue_flags.contains(wanted) && f.timestamp_valid_bits > 0)
@@ -332,61 +352,99 @@ impl GpuContext {
 
     /// Record and submit a one-off command buffer, then wait for it.
     pub fn submit_and_wait(&self, record: impl FnOnce(vk::CommandBuffer)) -> Result<()> {
-        let cmd = self.allocate_command_buffer()?;
-        unsafe {
-            self.device.begin_command_buffer(
-                cmd,
-                &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )?;
-            record(cmd);
-            self.device.end_command_buffer(cmd)?;
-        }
-        let result = self.submit_wait(cmd);
-        unsafe { self.device.free_command_buffers(self.command_pool, &[cmd]) };
-        result
+        let cmd = self.begin_commands()?;
+        record(cmd.raw());
+        self.end_and_wait(&cmd)
     }
 
-    pub fn allocate_command_buffer(&self) -> Result<vk::CommandBuffer> {
-        let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(self.command_pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        Ok(unsafe { self.device.allocate_command_buffers(&info)?[0] })
+    /// A command buffer from the context's pool, begun for one submission.
+    pub fn begin_commands(&self) -> Result<CommandBuffer> {
+        let cmd = CommandBuffer::allocate(&self.command_pool)?;
+        let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: a freshly allocated buffer in the initial state.
+        unsafe { self.device.begin_command_buffer(cmd.raw(), &begin)? };
+        Ok(cmd)
     }
 
-    /// Submit a recorded command buffer and block until the GPU finished it.
-    pub fn submit_wait(&self, cmd: vk::CommandBuffer) -> Result<()> {
-        unsafe {
-            let fence = self.device.create_fence(&vk::FenceCreateInfo::default(), None)?;
-            let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-            let submit = vk::SubmitInfo2::default().command_buffer_infos(&cmds);
-            let result = self
-                .device
-                .queue_submit2(self.queue, &[submit], fence)
-                .and_then(|_| self.device.wait_for_fences(&[fence], true, u64::MAX));
-            self.device.destroy_fence(fence, None);
-            result.context("GPU submission failed")?;
-        }
+    /// End a recorded command buffer, submit it and block until the GPU finished it.
+    pub fn end_and_wait(&self, cmd: &CommandBuffer) -> Result<()> {
+        // SAFETY: `cmd` is in the recording state (begun by `begin_commands`).
+        unsafe { self.device.end_command_buffer(cmd.raw())? };
+        let fence = self.fence()?;
+        let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd.raw())];
+        let submit = vk::SubmitInfo2::default().command_buffer_infos(&cmds);
+        self.submit(&[submit], fence.raw()).context("GPU submission failed")?;
+        // SAFETY: the fence belongs to this device and was just submitted.
+        unsafe { self.device.wait_for_fences(&[fence.raw()], true, u64::MAX) }.context("waiting for the GPU failed")?;
         Ok(())
+    }
+
+    /// Submit to the queue (under the queue's lock).
+    pub fn submit(&self, submits: &[vk::SubmitInfo2], fence: vk::Fence) -> Result<()> {
+        let _guard = self.queue_lock.lock().unwrap_or_else(|e| e.into_inner());
+        // SAFETY: the queue is externally synchronised by the lock; the caller keeps the
+        // command buffers and semaphores alive until the fence signals.
+        unsafe { self.device.queue_submit2(self.queue, submits, fence)? };
+        Ok(())
+    }
+
+    /// Run `f` with the queue's lock held (presentation, a library's own submissions).
+    pub fn with_queue<R>(&self, f: impl FnOnce(vk::Queue) -> R) -> R {
+        let _guard = self.queue_lock.lock().unwrap_or_else(|e| e.into_inner());
+        f(self.queue)
+    }
+
+    pub fn fence(&self) -> Result<Owned<vk::Fence>> {
+        // SAFETY: a valid create info.
+        Owned::create(&self.shared, "a fence", |d| unsafe { d.create_fence(&vk::FenceCreateInfo::default(), None) })
+    }
+
+    pub fn nearest_sampler(&self) -> vk::Sampler {
+        self.nearest.raw()
     }
 
     pub fn validation_errors(&self) -> u32 {
         self.validation.errors()
     }
+
+    /// Test hook: the `n`-th GPU object creation or allocation from now fails (None: none).
+    pub fn fail_at(&self, n: Option<u64>) {
+        self.shared.fail_at(n);
+    }
+
+    /// GPU objects and allocations made since the context was created.
+    pub fn creations(&self) -> u64 {
+        self.shared.creations()
+    }
+
+    /// GPU objects and allocations alive now (the context's own included).
+    pub fn live_objects(&self) -> i64 {
+        self.shared.live_objects()
+    }
+
+    /// Bytes of GPU memory the live allocations asked for.
+    pub fn allocated_bytes(&self) -> u64 {
+        self.shared.allocated_bytes()
+    }
+
+    /// Allocations the memory allocator holds (its own report).
+    pub fn allocations(&self) -> usize {
+        self.shared.allocations()
+    }
+
+    /// Wait until the GPU is idle (before replacing resources it may be using).
+    pub fn wait_idle(&self) -> Result<()> {
+        let _guard = self.queue_lock.lock().unwrap_or_else(|e| e.into_inner());
+        // SAFETY: the queue lock keeps submissions out while waiting.
+        unsafe { self.device.device_wait_idle()? };
+        Ok(())
+    }
 }
 
 impl Drop for GpuContext {
     fn drop(&mut self) {
-        unsafe {
-            let _ = self.device.device_wait_idle();
-            self.device.destroy_command_pool(self.command_pool, None);
-            self.device.destroy_sampler(self.nearest_sampler, None);
-            ManuallyDrop::drop(&mut self.allocator);
-            self.device.destroy_device(None);
-            if let Some((loader, messenger)) = self.debug.take() {
-                loader.destroy_debug_utils_messenger(messenger, None);
-            }
-            self.instance.destroy_instance(None);
-        }
+        // The shared owner destroys the device once the last object is gone; here only wait,
+        // so that the pool and sampler dropped with this context are no longer in use.
+        let _ = self.wait_idle();
     }
 }

@@ -1,18 +1,23 @@
-//! The Vulkan backend: context (instance, device, queue, allocator, validation), memory
-//! objects, shader modules, the timestamp profiler. No technique lives here.
+//! The Vulkan backend: context (instance, device, queue, allocator, validation), owned device
+//! objects, memory objects, shader modules and their reflection, descriptor sets, pipelines,
+//! the timestamp profiler and the swapchain. No technique lives here.
 
 pub mod context;
+pub mod descriptors;
+pub mod device;
 pub mod memory;
+pub mod pipeline;
 pub mod profiler;
+pub mod reflect;
 pub mod shader_compiler;
 pub mod shaders;
+pub mod swapchain;
 
 pub use context::{ContextOptions, GpuContext, ValidationCounts};
+pub use descriptors::DescriptorSet;
+pub use device::{CommandBuffer, Owned};
 pub use memory::{Buffer, Image};
+pub use pipeline::{Pipeline, PipelineLayout};
 pub use profiler::Profiler;
-pub mod descriptors;
-pub mod pipeline;
-pub use descriptors::{binding, sequential, Binding, DescriptorSet};
-pub use pipeline::Pipeline;
-pub mod swapchain;
+pub use shaders::Shader;
 pub use swapchain::Swapchain;

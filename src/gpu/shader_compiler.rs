@@ -1,9 +1,13 @@
 //! The rules that turn `shaders/` into SPIR-V, shared by build.rs (which includes this file
 //! with `#[path]`) and the run-time hot reload (`gpu::shaders::reload_from`). Depends on
-//! nothing but std and shaderc, so that it compiles in both places.
+//! nothing but std, shaderc and `shader_interface`, so that it compiles in both places.
 
 use std::fs;
 use std::path::{Path, PathBuf};
+
+/// The include that carries the numbers shared with Rust, generated from
+/// `src/shader_interface.rs` (no file on disk; build and hot reload serve the same text).
+pub const INTERFACE_INCLUDE: &str = "interface.glsl";
 
 /// File extensions that are shader stages, with their kind. Other files (`.glsl`) are includes.
 pub const STAGES: &[(&str, shaderc::ShaderKind)] = &[
@@ -51,7 +55,7 @@ pub fn stage_of(path: &Path) -> Option<shaderc::ShaderKind> {
 }
 
 /// Options: Vulkan 1.3, optimised, with `#include "common/x.glsl"` resolved against `root`
-/// (or the including file's folder).
+/// (or the including file's folder); `"interface.glsl"` is generated.
 pub fn compile_options(root: &Path) -> shaderc::CompileOptions<'static> {
     let root = root.to_path_buf();
     let mut options = shaderc::CompileOptions::new().expect("shaderc: no compile options");
@@ -59,6 +63,12 @@ pub fn compile_options(root: &Path) -> shaderc::CompileOptions<'static> {
     options.set_optimization_level(shaderc::OptimizationLevel::Performance);
     options.set_generate_debug_info();
     options.set_include_callback(move |name, _kind, includer, _depth| {
+        if name == INTERFACE_INCLUDE {
+            return Ok(shaderc::ResolvedInclude {
+                resolved_name: INTERFACE_INCLUDE.to_string(),
+                content: crate::shader_interface::glsl_header(),
+            });
+        }
         let beside = Path::new(includer).parent().map(|p| p.join(name));
         let candidates = [root.join(name), beside.unwrap_or_default()];
         let candidate = candidates.iter().find(|c| c.is_file()).ok_or_else(|| format!("cannot find include {name}"))?;

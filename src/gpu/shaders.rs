@@ -1,9 +1,11 @@
 //! SPIR-V compiled by build.rs from `shaders/`, embedded in the binary, and the run-time
 //! override table that hot reload (`reload_from`, R in the viewer) installs over it.
 
+use super::device::Owned;
+use super::reflect::{self, Reflection};
 use super::shader_compiler;
 use super::GpuContext;
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context as _, Result};
 use ash::vk;
 use std::collections::HashMap;
 use std::path::Path;
@@ -33,9 +35,29 @@ pub fn embedded(path: &str) -> Result<Vec<u32>> {
     Ok(ash::util::read_spv(&mut std::io::Cursor::new(bytes))?)
 }
 
-pub fn create_module(ctx: &GpuContext, path: &str) -> Result<vk::ShaderModule> {
-    let words = embedded(path)?;
-    Ok(unsafe { ctx.device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&words), None)? })
+/// A shader stage's SPIR-V with what it declares (bindings, workgroup size).
+#[derive(Clone, Debug)]
+pub struct Shader {
+    /// Relative to shaders/, e.g. "strands/strands.vert".
+    pub path: String,
+    pub words: Vec<u32>,
+    pub reflection: Reflection,
+}
+
+impl Shader {
+    /// The current SPIR-V of `path` (a hot-reloaded module if one is installed).
+    pub fn load(path: &str) -> Result<Shader> {
+        let words = embedded(path)?;
+        let reflection = reflect::reflect(&words).with_context(|| format!("reflecting {path}"))?;
+        Ok(Shader { path: path.to_string(), words, reflection })
+    }
+
+    /// A module for pipeline creation (it may be dropped once the pipeline exists).
+    pub fn module(&self, ctx: &GpuContext) -> Result<Owned<vk::ShaderModule>> {
+        let info = vk::ShaderModuleCreateInfo::default().code(&self.words);
+        // SAFETY: `words` is a whole SPIR-V module compiled by shaderc (build or hot reload).
+        Owned::create(&ctx.shared, &self.path, |d| unsafe { d.create_shader_module(&info, None) })
+    }
 }
 
 /// Compile every shader stage under `dir` (a copy of `shaders/`) with the build's rules. Only

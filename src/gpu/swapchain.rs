@@ -4,6 +4,7 @@
 //! One frame in flight: the present submission is waited on with a fence before `present`
 //! returns, so the command buffer and the acquire semaphore are free for the next frame.
 
+use super::device::{CommandBuffer, DeviceShared, InstanceOwner, Owned};
 use super::GpuContext;
 use anyhow::{bail, Context as _, Result};
 use ash::vk;
@@ -14,6 +15,7 @@ use std::sync::Arc;
 /// Instance extensions a surface for this display needs.
 pub fn required_instance_extensions(display: RawDisplayHandle) -> Result<Vec<CString>> {
     let names = ash_window::enumerate_required_extensions(display).context("no Vulkan surface support for this display")?;
+    // SAFETY: ash-window returns pointers to static, NUL-terminated extension names.
     Ok(names.iter().map(|&p| unsafe { CStr::from_ptr(p) }.to_owned()).collect())
 }
 
@@ -33,25 +35,58 @@ pub enum Presented {
     Skipped,
 }
 
+/// The window's surface; destroyed before the instance (it holds the instance's owner).
+struct Surface {
+    raw: vk::SurfaceKHR,
+    loader: ash::khr::surface::Instance,
+    _instance: Arc<InstanceOwner>,
+}
+
+impl Drop for Surface {
+    fn drop(&mut self) {
+        // SAFETY: the swapchain made from it is destroyed first (field order in `Swapchain`).
+        unsafe { self.loader.destroy_surface(self.raw, None) };
+    }
+}
+
+/// A swapchain handle, destroyed with the device it came from.
+struct SwapchainHandle {
+    raw: vk::SwapchainKHR,
+    loader: ash::khr::swapchain::Device,
+    _device: Arc<DeviceShared>,
+}
+
+impl Drop for SwapchainHandle {
+    fn drop(&mut self) {
+        // SAFETY: the owner waits for the device before replacing or dropping the swapchain.
+        unsafe { self.loader.destroy_swapchain(self.raw, None) };
+    }
+}
+
 pub struct Swapchain {
     ctx: Arc<GpuContext>,
-    surface_loader: ash::khr::surface::Instance,
-    loader: ash::khr::swapchain::Device,
-    surface: vk::SurfaceKHR,
-    swapchain: vk::SwapchainKHR,
     images: Vec<vk::Image>,
     /// One per image, when the images can be colour attachments (for an overlay).
-    views: Vec<vk::ImageView>,
+    views: Vec<Owned<vk::ImageView>>,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     pub present_mode: vk::PresentModeKHR,
     vsync: bool,
     /// Signalled by acquire, waited on by the blit.
-    acquired: vk::Semaphore,
+    acquired: Owned<vk::Semaphore>,
     /// One per swapchain image: signalled by the blit, waited on by the presentation engine.
-    blitted: Vec<vk::Semaphore>,
-    fence: vk::Fence,
-    cmd: vk::CommandBuffer,
+    blitted: Vec<Owned<vk::Semaphore>>,
+    fence: Owned<vk::Fence>,
+    cmd: CommandBuffer,
+    loader: ash::khr::swapchain::Device,
+    // Drop order: the swapchain before its surface.
+    swapchain: Option<SwapchainHandle>,
+    surface: Surface,
+}
+
+fn semaphore(ctx: &GpuContext) -> Result<Owned<vk::Semaphore>> {
+    // SAFETY: a valid create info.
+    Owned::create(&ctx.shared, "a semaphore", |d| unsafe { d.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) })
 }
 
 impl Swapchain {
@@ -64,30 +99,24 @@ impl Swapchain {
         vsync: bool,
     ) -> Result<Swapchain> {
         let surface_loader = ash::khr::surface::Instance::new(&ctx.entry, &ctx.instance);
-        let surface = unsafe { ash_window::create_surface(&ctx.entry, &ctx.instance, display, window, None) }
+        // SAFETY: the handles come from a live window that outlives the swapchain (the viewer
+        // drops the swapchain before the window).
+        let raw = unsafe { ash_window::create_surface(&ctx.entry, &ctx.instance, display, window, None) }
             .context("cannot create a Vulkan surface for the window")?;
+        let surface = Surface { raw, loader: surface_loader, _instance: ctx.shared.instance.clone() };
+        // SAFETY: a query on this instance's physical device and surface.
         let supported = unsafe {
-            surface_loader.get_physical_device_surface_support(ctx.physical_device, ctx.queue_family, surface)
+            surface.loader.get_physical_device_surface_support(ctx.physical_device, ctx.queue_family, surface.raw)
         };
         if !matches!(supported, Ok(true)) {
-            unsafe { surface_loader.destroy_surface(surface, None) };
             bail!("{} cannot present to this window from its graphics queue", ctx.device_name);
         }
         let loader = ash::khr::swapchain::Device::new(&ctx.instance, &ctx.device);
-        let device = &ctx.device;
-        let (acquired, fence, cmd) = unsafe {
-            (
-                device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None)?,
-                device.create_fence(&vk::FenceCreateInfo::default(), None)?,
-                ctx.allocate_command_buffer()?,
-            )
-        };
+        let acquired = semaphore(&ctx)?;
+        let fence = ctx.fence()?;
+        let cmd = CommandBuffer::allocate(&ctx.command_pool)?;
         let mut chain = Swapchain {
             ctx: ctx.clone(),
-            surface_loader,
-            loader,
-            surface,
-            swapchain: vk::SwapchainKHR::null(),
             images: Vec::new(),
             views: Vec::new(),
             format: vk::Format::UNDEFINED,
@@ -98,6 +127,9 @@ impl Swapchain {
             blitted: Vec::new(),
             fence,
             cmd,
+            loader,
+            swapchain: None,
+            surface,
         };
         chain.recreate(size)?;
         Ok(chain)
@@ -107,9 +139,11 @@ impl Swapchain {
     /// swapchain (extent 0x0) until a later call with a real size.
     pub fn recreate(&mut self, size: (u32, u32)) -> Result<()> {
         let ctx = self.ctx.clone();
-        unsafe { ctx.device.device_wait_idle()? };
+        ctx.wait_idle()?;
         let pd = ctx.physical_device;
-        let caps = unsafe { self.surface_loader.get_physical_device_surface_capabilities(pd, self.surface)? };
+        let surface = self.surface.raw;
+        // SAFETY: queries on this instance's physical device and surface.
+        let caps = unsafe { self.surface.loader.get_physical_device_surface_capabilities(pd, surface)? };
         let extent = if caps.current_extent.width != u32::MAX {
             caps.current_extent
         } else {
@@ -118,12 +152,11 @@ impl Swapchain {
                 height: size.1.clamp(caps.min_image_extent.height, caps.max_image_extent.height),
             }
         };
-        let old = std::mem::replace(&mut self.swapchain, vk::SwapchainKHR::null());
-        self.destroy_images_and_semaphores();
+        let old = self.swapchain.take();
+        self.images.clear();
+        self.views.clear();
+        self.blitted.clear();
         if extent.width == 0 || extent.height == 0 {
-            if old != vk::SwapchainKHR::null() {
-                unsafe { self.loader.destroy_swapchain(old, None) };
-            }
             self.extent = extent;
             return Ok(());
         }
@@ -131,13 +164,15 @@ impl Swapchain {
             bail!("the window's swapchain images cannot be blitted to (no TRANSFER_DST usage)");
         }
 
-        let formats = unsafe { self.surface_loader.get_physical_device_surface_formats(pd, self.surface)? };
+        // SAFETY: as above.
+        let formats = unsafe { self.surface.loader.get_physical_device_surface_formats(pd, surface)? };
         // UNORM: the output image is sRGB-encoded already; an _SRGB format would encode twice.
         let format = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM]
             .into_iter()
             .find_map(|want| formats.iter().find(|f| f.format == want).copied())
             .with_context(|| format!("the window offers no B8G8R8A8_UNORM or R8G8B8A8_UNORM format ({formats:?})"))?;
-        let modes = unsafe { self.surface_loader.get_physical_device_surface_present_modes(pd, self.surface)? };
+        // SAFETY: as above.
+        let modes = unsafe { self.surface.loader.get_physical_device_surface_present_modes(pd, surface)? };
         let present_mode = if self.vsync {
             vk::PresentModeKHR::FIFO
         } else {
@@ -156,7 +191,7 @@ impl Swapchain {
             count = count.min(caps.max_image_count);
         }
         let info = vk::SwapchainCreateInfoKHR::default()
-            .surface(self.surface)
+            .surface(surface)
             .min_image_count(count)
             .image_format(format.format)
             .image_color_space(format.color_space)
@@ -168,23 +203,26 @@ impl Swapchain {
             .composite_alpha(Self::composite_alpha(caps.supported_composite_alpha))
             .present_mode(present_mode)
             .clipped(true)
-            .old_swapchain(old);
+            .old_swapchain(old.as_ref().map_or(vk::SwapchainKHR::null(), |o| o.raw));
+        ctx.shared.check_creation("the swapchain")?;
+        // SAFETY: a valid create info for this surface; the old swapchain is retired by it and
+        // destroyed right after (the device is idle).
         let created = unsafe { self.loader.create_swapchain(&info, None) };
-        if old != vk::SwapchainKHR::null() {
-            unsafe { self.loader.destroy_swapchain(old, None) };
-        }
-        self.swapchain = created.context("cannot create the swapchain")?;
-        self.images = unsafe { self.loader.get_swapchain_images(self.swapchain)? };
+        drop(old);
+        let raw = created.context("cannot create the swapchain")?;
+        self.swapchain = Some(SwapchainHandle { raw, loader: self.loader.clone(), _device: ctx.shared.clone() });
+        // SAFETY: a query on the swapchain just created.
+        self.images = unsafe { self.loader.get_swapchain_images(raw)? };
         for &image in &self.images {
-            let semaphore = unsafe { ctx.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None)? };
-            self.blitted.push(semaphore);
+            self.blitted.push(semaphore(&ctx)?);
             if usage.contains(vk::ImageUsageFlags::COLOR_ATTACHMENT) {
                 let info = vk::ImageViewCreateInfo::default()
                     .image(image)
                     .view_type(vk::ImageViewType::TYPE_2D)
                     .format(format.format)
                     .subresource_range(crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR));
-                self.views.push(unsafe { ctx.device.create_image_view(&info, None)? });
+                // SAFETY: a view of a live swapchain image; dropped before the swapchain.
+                self.views.push(Owned::create(&ctx.shared, "a swapchain view", |d| unsafe { d.create_image_view(&info, None) })?);
             }
         }
         self.format = format.format;
@@ -218,16 +256,6 @@ impl Swapchain {
         .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE)
     }
 
-    fn destroy_images_and_semaphores(&mut self) {
-        self.images.clear();
-        for view in self.views.drain(..) {
-            unsafe { self.ctx.device.destroy_image_view(view, None) };
-        }
-        for semaphore in self.blitted.drain(..) {
-            unsafe { self.ctx.device.destroy_semaphore(semaphore, None) };
-        }
-    }
-
     /// Show a frame: acquire a swapchain image, record `prepare` (which must leave the source
     /// image in TRANSFER_SRC_OPTIMAL and return it with its size: `Renderer::output_for_transfer`),
     /// blit it over the whole swapchain image, present, and wait for the blit. `size` is the
@@ -241,16 +269,15 @@ impl Swapchain {
         prepare: impl FnOnce(vk::CommandBuffer) -> (vk::Image, vk::Extent2D),
         overlay: Option<&mut dyn FnMut(vk::CommandBuffer, vk::Extent2D) -> Result<()>>,
     ) -> Result<Presented> {
-        if self.swapchain == vk::SwapchainKHR::null() {
+        let Some(swapchain) = self.swapchain.as_ref().map(|s| s.raw) else {
             if size.0 == 0 || size.1 == 0 {
                 return Ok(Presented::Skipped);
             }
             self.recreate(size)?;
-            return Ok(if self.swapchain == vk::SwapchainKHR::null() { Presented::Skipped } else { Presented::Recreated });
-        }
-        let acquired = unsafe {
-            self.loader.acquire_next_image(self.swapchain, u64::MAX, self.acquired, vk::Fence::null())
+            return Ok(if self.swapchain.is_none() { Presented::Skipped } else { Presented::Recreated });
         };
+        // SAFETY: a live swapchain; the semaphore is unsignalled (the last blit waited on it).
+        let acquired = unsafe { self.loader.acquire_next_image(swapchain, u64::MAX, self.acquired.raw(), vk::Fence::null()) };
         let (index, mut stale) = match acquired {
             Ok((index, suboptimal)) => (index, suboptimal),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => {
@@ -261,7 +288,8 @@ impl Swapchain {
         };
         let image = self.images[index as usize];
         let device = &self.ctx.device;
-        let cmd = self.cmd;
+        let cmd = self.cmd.raw();
+        // SAFETY: the last submission of `cmd` was waited on (one frame in flight).
         unsafe {
             device.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())?;
             device.begin_command_buffer(
@@ -305,6 +333,7 @@ impl Swapchain {
             .src_offsets(corner(source_extent))
             .dst_subresource(layers)
             .dst_offsets(corner(self.extent));
+        // SAFETY: `cmd` is recording; `source` is in TRANSFER_SRC (the caller's `prepare`).
         unsafe {
             device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&[to_dst]));
             device.cmd_blit_image(
@@ -328,7 +357,7 @@ impl Swapchain {
                 .image(image)
                 .subresource_range(range);
             let attachments = [vk::RenderingAttachmentInfo::default()
-                .image_view(self.views[index as usize])
+                .image_view(self.views[index as usize].raw())
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::LOAD)
                 .store_op(vk::AttachmentStoreOp::STORE)];
@@ -336,24 +365,28 @@ impl Swapchain {
                 .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent })
                 .layer_count(1)
                 .color_attachments(&attachments);
+            // SAFETY: `cmd` is recording; the view is of the image being drawn.
             unsafe {
                 device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&[to_attachment]));
                 device.cmd_begin_rendering(cmd, &rendering);
             }
             let drawn = draw(cmd, self.extent);
+            // SAFETY: closes the rendering begun above.
             unsafe { device.cmd_end_rendering(cmd) };
             if let Err(e) = drawn {
+                // SAFETY: leaves `cmd` executable-or-invalid; it is reset before its next use.
                 unsafe { device.end_command_buffer(cmd)? };
                 return Err(e.context("recording the overlay"));
             }
         }
+        // SAFETY: `cmd` is recording.
         unsafe {
             device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&[to_present]));
             device.end_command_buffer(cmd)?;
         }
-        let blitted = self.blitted[index as usize];
+        let blitted = self.blitted[index as usize].raw();
         let waits = [vk::SemaphoreSubmitInfo::default()
-            .semaphore(self.acquired)
+            .semaphore(self.acquired.raw())
             .stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)];
         let signals = [vk::SemaphoreSubmitInfo::default()
             .semaphore(blitted)
@@ -363,16 +396,18 @@ impl Swapchain {
             .wait_semaphore_infos(&waits)
             .command_buffer_infos(&cmds)
             .signal_semaphore_infos(&signals);
-        unsafe { device.queue_submit2(self.ctx.queue, &[submit], self.fence) }.context("cannot submit the present blit")?;
+        self.ctx.submit(&[submit], self.fence.raw()).context("cannot submit the present blit")?;
 
-        let swapchains = [self.swapchain];
+        let swapchains = [swapchain];
         let indices = [index];
         let wait = [blitted];
         let info = vk::PresentInfoKHR::default().wait_semaphores(&wait).swapchains(&swapchains).image_indices(&indices);
-        let presented = unsafe { self.loader.queue_present(self.ctx.queue, &info) };
+        // SAFETY: the queue is used under its lock; the semaphore is signalled by the blit.
+        let presented = self.ctx.with_queue(|queue| unsafe { self.loader.queue_present(queue, &info) });
+        // SAFETY: the fence was submitted with the blit above.
         let waited = unsafe {
-            let r = device.wait_for_fences(&[self.fence], true, u64::MAX);
-            r.and_then(|_| device.reset_fences(&[self.fence]))
+            let r = device.wait_for_fences(&[self.fence.raw()], true, u64::MAX);
+            r.and_then(|_| device.reset_fences(&[self.fence.raw()]))
         };
         waited.context("waiting for the present blit")?;
         match presented {
@@ -390,17 +425,7 @@ impl Swapchain {
 
 impl Drop for Swapchain {
     fn drop(&mut self) {
-        let ctx = self.ctx.clone();
-        unsafe {
-            let _ = ctx.device.device_wait_idle();
-            self.destroy_images_and_semaphores();
-            if self.swapchain != vk::SwapchainKHR::null() {
-                self.loader.destroy_swapchain(self.swapchain, None);
-            }
-            ctx.device.destroy_semaphore(self.acquired, None);
-            ctx.device.destroy_fence(self.fence, None);
-            ctx.device.free_command_buffers(ctx.command_pool, &[self.cmd]);
-            self.surface_loader.destroy_surface(self.surface, None);
-        }
+        // Everything is in use until the device is idle; the fields then drop in order.
+        let _ = self.ctx.wait_idle();
     }
 }

@@ -6,8 +6,9 @@
 use super::geometry::HairGeometry;
 use super::graph::{buffer, FrameRecorder, Stage, Use};
 use crate::gpu::pipeline;
-use crate::gpu::{sequential, Buffer, DescriptorSet, GpuContext, Pipeline};
+use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
 use crate::hair::PreparedHair;
+use crate::shader_interface::binding;
 use anyhow::Result;
 use ash::vk;
 
@@ -21,21 +22,20 @@ pub struct AnimatePass {
 
 impl AnimatePass {
     pub fn new(ctx: &GpuContext, hair: &PreparedHair, geometry: &HairGeometry, uniforms: &Buffer) -> Result<AnimatePass> {
-        use vk::DescriptorType as D;
-        let c = vk::ShaderStageFlags::COMPUTE;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let rest = Buffer::with_data(ctx, "rest positions", bytemuck::cast_slice(&hair.positions), storage)?;
         let table = strand_table(hair);
         let strands = Buffer::with_data(ctx, "strand table", bytemuck::cast_slice(&table), storage)?;
-        let kinds = [D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER, D::STORAGE_BUFFER];
-        let descriptors = DescriptorSet::new(ctx, &sequential(&kinds, c))?;
-        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
-        descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
-        descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);
-        descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &rest);
-        descriptors.write_buffer(ctx, 4, D::STORAGE_BUFFER, &strands);
-        let layout = pipeline::layout(ctx, &[descriptors.layout], 4, c)?;
-        let pipeline = pipeline::compute(ctx, "animate/animate.comp", layout)?;
+        let shader = Shader::load("animate/animate.comp")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&shader])?;
+        descriptors.bind_buffer(binding::FRAME, uniforms)?;
+        descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
+        descriptors.bind_buffer(binding::HAIR_TANGENTS, &geometry.tangents)?;
+        descriptors.bind_buffer(binding::REST_POSITIONS, &rest)?;
+        descriptors.bind_buffer(binding::STRAND_TABLE, &strands)?;
+        descriptors.check_complete("animate")?;
+        let layout = PipelineLayout::new(ctx, &descriptors, 4, vk::ShaderStageFlags::COMPUTE)?;
+        let pipeline = pipeline::compute(ctx, &shader, &layout)?;
         Ok(AnimatePass { pipeline, descriptors, rest, strands, vertices: hair.positions.len() as u32 })
     }
 
@@ -47,24 +47,15 @@ impl AnimatePass {
             buffer(&geometry.positions, Use::StorageWrite(Stage::Compute)),
             buffer(&geometry.tangents, Use::StorageWrite(Stage::Compute)),
         ];
-        frame.pass("animate", &uses, |ctx, cmd| unsafe {
-            let device = &ctx.device;
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
-            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.layout, 0, &[self.descriptors.set], &[]);
-            device.cmd_push_constants(cmd, self.pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&self.vertices));
-            device.cmd_dispatch(cmd, self.vertices.div_ceil(64), 1, 1);
+        frame.pass("animate", &uses, |ctx, cmd| {
+            self.pipeline.bind(ctx, cmd, &self.descriptors);
+            self.pipeline.push(ctx, cmd, bytemuck::bytes_of(&self.vertices));
+            self.pipeline.dispatch_linear(ctx, cmd, self.vertices);
         })
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
         vec![("rest_positions", self.rest.size), ("strand_table", self.strands.size)]
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.pipeline.destroy(ctx);
-        self.descriptors.destroy(ctx);
-        self.rest.destroy(ctx);
-        self.strands.destroy(ctx);
     }
 }
 

@@ -7,7 +7,8 @@
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::targets::Targets;
 use crate::gpu::pipeline;
-use crate::gpu::{binding, DescriptorSet, GpuContext, Pipeline};
+use crate::gpu::{DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
+use crate::shader_interface::binding;
 use anyhow::Result;
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
@@ -29,23 +30,15 @@ pub struct CompositePass {
 
 impl CompositePass {
     pub fn new(ctx: &GpuContext, targets: &Targets) -> Result<CompositePass> {
-        use vk::DescriptorType as D;
-        let stage = vk::ShaderStageFlags::COMPUTE;
-        let descriptors = DescriptorSet::new(
-            ctx,
-            &[
-                binding(0, D::STORAGE_IMAGE, stage),
-                binding(1, D::STORAGE_IMAGE, stage),
-                binding(2, D::STORAGE_BUFFER, stage),
-                binding(3, D::STORAGE_IMAGE, stage),
-            ],
-        )?;
-        descriptors.write_image(ctx, 3, D::STORAGE_IMAGE, targets.mesh_color.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
-        descriptors.write_image(ctx, 0, D::STORAGE_IMAGE, targets.color.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
-        descriptors.write_image(ctx, 1, D::STORAGE_IMAGE, targets.output.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
-        descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &targets.counters);
-        let layout = pipeline::layout(ctx, &[descriptors.layout], std::mem::size_of::<Push>() as u32, stage)?;
-        let pipeline = pipeline::compute(ctx, "composite/composite.comp", layout)?;
+        let shader = Shader::load("composite/composite.comp")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&shader])?;
+        descriptors.bind_storage_image(binding::HAIR_COLOR_TARGET, &targets.color)?;
+        descriptors.bind_storage_image(binding::MESH_COLOR, &targets.mesh_color)?;
+        descriptors.bind_storage_image(binding::OUTPUT_IMAGE, &targets.output)?;
+        descriptors.bind_buffer(binding::COUNTERS, &targets.counters)?;
+        descriptors.check_complete("composite")?;
+        let layout = PipelineLayout::new(ctx, &descriptors, std::mem::size_of::<Push>() as u32, vk::ShaderStageFlags::COMPUTE)?;
+        let pipeline = pipeline::compute(ctx, &shader, &layout)?;
         Ok(CompositePass { pipeline, descriptors })
     }
 
@@ -63,17 +56,10 @@ impl CompositePass {
             meshes: meshes as u32,
             _pad: 0,
         };
-        frame.pass("composite", &uses, |ctx, cmd| unsafe {
-            let device = &ctx.device;
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
-            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.layout, 0, &[self.descriptors.set], &[]);
-            device.cmd_push_constants(cmd, self.pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
-            device.cmd_dispatch(cmd, targets.width.div_ceil(8), targets.height.div_ceil(8), 1);
+        frame.pass("composite", &uses, |ctx, cmd| {
+            self.pipeline.bind(ctx, cmd, &self.descriptors);
+            self.pipeline.push(ctx, cmd, bytemuck::bytes_of(&push));
+            self.pipeline.dispatch(ctx, cmd, [targets.width, targets.height, 1]);
         })
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.pipeline.destroy(ctx);
-        self.descriptors.destroy(ctx);
     }
 }

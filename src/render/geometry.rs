@@ -55,10 +55,4 @@ impl HairGeometry {
             ("hair_indices", self.indices.size),
         ]
     }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        for b in [&mut self.positions, &mut self.tangents, &mut self.colors, &mut self.indices] {
-            b.destroy(ctx);
-        }
-    }
 }

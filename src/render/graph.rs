@@ -6,10 +6,12 @@
 //! (`Submission::PerPass`, used by `--stats`), because lavapipe misplaces timestamps inside
 //! one command buffer; with per-pass submission the per-pass times are right everywhere.
 
-use crate::gpu::{Buffer, GpuContext, Image, Profiler};
+use crate::gpu::memory::ResourceId;
+use crate::gpu::{Buffer, CommandBuffer, GpuContext, Image, Profiler};
 use anyhow::Result;
-use ash::vk::{self, Handle};
+use ash::vk;
 use std::collections::HashMap;
+use std::sync::Weak;
 
 /// Where in the pipeline a shader access happens.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,32 +117,34 @@ impl Default for State {
     }
 }
 
-/// Synchronisation state of every resource, kept across frames.
-#[derive(Default)]
+/// Synchronisation state of every resource, kept across frames. Keyed by the resources'
+/// unique ids (never reused, unlike handles); an entry goes when its resource is dropped
+/// (`prune`, at the start of every frame), so no owner has to tell the tracker.
+#[derive(Clone, Default)]
 pub struct ResourceStates {
-    states: HashMap<u64, State>,
+    states: HashMap<u64, (Weak<()>, State)>,
 }
 
+type Transition = (vk::PipelineStageFlags2, vk::AccessFlags2, vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout, vk::ImageLayout);
+
 impl ResourceStates {
-    /// Drop the state of a destroyed resource (its handle may be reused).
-    pub fn forget_image(&mut self, image: &Image) {
-        self.states.remove(&image.raw.as_raw());
+    /// Forget every resource whose owner dropped it.
+    pub fn prune(&mut self) {
+        self.states.retain(|_, (alive, _)| alive.strong_count() > 0);
     }
-    pub fn forget_buffer(&mut self, buffer: &Buffer) {
-        self.states.remove(&buffer.raw.as_raw());
+
+    /// Resources tracked now.
+    pub fn len(&self) -> usize {
+        self.states.len()
     }
-    pub fn forget_raw(&mut self, raw: u64) {
-        self.states.remove(&raw);
+
+    pub fn is_empty(&self) -> bool {
+        self.states.is_empty()
     }
 
     /// The barrier that orders `how` after whatever came before, if one is needed; updates state.
-    fn transition(
-        &mut self,
-        key: u64,
-        is_image: bool,
-        how: Use,
-    ) -> Option<(vk::PipelineStageFlags2, vk::AccessFlags2, vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout, vk::ImageLayout)> {
-        let state = self.states.entry(key).or_default();
+    fn transition(&mut self, id: &ResourceId, is_image: bool, how: Use) -> Option<Transition> {
+        let state = &mut self.states.entry(id.id).or_insert_with(|| (id.token(), State::default())).1;
         let (stages, access, layout) = how.info();
         let layout = if is_image { layout } else { vk::ImageLayout::UNDEFINED };
         let layout_change = is_image && layout != state.layout;
@@ -176,7 +180,7 @@ pub fn record_barriers(ctx: &GpuContext, states: &mut ResourceStates, cmd: vk::C
     for (resource, how) in uses {
         match resource {
             Resource::Image(img) => {
-                if let Some((ss, sa, ds, da, old, new)) = states.transition(img.raw.as_raw(), true, *how) {
+                if let Some((ss, sa, ds, da, old, new)) = states.transition(&img.id, true, *how) {
                     image_barriers.push(
                         vk::ImageMemoryBarrier2::default()
                             .src_stage_mask(ss)
@@ -191,7 +195,7 @@ pub fn record_barriers(ctx: &GpuContext, states: &mut ResourceStates, cmd: vk::C
                 }
             }
             Resource::Buffer(buf) => {
-                if let Some((ss, sa, ds, da, _, _)) = states.transition(buf.raw.as_raw(), false, *how) {
+                if let Some((ss, sa, ds, da, _, _)) = states.transition(&buf.id, false, *how) {
                     memory_barriers.push(
                         vk::MemoryBarrier2::default()
                             .src_stage_mask(ss)
@@ -206,6 +210,7 @@ pub fn record_barriers(ctx: &GpuContext, states: &mut ResourceStates, cmd: vk::C
     if !image_barriers.is_empty() || !memory_barriers.is_empty() {
         let dependency =
             vk::DependencyInfo::default().image_memory_barriers(&image_barriers).memory_barriers(&memory_barriers);
+        // SAFETY: `cmd` is recording (the caller's contract); the barriers name live resources.
         unsafe { ctx.device.cmd_pipeline_barrier2(cmd, &dependency) };
     }
 }
@@ -218,13 +223,19 @@ pub enum Submission {
     PerPass,
 }
 
-/// Records one frame's passes.
+/// Records one frame's passes. Transactional: the tracked resource states advance as barriers
+/// are recorded, and if the frame is abandoned (an error, before its commands were submitted)
+/// they go back to what the last submission left, so the next frame's barriers start from
+/// the layouts the resources really have.
 pub struct FrameRecorder<'a> {
     ctx: &'a GpuContext,
     profiler: &'a mut Profiler,
     states: &'a mut ResourceStates,
+    /// The states as of the last successful submission.
+    committed: ResourceStates,
+    finished: bool,
     submission: Submission,
-    cmd: Option<vk::CommandBuffer>,
+    cmd: Option<CommandBuffer>,
     /// Passes opened with `begin_pass` and not yet ended: inside one, `pass` is a step.
     open: u32,
 }
@@ -237,31 +248,23 @@ impl<'a> FrameRecorder<'a> {
         submission: Submission,
     ) -> FrameRecorder<'a> {
         profiler.begin_frame(ctx);
-        FrameRecorder { ctx, profiler, states, submission, cmd: None, open: 0 }
+        states.prune();
+        let committed = states.clone();
+        FrameRecorder { ctx, profiler, states, committed, finished: false, submission, cmd: None, open: 0 }
     }
 
     fn command_buffer(&mut self) -> Result<vk::CommandBuffer> {
-        if let Some(cmd) = self.cmd {
-            return Ok(cmd);
+        if self.cmd.is_none() {
+            self.cmd = Some(self.ctx.begin_commands()?);
         }
-        let cmd = self.ctx.allocate_command_buffer()?;
-        unsafe {
-            self.ctx.device.begin_command_buffer(
-                cmd,
-                &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )?;
-        }
-        self.cmd = Some(cmd);
-        Ok(cmd)
+        Ok(self.cmd.as_ref().map(|c| c.raw()).expect("just made"))
     }
 
     fn submit(&mut self) -> Result<()> {
         if let Some(cmd) = self.cmd.take() {
-            let result = unsafe { self.ctx.device.end_command_buffer(cmd) }
-                .map_err(anyhow::Error::from)
-                .and_then(|_| self.ctx.submit_wait(cmd));
-            unsafe { self.ctx.device.free_command_buffers(self.ctx.command_pool, &[cmd]) };
-            result?;
+            // Waited on, so the buffer is free to drop right after.
+            self.ctx.end_and_wait(&cmd)?;
+            self.committed = self.states.clone();
         }
         Ok(())
     }
@@ -334,6 +337,7 @@ impl<'a> FrameRecorder<'a> {
     /// Submit what is left and wait; returns (pass, ms) and the frame's GPU time.
     pub fn finish(mut self) -> Result<(Vec<(&'static str, f64)>, f64)> {
         self.submit()?;
+        self.finished = true;
         let passes = self.profiler.results(self.ctx)?;
         let total = passes.iter().map(|(_, ms)| ms).sum();
         Ok((passes, total))
@@ -342,12 +346,9 @@ impl<'a> FrameRecorder<'a> {
 
 impl Drop for FrameRecorder<'_> {
     fn drop(&mut self) {
-        // A frame abandoned by an error still must not leak its command buffer.
-        if let Some(cmd) = self.cmd.take() {
-            unsafe {
-                let _ = self.ctx.device.end_command_buffer(cmd);
-                self.ctx.device.free_command_buffers(self.ctx.command_pool, &[cmd]);
-            }
+        if !self.finished {
+            // Commands recorded since the last submission never ran.
+            *self.states = std::mem::take(&mut self.committed);
         }
     }
 }

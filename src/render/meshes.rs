@@ -7,12 +7,14 @@
 //! Reads: frame uniforms, instance offsets, mesh positions / normals / albedo / indices, the
 //! shadow map. Writes: the mesh colour layer and depth; the shadow map (`add_shadow`).
 
+use super::draw::set_viewport;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::shadow_map::{shadow_desc, ShadowMap};
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::pipeline::{self, GraphicsDesc};
-use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Pipeline};
+use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
 use crate::mesh::Mesh;
+use crate::shader_interface::binding;
 use anyhow::Result;
 use ash::vk;
 
@@ -30,8 +32,6 @@ pub struct MeshPass {
 impl MeshPass {
     /// Every mesh merged into one set of buffers, drawn with one call.
     pub fn new(ctx: &GpuContext, meshes: &[Mesh], uniforms: &Buffer, instances: &Buffer, shadow: &ShadowMap) -> Result<MeshPass> {
-        use vk::DescriptorType as D;
-        use vk::ShaderStageFlags as S;
         let (mut positions, mut normals, mut albedo, mut indices) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for mesh in meshes {
             let base = positions.len() as u32;
@@ -46,50 +46,44 @@ impl MeshPass {
         let albedo = Buffer::with_data(ctx, "mesh albedo", bytemuck::cast_slice(&albedo), storage)?;
         let index_count = indices.len() as u32;
         let indices = Buffer::with_data(ctx, "mesh indices", bytemuck::cast_slice(&indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
-        let descriptors = DescriptorSet::new(
-            ctx,
-            &[
-                binding(0, D::STORAGE_BUFFER, S::VERTEX | S::FRAGMENT),
-                binding(1, D::STORAGE_BUFFER, S::VERTEX),
-                binding(2, D::STORAGE_BUFFER, S::VERTEX),
-                binding(3, D::STORAGE_BUFFER, S::VERTEX),
-                binding(4, D::COMBINED_IMAGE_SAMPLER, S::FRAGMENT),
-                binding(21, D::STORAGE_BUFFER, S::VERTEX),
-            ],
-        )?;
-        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
-        descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &positions);
-        descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &normals);
-        descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &albedo);
-        descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
-        let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
+        let vertex = Shader::load("meshes/mesh.vert")?;
+        let fragment = Shader::load("meshes/mesh.frag")?;
+        let shadow_vertex = Shader::load("meshes/mesh_shadow.vert")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex, &fragment, &shadow_vertex])?;
+        descriptors.bind_buffer(binding::FRAME, uniforms)?;
+        descriptors.bind_buffer(binding::MESH_POSITIONS, &positions)?;
+        descriptors.bind_buffer(binding::MESH_NORMALS, &normals)?;
+        descriptors.bind_buffer(binding::MESH_ALBEDO, &albedo)?;
+        descriptors.bind_buffer(binding::INSTANCES, instances)?;
+        shadow.bind(&descriptors)?;
+        descriptors.check_complete("meshes")?;
+        let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
         let shade = pipeline::graphics(
             ctx,
             &GraphicsDesc {
-                vertex: "meshes/mesh.vert",
-                fragment: Some("meshes/mesh.frag"),
+                vertex: &vertex,
+                fragment: Some(&fragment),
                 topology: vk::PrimitiveTopology::TRIANGLE_LIST,
                 color_formats: &[COLOR_FORMAT],
                 depth_format: Some(DEPTH_FORMAT),
                 depth_test: true,
                 depth_write: true,
                 blend: false,
+                cull: vk::CullModeFlags::NONE,
             },
-            layout,
+            &layout,
         )?;
-        let shadow_pipeline = pipeline::graphics(ctx, &shadow_desc("meshes/mesh_shadow.vert", vk::PrimitiveTopology::TRIANGLE_LIST), layout)?;
+        let shadow_pipeline = pipeline::graphics(ctx, &shadow_desc(&shadow_vertex, vk::PrimitiveTopology::TRIANGLE_LIST), &layout)?;
         let pass = MeshPass { shade, shadow: shadow_pipeline, descriptors, positions, normals, albedo, indices, index_count };
-        pass.bind_shadow_map(ctx, shadow);
         Ok(pass)
     }
 
-    pub fn bind_shadow_map(&self, ctx: &GpuContext, shadow: &ShadowMap) {
-        let layout = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
-        self.descriptors.write_image(ctx, 4, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, shadow.map.view, layout, shadow.sampler);
+    pub fn bind_shadow_map(&self, shadow: &ShadowMap) -> Result<()> {
+        shadow.bind(&self.descriptors)
     }
 
-    pub fn bind_instances(&self, ctx: &GpuContext, instances: &Buffer) {
-        self.descriptors.write_buffer(ctx, 21, vk::DescriptorType::STORAGE_BUFFER, instances);
+    pub fn bind_instances(&self, instances: &Buffer) -> Result<()> {
+        self.descriptors.bind_buffer(binding::INSTANCES, instances)
     }
 
     fn geometry_uses(&self, stage: Stage) -> Vec<(super::graph::Resource<'_>, Use)> {
@@ -103,7 +97,7 @@ impl MeshPass {
         uses.push(buffer(uniforms, Use::StorageRead(Stage::Vertex)));
         uses.push(buffer(instance_buffer, Use::StorageRead(Stage::Vertex)));
         uses.push(image(&map.map, Use::DepthAttachment));
-        frame.pass("shadow_map", &uses, |ctx, cmd| unsafe {
+        frame.pass("shadow_map", &uses, |ctx, cmd| {
             map.begin_rendering(ctx, cmd, clear);
             self.draw(ctx, cmd, &self.shadow, count);
         })
@@ -123,7 +117,7 @@ impl MeshPass {
             image(&targets.mesh_color, Use::ColorAttachment),
             image(&targets.depth, Use::DepthAttachment),
         ]);
-        frame.pass("meshes", &uses, |ctx, cmd| unsafe {
+        frame.pass("meshes", &uses, |ctx, cmd| {
             let extent = targets.extent();
             let color = [vk::RenderingAttachmentInfo::default()
                 .image_view(targets.mesh_color.view)
@@ -140,20 +134,24 @@ impl MeshPass {
                 .layer_count(1)
                 .color_attachments(&color)
                 .depth_attachment(&depth);
-            ctx.device.cmd_begin_rendering(cmd, &rendering);
-            super::strands::set_viewport(&ctx.device, cmd, extent);
+            // SAFETY: `cmd` is recording; the attachments are in the layouts the pass declared.
+            unsafe { ctx.device.cmd_begin_rendering(cmd, &rendering) };
+            set_viewport(&ctx.device, cmd, extent);
             self.draw(ctx, cmd, &self.shade, count);
         })
     }
 
     /// Bind and draw inside the caller's rendering; ends it.
-    unsafe fn draw(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, pipeline: &Pipeline, instances: u32) {
+    fn draw(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, pipeline: &Pipeline, instances: u32) {
+        pipeline.bind(ctx, cmd, &self.descriptors);
         let device = &ctx.device;
-        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[self.descriptors.set], &[]);
-        device.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
-        device.cmd_draw_indexed(cmd, self.index_count, instances, 0, 0, 0);
-        device.cmd_end_rendering(cmd);
+        // SAFETY: inside the caller's rendering scope with `pipeline` bound; the index buffer
+        // holds `index_count` indices into the bound mesh buffers.
+        unsafe {
+            device.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
+            device.cmd_draw_indexed(cmd, self.index_count, instances, 0, 0, 0);
+            device.cmd_end_rendering(cmd);
+        }
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
@@ -163,15 +161,5 @@ impl MeshPass {
             ("mesh_albedo", self.albedo.size),
             ("mesh_indices", self.indices.size),
         ]
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.shade.destroy(ctx);
-        // Both pipelines share one layout; destroy it once.
-        unsafe { ctx.device.destroy_pipeline(self.shadow.raw, None) };
-        self.descriptors.destroy(ctx);
-        for b in [&mut self.positions, &mut self.normals, &mut self.albedo, &mut self.indices] {
-            b.destroy(ctx);
-        }
     }
 }

@@ -1,25 +1,25 @@
-//! The per-pixel linked list (PPLL): its pool, sized to the scene, and the resolve pass.
+//! The per-pixel linked list (PPLL): its pool of nodes, sized to the scene (the resolve pass
+//! that sorts it is `resolve.rs`).
 //!
 //! The pool starts from an estimate (or `ppll_nodes`), the fragment counter is read back
 //! every frame, a frame that overflowed grows the pool and is rendered again, and the pool
 //! shrinks when the need stays well below capacity. Nodes are 12 bytes and spread over up
-//! to `MAX_CHUNKS` storage buffers, each within the device's `maxStorageBufferRange`.
+//! to `PPLL_MAX_CHUNKS` storage buffers, each within the device's `maxStorageBufferRange`.
+//! A reallocation builds the new chunks before dropping the old ones, so a failure leaves the
+//! pool as it was.
 //!
-//! Resolve reads: frame uniforms, heads, nodes, counter. Writes: colour target, counters.
+//! The clear pass writes: heads (to "end of list"), counter (to zero).
 
-use super::graph::{buffer, image, FrameRecorder, Stage, Use};
-use super::targets::Targets;
-use crate::gpu::pipeline;
-use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Image, Pipeline};
+use super::graph::{buffer, image, FrameRecorder, Resource, Use};
+use crate::gpu::{Buffer, DescriptorSet, GpuContext, Image};
+use crate::shader_interface::{binding, ppll_counter, PPLL_MAX_CHUNKS, PPLL_NODE_WORDS};
 use anyhow::{bail, Result};
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-pub const NODE_BYTES: u64 = 12;
-pub const MAX_CHUNKS: usize = 8;
+pub const NODE_BYTES: u64 = PPLL_NODE_WORDS as u64 * 4;
+pub const MAX_CHUNKS: usize = PPLL_MAX_CHUNKS as usize;
 pub const HEADS_FORMAT: vk::Format = vk::Format::R32_UINT;
-/// First binding of the PPLL block in every set that uses it (`PPLL_BINDING` in ppll.glsl).
-pub const FIRST_BINDING: u32 = 5;
 /// The smallest pool worth having (also the granularity of growth).
 const MIN_NODES: u64 = 1 << 16;
 /// Frames the need must stay under a quarter of capacity before the pool shrinks.
@@ -60,11 +60,10 @@ impl PpllPool {
             HEADS_FORMAT,
             vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST,
         )?;
-        // [fragments, raymarch rays, raymarch samples, spare]
         let counter = Buffer::new(
             ctx,
             "ppll counter",
-            16,
+            4 * ppll_counter::SLOTS as u64,
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuOnly,
         )?;
@@ -92,52 +91,46 @@ impl PpllPool {
         (per_chunk * MAX_CHUNKS as u64).min(u32::MAX as u64 - 1)
     }
 
-    fn allocate(&mut self, ctx: &GpuContext, nodes: u64) -> Result<()> {
-        let max = Self::max_nodes(ctx);
-        let nodes = round_up(nodes.max(MIN_NODES), MIN_NODES).min(max);
-        for chunk in &mut self.chunks {
-            chunk.destroy(ctx);
-        }
-        self.chunks.clear();
+    /// Nodes the pool would hold when asked for `nodes` (rounded, capped): (chunks, per chunk).
+    pub fn layout_for(ctx: &GpuContext, nodes: u64) -> (u64, u64) {
+        let nodes = round_up(nodes.max(MIN_NODES), MIN_NODES).min(Self::max_nodes(ctx));
         let per_chunk_limit = ctx.properties.limits.max_storage_buffer_range as u64 / NODE_BYTES;
-        let count = nodes.div_ceil(per_chunk_limit) as usize;
-        let chunk_nodes = nodes.div_ceil(count as u64);
+        let count = nodes.div_ceil(per_chunk_limit);
+        (count, nodes.div_ceil(count))
+    }
+
+    fn allocate(&mut self, ctx: &GpuContext, nodes: u64) -> Result<()> {
+        let (count, chunk_nodes) = Self::layout_for(ctx, nodes);
+        // The new chunks first: if one fails the old ones stay bound and valid.
+        let mut chunks = Vec::with_capacity(count as usize);
         for i in 0..count {
             let name = format!("ppll nodes {i}");
-            self.chunks.push(Buffer::new(
-                ctx,
-                &name,
-                chunk_nodes * NODE_BYTES,
-                vk::BufferUsageFlags::STORAGE_BUFFER,
-                MemoryLocation::GpuOnly,
-            )?);
+            chunks.push(Buffer::new(ctx, &name, chunk_nodes * NODE_BYTES, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuOnly)?);
         }
+        self.chunks = chunks;
         self.chunk_nodes = chunk_nodes;
         self.generation += 1;
-        self.capacity = chunk_nodes * count as u64;
+        self.capacity = chunk_nodes * count;
         log::info!("ppll pool: {} nodes in {count} chunk(s)", self.capacity);
         Ok(())
     }
 
-    /// Bind heads, counter and chunks at `FIRST_BINDING..` of `set`.
-    pub fn write_descriptors(&self, ctx: &GpuContext, set: &DescriptorSet) {
-        use vk::DescriptorType as D;
-        set.write_image(ctx, FIRST_BINDING, D::STORAGE_IMAGE, self.heads.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
-        set.write_buffer(ctx, FIRST_BINDING + 1, D::STORAGE_BUFFER, &self.counter);
+    /// Bind heads, counter and chunks in `set` (unused chunk slots get a placeholder).
+    pub fn bind(&self, set: &DescriptorSet) -> Result<()> {
+        set.bind_storage_image(binding::PPLL_HEADS, &self.heads)?;
+        set.bind_buffer(binding::PPLL_COUNTER, &self.counter)?;
         for slot in 0..MAX_CHUNKS {
             let chunk = self.chunks.get(slot).unwrap_or(&self.spare);
-            set.write_buffer(ctx, FIRST_BINDING + 2 + slot as u32, D::STORAGE_BUFFER, chunk);
+            set.bind_buffer(binding::PPLL_CHUNK0 + slot as u32, chunk)?;
         }
+        Ok(())
     }
 
-    /// The PPLL bindings for a set layout, visible to `stages`.
-    pub fn bindings(stages: vk::ShaderStageFlags) -> Vec<crate::gpu::Binding> {
-        use vk::DescriptorType as D;
-        let mut out = vec![binding(FIRST_BINDING, D::STORAGE_IMAGE, stages), binding(FIRST_BINDING + 1, D::STORAGE_BUFFER, stages)];
-        for slot in 0..MAX_CHUNKS as u32 {
-            out.push(binding(FIRST_BINDING + 2 + slot, D::STORAGE_BUFFER, stages));
-        }
-        out
+    /// Every pool resource, used as `how` (the pass's declaration).
+    pub fn uses(&self, how: Use) -> Vec<(Resource<'_>, Use)> {
+        let mut uses = vec![image(&self.heads, how), buffer(&self.counter, how)];
+        uses.extend(self.chunks.iter().map(|c| buffer(c, how)));
+        uses
     }
 
     /// After a frame that needed `fragments`: grow (returns true: render the frame again)
@@ -157,7 +150,8 @@ impl PpllPool {
             self.low_frames = 0;
             return Ok(true);
         }
-        if fragments < self.capacity / 4 && self.capacity > MIN_NODES {
+        let (count, per_chunk) = Self::layout_for(ctx, fragments + fragments / 2);
+        if fragments < self.capacity / 4 && count * per_chunk < self.capacity {
             self.low_frames += 1;
             if self.low_frames >= SHRINK_AFTER_FRAMES {
                 self.allocate(ctx, fragments + fragments / 2)?;
@@ -173,76 +167,19 @@ impl PpllPool {
     /// Clear the heads to "end of list" and the counter to zero.
     pub fn add_clear(&self, frame: &mut FrameRecorder) -> Result<()> {
         let uses = [image(&self.heads, Use::TransferDst), buffer(&self.counter, Use::TransferDst)];
-        frame.pass("ppll_clear", &uses, |ctx, cmd| unsafe {
+        frame.pass("ppll_clear", &uses, |ctx, cmd| {
             let end = vk::ClearColorValue { uint32: [u32::MAX; 4] };
             let range = crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR);
-            ctx.device.cmd_clear_color_image(cmd, self.heads.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &end, &[range]);
-            ctx.device.cmd_fill_buffer(cmd, self.counter.raw, 0, 16, 0);
+            // SAFETY: `cmd` is recording; both are in TRANSFER_DST (declared above).
+            unsafe {
+                ctx.device.cmd_clear_color_image(cmd, self.heads.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &end, &[range]);
+                ctx.device.cmd_fill_buffer(cmd, self.counter.raw, 0, vk::WHOLE_SIZE, 0);
+            }
         })
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
         vec![("ppll_heads", self.heads.bytes), ("ppll_nodes", self.capacity * NODE_BYTES)]
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.heads.destroy(ctx);
-        self.counter.destroy(ctx);
-        self.spare.destroy(ctx);
-        for chunk in &mut self.chunks {
-            chunk.destroy(ctx);
-        }
-    }
-}
-
-/// Sort and blend every pixel's list into the colour target.
-pub struct ResolvePass {
-    pipeline: Pipeline,
-    descriptors: DescriptorSet,
-}
-
-impl ResolvePass {
-    pub fn new(ctx: &GpuContext, targets: &Targets, uniforms: &Buffer, pool: &PpllPool) -> Result<ResolvePass> {
-        use vk::DescriptorType as D;
-        let stage = vk::ShaderStageFlags::COMPUTE;
-        let mut bindings =
-            vec![binding(0, D::STORAGE_BUFFER, stage), binding(1, D::STORAGE_IMAGE, stage), binding(2, D::STORAGE_BUFFER, stage)];
-        bindings.extend(PpllPool::bindings(stage));
-        let descriptors = DescriptorSet::new(ctx, &bindings)?;
-        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
-        descriptors.write_image(ctx, 1, D::STORAGE_IMAGE, targets.color.view, vk::ImageLayout::GENERAL, vk::Sampler::null());
-        descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &targets.counters);
-        pool.write_descriptors(ctx, &descriptors);
-        let layout = pipeline::layout(ctx, &[descriptors.layout], 0, vk::ShaderStageFlags::empty())?;
-        let pipeline = pipeline::compute(ctx, "ppll/resolve.comp", layout)?;
-        Ok(ResolvePass { pipeline, descriptors })
-    }
-
-    /// Rebind the pool after it was reallocated.
-    pub fn rebind(&self, ctx: &GpuContext, pool: &PpllPool) {
-        pool.write_descriptors(ctx, &self.descriptors);
-    }
-
-    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, uniforms: &Buffer, pool: &PpllPool) -> Result<()> {
-        let mut uses = vec![
-            buffer(uniforms, Use::StorageRead(Stage::Compute)),
-            image(&pool.heads, Use::StorageRead(Stage::Compute)),
-            buffer(&pool.counter, Use::StorageRead(Stage::Compute)),
-            image(&targets.color, Use::StorageWrite(Stage::Compute)),
-            buffer(&targets.counters, Use::StorageWrite(Stage::Compute)),
-        ];
-        uses.extend(pool.chunks.iter().map(|c| buffer(c, Use::StorageRead(Stage::Compute))));
-        frame.pass("ppll_resolve", &uses, |ctx, cmd| unsafe {
-            let device = &ctx.device;
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.raw);
-            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline.layout, 0, &[self.descriptors.set], &[]);
-            device.cmd_dispatch(cmd, targets.width.div_ceil(8), targets.height.div_ceil(8), 1);
-        })
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.pipeline.destroy(ctx);
-        self.descriptors.destroy(ctx);
     }
 }
 

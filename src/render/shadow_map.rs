@@ -2,13 +2,15 @@
 //! per frame (`ShadowMap`); every hair style draws into it (and so do the meshes, see
 //! `meshes.rs`), so styles and meshes shadow each other.
 //!
-//! Reads: frame uniforms, hair positions and indices. Writes: the shadow map (cleared to 1 by
-//! the first draw of the frame).
+//! Reads: frame uniforms, hair positions and indices, instances. Writes: the shadow map
+//! (cleared to 1 by the first draw of the frame).
 
+use super::draw::set_viewport;
 use super::geometry::HairGeometry;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use crate::gpu::pipeline::{self, GraphicsDesc};
-use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Image, Pipeline};
+use crate::gpu::{Buffer, DescriptorSet, GpuContext, Image, Owned, Pipeline, PipelineLayout, Shader};
+use crate::shader_interface::binding;
 use anyhow::Result;
 use ash::vk;
 
@@ -17,7 +19,7 @@ pub const SHADOW_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// The light's depth map and the sampler the ADSM lookups use.
 pub struct ShadowMap {
     pub map: Image,
-    pub sampler: vk::Sampler,
+    sampler: Owned<vk::Sampler>,
 }
 
 impl ShadowMap {
@@ -30,22 +32,28 @@ impl ShadowMap {
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
         )?;
         // Nearest taps: the ADSM filter does its own (Gaussian) filtering; outside the map is lit.
-        let sampler = unsafe {
-            ctx.device.create_sampler(
-                &vk::SamplerCreateInfo::default()
-                    .mag_filter(vk::Filter::NEAREST)
-                    .min_filter(vk::Filter::NEAREST)
-                    .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_BORDER)
-                    .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_BORDER)
-                    .border_color(vk::BorderColor::FLOAT_OPAQUE_WHITE),
-                None,
-            )?
-        };
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::NEAREST)
+            .min_filter(vk::Filter::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_BORDER)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_BORDER)
+            .border_color(vk::BorderColor::FLOAT_OPAQUE_WHITE);
+        // SAFETY: a valid create info.
+        let sampler = Owned::create(&ctx.shared, "the shadow-map sampler", |d| unsafe { d.create_sampler(&info, None) })?;
         Ok(ShadowMap { map, sampler })
     }
 
     pub fn size(&self) -> u32 {
         self.map.extent.width
+    }
+
+    pub fn sampler(&self) -> vk::Sampler {
+        self.sampler.raw()
+    }
+
+    /// Bind the map for ADSM lookups in `set`.
+    pub fn bind(&self, set: &DescriptorSet) -> Result<()> {
+        set.bind_sampled(binding::SHADOW_MAP, &self.map, self.sampler())
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
@@ -65,18 +73,14 @@ impl ShadowMap {
             .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
             .layer_count(1)
             .depth_attachment(&depth);
+        // SAFETY: `cmd` is recording and the map is in DEPTH_ATTACHMENT (the pass declared it).
         unsafe { ctx.device.cmd_begin_rendering(cmd, &rendering) };
-        super::strands::set_viewport(&ctx.device, cmd, extent);
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.map.destroy(ctx);
-        unsafe { ctx.device.destroy_sampler(self.sampler, None) };
+        set_viewport(&ctx.device, cmd, extent);
     }
 }
 
 /// A depth-only pipeline into the shadow map (strands as lines, meshes as triangles).
-pub fn shadow_desc(vertex: &str, topology: vk::PrimitiveTopology) -> GraphicsDesc<'_> {
+pub fn shadow_desc(vertex: &Shader, topology: vk::PrimitiveTopology) -> GraphicsDesc<'_> {
     GraphicsDesc {
         vertex,
         fragment: None,
@@ -86,6 +90,7 @@ pub fn shadow_desc(vertex: &str, topology: vk::PrimitiveTopology) -> GraphicsDes
         depth_test: true,
         depth_write: true,
         blend: false,
+        cull: vk::CullModeFlags::NONE,
     }
 }
 
@@ -97,22 +102,19 @@ pub struct ShadowMapPass {
 
 impl ShadowMapPass {
     pub fn new(ctx: &GpuContext, geometry: &HairGeometry, uniforms: &Buffer, instances: &Buffer) -> Result<ShadowMapPass> {
-        use vk::DescriptorType as D;
-        use vk::ShaderStageFlags as S;
-        let descriptors = DescriptorSet::new(
-            ctx,
-            &[binding(0, D::STORAGE_BUFFER, S::VERTEX), binding(1, D::STORAGE_BUFFER, S::VERTEX), binding(21, D::STORAGE_BUFFER, S::VERTEX)],
-        )?;
-        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
-        descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
-        descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
-        let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
-        let pipeline = pipeline::graphics(ctx, &shadow_desc("shadow_map/shadow_map.vert", vk::PrimitiveTopology::LINE_LIST), layout)?;
+        let vertex = Shader::load("shadow_map/shadow_map.vert")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex])?;
+        descriptors.bind_buffer(binding::FRAME, uniforms)?;
+        descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
+        descriptors.bind_buffer(binding::INSTANCES, instances)?;
+        descriptors.check_complete("shadow_map")?;
+        let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
+        let pipeline = pipeline::graphics(ctx, &shadow_desc(&vertex, vk::PrimitiveTopology::LINE_LIST), &layout)?;
         Ok(ShadowMapPass { pipeline, descriptors })
     }
 
-    pub fn bind_instances(&self, ctx: &GpuContext, instances: &Buffer) {
-        self.descriptors.write_buffer(ctx, 21, vk::DescriptorType::STORAGE_BUFFER, instances);
+    pub fn bind_instances(&self, instances: &Buffer) -> Result<()> {
+        self.descriptors.bind_buffer(binding::INSTANCES, instances)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -134,20 +136,18 @@ impl ShadowMapPass {
             buffer(&geometry.indices, Use::IndexInput),
             image(&map.map, Use::DepthAttachment),
         ];
-        frame.pass("shadow_map", &uses, |ctx, cmd| unsafe {
+        frame.pass("shadow_map", &uses, |ctx, cmd| {
             map.begin_rendering(ctx, cmd, clear);
+            self.pipeline.bind(ctx, cmd, &self.descriptors);
             let device = &ctx.device;
-            device.cmd_set_line_width(cmd, line_width);
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
-            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.layout, 0, &[self.descriptors.set], &[]);
-            device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-            device.cmd_draw_indexed(cmd, geometry.index_count, instance_count, 0, 0, 0);
-            device.cmd_end_rendering(cmd);
+            // SAFETY: recording inside the map's rendering scope with this pass's pipeline bound;
+            // the index buffer holds `index_count` indices into the bound positions.
+            unsafe {
+                device.cmd_set_line_width(cmd, line_width);
+                device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
+                device.cmd_draw_indexed(cmd, geometry.index_count, instance_count, 0, 0, 0);
+                device.cmd_end_rendering(cmd);
+            }
         })
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.pipeline.destroy(ctx);
-        self.descriptors.destroy(ctx);
     }
 }

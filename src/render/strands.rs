@@ -4,9 +4,11 @@
 //!   is tested (against opaque geometry) but not written;
 //! - opaque (`transparency = off`): depth-tested and written, coverage blended unsorted.
 //!
-//! Reads: frame uniforms, hair positions / tangents / colours / indices, shadow map, depth.
-//! Writes: the PPLL (heads, counter, nodes), or the colour target and depth when opaque.
+//! Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
+//! map, density and transmittance volumes, depth. Writes: the PPLL (heads, counter, nodes),
+//! or the colour target and depth when opaque.
 
+use super::draw::set_viewport;
 use super::geometry::HairGeometry;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
@@ -14,7 +16,8 @@ use super::shadow_map::ShadowMap;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
 use super::volume::VolumeResources;
 use crate::gpu::pipeline::{self, GraphicsDesc};
-use crate::gpu::{binding, Buffer, DescriptorSet, GpuContext, Pipeline};
+use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
+use crate::shader_interface::binding;
 use anyhow::Result;
 use ash::vk;
 
@@ -24,22 +27,20 @@ pub struct StrandPass {
     descriptors: DescriptorSet,
 }
 
-pub fn set_viewport(device: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
-    let viewport = vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: extent.width as f32,
-        height: extent.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    };
-    unsafe {
-        device.cmd_set_viewport(cmd, 0, &[viewport]);
-        device.cmd_set_scissor(cmd, 0, &[vk::Rect2D { offset: vk::Offset2D::default(), extent }]);
-    }
+/// What one strand draw reads, besides the pass's own bindings.
+pub struct StrandDraw<'a> {
+    pub geometry: &'a HairGeometry,
+    pub uniforms: &'a Buffer,
+    /// The instance buffer and how many of its first entries are rasterized.
+    pub instances: (&'a Buffer, u32),
+    pub shadow: &'a ShadowMap,
+    pub volume: &'a VolumeResources,
+    pub transparent: bool,
+    pub line_width: f32,
 }
 
 impl StrandPass {
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         ctx: &GpuContext,
         geometry: &HairGeometry,
@@ -50,107 +51,79 @@ impl StrandPass {
         volume: &VolumeResources,
         sampler: vk::Sampler,
     ) -> Result<StrandPass> {
-        use vk::DescriptorType as D;
-        use vk::ShaderStageFlags as S;
-        let mut bindings = vec![
-            binding(0, D::STORAGE_BUFFER, S::VERTEX | S::FRAGMENT),
-            binding(1, D::STORAGE_BUFFER, S::VERTEX),
-            binding(2, D::STORAGE_BUFFER, S::VERTEX),
-            binding(3, D::STORAGE_BUFFER, S::VERTEX),
-            binding(4, D::COMBINED_IMAGE_SAMPLER, S::VERTEX),
-            binding(21, D::STORAGE_BUFFER, S::VERTEX),
-        ];
-        bindings.extend(PpllPool::bindings(S::FRAGMENT));
-        bindings.extend(VolumeResources::sampled_bindings(S::VERTEX));
-        let descriptors = DescriptorSet::new(ctx, &bindings)?;
-        descriptors.write_buffer(ctx, 0, D::STORAGE_BUFFER, uniforms);
-        descriptors.write_buffer(ctx, 1, D::STORAGE_BUFFER, &geometry.positions);
-        descriptors.write_buffer(ctx, 2, D::STORAGE_BUFFER, &geometry.tangents);
-        descriptors.write_buffer(ctx, 3, D::STORAGE_BUFFER, &geometry.colors);
-        descriptors.write_buffer(ctx, 21, D::STORAGE_BUFFER, instances);
-        pool.write_descriptors(ctx, &descriptors);
-        let layout = pipeline::layout(ctx, &[descriptors.layout], 0, S::empty())?;
+        let vertex = Shader::load("strands/strands.vert")?;
+        let opaque_fragment = Shader::load("strands/strands.frag")?;
+        let list_fragment = Shader::load("strands/ppll_insert.frag")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex, &opaque_fragment, &list_fragment])?;
+        descriptors.bind_buffer(binding::FRAME, uniforms)?;
+        descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
+        descriptors.bind_buffer(binding::HAIR_TANGENTS, &geometry.tangents)?;
+        descriptors.bind_buffer(binding::HAIR_COLORS, &geometry.colors)?;
+        descriptors.bind_buffer(binding::INSTANCES, instances)?;
+        shadow.bind(&descriptors)?;
+        pool.bind(&descriptors)?;
+        volume.bind_sampled(&descriptors, sampler)?;
+        descriptors.check_complete("strands")?;
+        let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
         let mut desc = GraphicsDesc {
-            vertex: "strands/strands.vert",
-            fragment: Some("strands/strands.frag"),
+            vertex: &vertex,
+            fragment: Some(&opaque_fragment),
             topology: vk::PrimitiveTopology::LINE_LIST,
             color_formats: &[COLOR_FORMAT],
             depth_format: Some(DEPTH_FORMAT),
             depth_test: true,
             depth_write: true,
             blend: true,
+            cull: vk::CullModeFlags::NONE,
         };
-        let opaque = pipeline::graphics(ctx, &desc, layout)?;
-        desc.fragment = Some("strands/ppll_insert.frag");
+        let opaque = pipeline::graphics(ctx, &desc, &layout)?;
+        desc.fragment = Some(&list_fragment);
         desc.color_formats = &[];
         desc.depth_write = false;
         desc.blend = false;
-        let transparent = pipeline::graphics(ctx, &desc, layout)?;
-        let pass = StrandPass { opaque, transparent, descriptors };
-        pass.bind_shadow_map(ctx, shadow);
-        pass.bind_volume(ctx, volume, sampler);
-        Ok(pass)
+        let transparent = pipeline::graphics(ctx, &desc, &layout)?;
+        Ok(StrandPass { opaque, transparent, descriptors })
     }
 
-    pub fn bind_shadow_map(&self, ctx: &GpuContext, shadow: &ShadowMap) {
-        self.descriptors.write_image(
-            ctx,
-            4,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            shadow.map.view,
-            vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            shadow.sampler,
-        );
+    pub fn bind_shadow_map(&self, shadow: &ShadowMap) -> Result<()> {
+        shadow.bind(&self.descriptors)
     }
 
-    pub fn bind_instances(&self, ctx: &GpuContext, instances: &Buffer) {
-        self.descriptors.write_buffer(ctx, 21, vk::DescriptorType::STORAGE_BUFFER, instances);
+    pub fn bind_instances(&self, instances: &Buffer) -> Result<()> {
+        self.descriptors.bind_buffer(binding::INSTANCES, instances)
     }
 
-    pub fn bind_volume(&self, ctx: &GpuContext, volume: &VolumeResources, sampler: vk::Sampler) {
-        volume.write_sampled(ctx, &self.descriptors, sampler);
+    pub fn bind_volume(&self, volume: &VolumeResources, sampler: vk::Sampler) -> Result<()> {
+        volume.bind_sampled(&self.descriptors, sampler)
     }
 
-    pub fn bind_pool(&self, ctx: &GpuContext, pool: &PpllPool) {
-        pool.write_descriptors(ctx, &self.descriptors);
+    pub fn bind_pool(&self, pool: &PpllPool) -> Result<()> {
+        pool.bind(&self.descriptors)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    pub fn add(
-        &self,
-        frame: &mut FrameRecorder,
-        targets: &Targets,
-        geometry: &HairGeometry,
-        uniforms: &Buffer,
-        instances: (&Buffer, u32),
-        shadow: &ShadowMap,
-        pool: &PpllPool,
-        volume: &VolumeResources,
-        transparent: bool,
-        line_width: f32,
-    ) -> Result<()> {
-        let (instance_buffer, instance_count) = instances;
+    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, pool: &PpllPool, draw: &StrandDraw) -> Result<()> {
+        let (instance_buffer, instance_count) = draw.instances;
+        let geometry = draw.geometry;
+        let transparent = draw.transparent;
         let mut uses = vec![
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
-            buffer(uniforms, Use::StorageRead(Stage::Vertex)),
-            buffer(uniforms, Use::StorageRead(Stage::Fragment)),
+            buffer(draw.uniforms, Use::StorageRead(Stage::Vertex)),
+            buffer(draw.uniforms, Use::StorageRead(Stage::Fragment)),
             buffer(&geometry.positions, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.tangents, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.colors, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.indices, Use::IndexInput),
-            image(&shadow.map, Use::Sampled(Stage::Vertex)),
+            image(&draw.shadow.map, Use::Sampled(Stage::Vertex)),
         ];
-        uses.extend(volume.sampled_uses(Stage::Vertex));
+        uses.extend(draw.volume.sampled_uses(Stage::Vertex));
         if transparent {
             uses.push(image(&targets.depth, Use::DepthTest));
-            uses.push(image(&pool.heads, Use::StorageWrite(Stage::Fragment)));
-            uses.push(buffer(&pool.counter, Use::StorageWrite(Stage::Fragment)));
-            uses.extend(pool.chunks.iter().map(|c| buffer(c, Use::StorageWrite(Stage::Fragment))));
+            uses.extend(pool.uses(Use::StorageWrite(Stage::Fragment)));
         } else {
             uses.push(image(&targets.color, Use::ColorAttachment));
             uses.push(image(&targets.depth, Use::DepthAttachment));
         }
-        frame.pass("strands", &uses, |ctx, cmd| unsafe {
+        frame.pass("strands", &uses, |ctx, cmd| {
             let extent = targets.extent();
             let color = [vk::RenderingAttachmentInfo::default()
                 .image_view(targets.color.view)
@@ -174,22 +147,19 @@ impl StrandPass {
                 rendering = rendering.color_attachments(&color);
             }
             let device = &ctx.device;
-            device.cmd_begin_rendering(cmd, &rendering);
+            // SAFETY: `cmd` is recording; the attachments are in the layouts the pass declared.
+            unsafe { device.cmd_begin_rendering(cmd, &rendering) };
             set_viewport(device, cmd, extent);
-            device.cmd_set_line_width(cmd, line_width);
             let pipeline = if transparent { &self.transparent } else { &self.opaque };
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[self.descriptors.set], &[]);
-            device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-            device.cmd_draw_indexed(cmd, geometry.index_count, instance_count, 0, 0, 0);
-            device.cmd_end_rendering(cmd);
+            pipeline.bind(ctx, cmd, &self.descriptors);
+            // SAFETY: inside the rendering scope with the pipeline bound; the index buffer holds
+            // `index_count` indices into the bound vertex buffers.
+            unsafe {
+                device.cmd_set_line_width(cmd, draw.line_width);
+                device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
+                device.cmd_draw_indexed(cmd, geometry.index_count, instance_count, 0, 0, 0);
+                device.cmd_end_rendering(cmd);
+            }
         })
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.opaque.destroy(ctx);
-        // Both pipelines share one layout; destroy it once.
-        unsafe { ctx.device.destroy_pipeline(self.transparent.raw, None) };
-        self.descriptors.destroy(ctx);
     }
 }

@@ -2,6 +2,7 @@
 //! and its host-visible readback copy. Sized to the view.
 
 use crate::gpu::{Buffer, GpuContext, Image};
+use crate::shader_interface::frame_counter;
 use anyhow::Result;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -67,7 +68,7 @@ impl Targets {
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
         )?;
-        let counters = Buffer::new(ctx, "counters", 16, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
+        let counters = Buffer::new(ctx, "counters", 4 * frame_counter::SLOTS as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
         Ok(Targets { width, height, color, depth, output, mesh_color, readback, counters })
     }
 
@@ -83,13 +84,5 @@ impl Targets {
             ("mesh_color", self.mesh_color.bytes),
             ("readback_buffer", self.readback.size),
         ]
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        for image in [&mut self.color, &mut self.depth, &mut self.output, &mut self.mesh_color] {
-            image.destroy(ctx);
-        }
-        self.readback.destroy(ctx);
-        self.counters.destroy(ctx);
     }
 }

@@ -3,36 +3,21 @@
 use super::camera::Camera;
 use crate::hair::ShadingHints;
 use crate::settings::RenderSettings;
-use bytemuck::{Pod, Zeroable};
 use crate::settings::ShadowMode;
-use glam::{Mat4, UVec4, Vec3, Vec4};
+use crate::shader_interface::{shadow_mode, OCCUPANCY_CELL, VOXEL_FIXED_ONE};
+use bytemuck::{Pod, Zeroable};
+use glam::{Vec3, Vec4};
 
-/// The reference's Kajiya-Kay exponent (REFERENCE.md §5).
+/// The reference program's Kajiya-Kay exponent (its `hair_style.cc` hard-codes 80).
 pub const DEFAULT_SPECULAR_EXPONENT: f32 = 80.0;
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct FrameUniforms {
-    pub view_proj: Mat4,
-    pub light_view_proj: Mat4,
-    pub eye: Vec4,
-    pub light_direction: Vec4,
-    pub light_intensity: Vec4,
-    pub hair_tint: Vec4,
-    pub shading: Vec4,
-    pub viewport: Vec4,
-    pub shadow: Vec4,
-    pub flags: UVec4,
-    pub pool: UVec4,
-    pub volume_origin: Vec4,
-    pub volume_size: UVec4,
-    pub raymarch: Vec4,
-    pub ao: Vec4,
-    pub volume_flags: UVec4,
-    pub volume_color: Vec4,
-    pub animation: Vec4,
-    pub voxel_scale: Vec4,
-}
+pub use crate::shader_interface::FrameBlock as FrameUniforms;
+
+// SAFETY: `FrameBlock` is repr(C) and made only of f32 and u32 arrays whose sizes are
+// multiples of 16 bytes, so it has no padding and every bit pattern is valid.
+unsafe impl Zeroable for FrameUniforms {}
+// SAFETY: as above; it is also Copy and 'static.
+unsafe impl Pod for FrameUniforms {}
 
 /// What the frame knows besides the camera and the settings.
 #[derive(Clone, Copy, Debug)]
@@ -74,55 +59,58 @@ impl FrameUniforms {
         let light_view_proj = super::camera::light_view_projection(scene.center, scene.radius, light);
         // The light's depth range spans the sphere's diameter: one unit of light depth is 2 radii.
         let occluders_per_depth = settings.shadow_density * 2.0;
-        let shadow_mode = match settings.shadows {
-            ShadowMode::None => 0,
-            ShadowMode::Adsm => 1,
-            ShadowMode::Volume => 2,
+        let shadows = match settings.shadows {
+            ShadowMode::None => shadow_mode::NONE,
+            ShadowMode::Adsm => shadow_mode::ADSM,
+            ShadowMode::Volume => shadow_mode::VOLUME,
         };
         let grid = &scene.volume;
         let (step_voxels, max_steps) = grid.raymarch_step(settings.raymarch_steps);
         let volume_tint = settings.hair_color.map(|c| Vec3::from(c).map(srgb_to_linear));
+        let v4 = |v: Vec4| v.to_array();
         FrameUniforms {
-            view_proj: camera.view_projection(),
-            light_view_proj,
-            eye: camera.eye.extend(1.0),
-            light_direction: light.extend(0.0),
-            light_intensity: Vec3::from(settings.light_intensity).extend(0.0),
-            hair_tint: tint,
-            shading: Vec4::new(
-                specular_exponent(settings, hints),
-                settings.strand_width,
-                settings.hair_alpha,
-                1.0 / scene.base_thickness.max(1e-12),
-            ),
-            viewport: Vec4::new(width as f32, height as f32, 1.0 / width as f32, 1.0 / height as f32),
-            shadow: Vec4::new(
-                settings.shadow_map_size as f32,
-                occluders_per_depth,
-                settings.shadow_kernel as f32,
-                settings.shadow_stride,
-            ),
-            flags: UVec4::new(settings.antialiasing as u32, shadow_mode, settings.k_buffer, scene.pool_capacity),
-            pool: UVec4::new(scene.pool_chunk_nodes.max(1), settings.lod_dither as u32, 0, 0),
-            volume_origin: grid.origin.extend(grid.voxel),
-            volume_size: grid.dims.extend(super::volume::OCCUPANCY_CELL),
-            raymarch: Vec4::new(settings.isosurface, step_voxels, max_steps as f32, settings.volume_shadow_density),
-            ao: Vec4::new(settings.ao_radius, settings.ao_clamp, settings.ao_exponent, settings.ambient_occlusion as u32 as f32),
-            volume_flags: UVec4::new(
+            view_proj: camera.view_projection().to_cols_array(),
+            light_view_proj: light_view_proj.to_cols_array(),
+            eye: v4(camera.eye.extend(1.0)),
+            light_direction: v4(light.extend(0.0)),
+            light_intensity: v4(Vec3::from(settings.light_intensity).extend(0.0)),
+            hair_tint: v4(tint),
+            shading: [specular_exponent(settings, hints), settings.strand_width, settings.hair_alpha, 1.0 / scene.base_thickness.max(1e-12)],
+            viewport: [width as f32, height as f32, 1.0 / width as f32, 1.0 / height as f32],
+            shadow: [settings.shadow_map_size as f32, occluders_per_depth, settings.shadow_kernel as f32, settings.shadow_stride],
+            flags: [settings.antialiasing as u32, shadows, settings.k_buffer, scene.pool_capacity],
+            pool: [scene.pool_chunk_nodes.max(1), settings.lod_dither as u32, 0, 0],
+            volume_origin: v4(grid.origin.extend(grid.voxel)),
+            volume_size: grid.dims.extend(OCCUPANCY_CELL).to_array(),
+            raymarch: [settings.isosurface, step_voxels, max_steps as f32, settings.volume_shadow_density],
+            ao: [settings.ao_radius, settings.ao_clamp, settings.ao_exponent, settings.ambient_occlusion as u32 as f32],
+            volume_flags: [
                 settings.empty_space_skipping as u32,
                 settings.transmittance_cache as u32,
                 settings.early_termination as u32,
                 (settings.voxelization == crate::settings::Voxelization::Vertices) as u32,
-            ),
-            volume_color: volume_tint.unwrap_or(scene.volume_color).extend(1.0),
-            animation: Vec4::new(
+            ],
+            volume_color: v4(volume_tint.unwrap_or(scene.volume_color).extend(1.0)),
+            animation: [
                 scene.time,
                 settings.animation_amplitude * scene.hair_radius,
                 settings.animate as u32 as f32,
-                settings.shading as u32 as f32,
-            ),
-            voxel_scale: Vec3::splat(64.0 / grid.voxel).extend(0.0),
+                shading_mode_value(settings.shading) as f32,
+            ],
+            voxel_scale: v4(Vec3::splat(VOXEL_FIXED_ONE as f32 / grid.voxel).extend(0.0)),
         }
+    }
+}
+
+/// `shading` as the shaders' `SHADE_*` value.
+pub fn shading_mode_value(mode: crate::settings::ShadingMode) -> u32 {
+    use crate::settings::ShadingMode as M;
+    use crate::shader_interface::shading_mode as S;
+    match mode {
+        M::KajiyaKay => S::KAJIYA_KAY,
+        M::Occlusion => S::OCCLUSION,
+        M::Shadows => S::SHADOWS,
+        M::Ao => S::AO,
     }
 }
 

@@ -483,7 +483,10 @@ impl Viewer {
         // egui 0.36: several deltas per texture, applied in order.
         for (id, deltas) in &set {
             for delta in deltas {
-                gui.painter.set_texture(live.ctx.queue, live.ctx.command_pool, *id, delta).context("panel texture upload")?;
+                // The painter records from our pool and submits to our queue: hold both locks.
+                let ctx = &live.ctx;
+                ctx.with_queue(|queue| ctx.command_pool.with_lock(|pool| gui.painter.set_texture(queue, pool, *id, delta)))
+                    .context("panel texture upload")?;
             }
         }
         let primitives = gui.ctx.tessellate(ui.shapes, ui.pixels_per_point);

@@ -1,0 +1,179 @@
+//! One frame: each style's uniforms and instance lists are written, the frame plan decides
+//! which passes run (`plan.rs`), and the passes are recorded in order; then the frame's
+//! counters are read back into its report.
+
+use super::camera::Camera;
+use super::graph::{self, FrameRecorder, Submission};
+use super::lod;
+use super::plan::FramePlan;
+use super::renderer::{line_width_for, Renderer};
+use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
+use super::strands::StrandDraw;
+use super::uniforms::{self, FrameUniforms};
+use super::{clear, readback};
+use crate::settings::RenderSettings;
+use crate::shader_interface::frame_counter;
+use anyhow::Result;
+
+impl Renderer {
+    pub(super) fn render_once(&mut self, settings: &RenderSettings, camera: &Camera, submission: Submission, readback: bool) -> Result<FrameOutput> {
+        let ctx = self.ctx.clone();
+        let background = settings.background.map(uniforms::srgb_to_linear);
+        // Each style and copy picks its level, which decides which paths run for it:
+        // nothing is drawn twice for nothing.
+        let mut lists = Vec::with_capacity(self.slots.len());
+        let mut line_widths = Vec::with_capacity(self.slots.len());
+        for slot in &mut self.slots {
+            slot.scene.pool_capacity = self.pool.capacity as u32;
+            slot.scene.pool_chunk_nodes = self.pool.chunk_nodes as u32;
+            let width = slot.width.unwrap_or(settings.strand_width);
+            let mut frame_uniforms = FrameUniforms::new(camera, settings, &slot.hints, &slot.scene, self.width, self.height);
+            frame_uniforms.shading[1] = width;
+            slot.uniforms.mapped_mut()?[..std::mem::size_of::<FrameUniforms>()].copy_from_slice(bytemuck::bytes_of(&frame_uniforms));
+            let list = lod::instance_lists(settings, camera.eye, slot.hair_center, slot.hair_radius, camera.fov_y, &self.offsets);
+            let n = list.entries.len();
+            slot.instances.mapped_mut()?[..n * 16].copy_from_slice(bytemuck::cast_slice(&list.entries));
+            line_widths.push(line_width_for(&ctx, settings, width));
+            lists.push(list);
+        }
+        self.targets.counters.mapped_mut()?.fill(0);
+        let instances: Vec<(u32, u32)> = lists.iter().map(|l| (l.raster, l.volume)).collect();
+        let plan = FramePlan::new(settings, &instances, self.meshes.is_some(), readback);
+        let mesh_instances = (&self.mesh_instances, self.offsets.len() as u32);
+
+        let mut frame = FrameRecorder::new(&ctx, &mut self.profiler, &mut self.states, submission);
+        if plan.animate {
+            frame.begin_pass("animate")?;
+            for slot in &self.slots {
+                if let Some(animate) = &slot.animate {
+                    animate.add(&mut frame, &slot.geometry, &slot.uniforms)?;
+                }
+            }
+            frame.end_pass()?;
+        }
+        if plan.shadow_map {
+            // Two-texel lines: the map stores the first occluder, not coverage, and wider lines
+            // leave fewer gaps between strands for the filter taps to fall through.
+            let shadow_line = if ctx.wide_lines { 2.0f32.min(ctx.line_width_range[1]) } else { 1.0 };
+            frame.begin_pass("shadow_map")?;
+            let mut first = true;
+            for (slot, style) in self.slots.iter().zip(&plan.styles) {
+                if style.shadow_map {
+                    let n = style.raster_instances + style.volume_instances;
+                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, n), shadow_line, first)?;
+                    first = false;
+                }
+            }
+            if let Some(m) = &self.meshes {
+                m.add_shadow(&mut frame, &self.shadow_map, &self.slots[0].uniforms, mesh_instances, first)?;
+            }
+            frame.end_pass()?;
+        }
+        if plan.voxelize() {
+            frame.begin_pass("voxelize")?;
+            for (slot, style) in self.slots.iter().zip(&plan.styles) {
+                if style.voxelize {
+                    slot.voxelize.add(&mut frame, &slot.geometry, &slot.uniforms, &slot.volume, settings.voxelization)?;
+                }
+            }
+            frame.end_pass()?;
+        }
+        if plan.transmittance() {
+            frame.begin_pass("transmittance")?;
+            for (slot, style) in self.slots.iter().zip(&plan.styles) {
+                if style.transmittance {
+                    slot.transmittance.add(&mut frame, &slot.uniforms, &slot.volume)?;
+                }
+            }
+            frame.end_pass()?;
+        }
+        clear::add(&mut frame, &self.targets, plan.meshes)?;
+        if plan.linked_list {
+            self.pool.add_clear(&mut frame)?;
+        }
+        if let Some(m) = &self.meshes {
+            m.add(&mut frame, &self.targets, &self.slots[0].uniforms, mesh_instances, &self.shadow_map)?;
+        }
+        if plan.strands {
+            frame.begin_pass("strands")?;
+            for ((slot, style), &line_width) in self.slots.iter().zip(&plan.styles).zip(&line_widths) {
+                if style.raster_instances == 0 {
+                    continue;
+                }
+                let draw = StrandDraw {
+                    geometry: &slot.geometry,
+                    uniforms: &slot.uniforms,
+                    instances: (&slot.instances, style.raster_instances),
+                    shadow: &self.shadow_map,
+                    volume: &slot.volume,
+                    transparent: settings.transparency,
+                    line_width,
+                };
+                slot.strands.add(&mut frame, &self.targets, &self.pool, &draw)?;
+            }
+            frame.end_pass()?;
+        }
+        if plan.raymarch {
+            frame.begin_pass("raymarch")?;
+            for (slot, style) in self.slots.iter().zip(&plan.styles) {
+                if style.volume_instances > 0 {
+                    let instances = (&slot.instances, style.raster_instances, style.volume_instances);
+                    slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &slot.volume)?;
+                }
+            }
+            frame.end_pass()?;
+        }
+        if plan.linked_list {
+            self.resolve.add(&mut frame, &self.targets, &self.slots[0].uniforms, &self.pool)?;
+        }
+        self.composite.add(&mut frame, &self.targets, background, plan.meshes)?;
+        if plan.readback {
+            readback::add(&mut frame, &self.targets)?;
+        } else {
+            frame.barrier(&[graph::buffer(&self.targets.counters, graph::Use::HostRead)])?;
+        }
+        let (passes, frame_ms) = frame.finish()?;
+
+        let counters: &[u32] = bytemuck::cast_slice(&self.targets.counters.mapped()?[..4 * frame_counter::SLOTS as usize]);
+        let count = |slot: u32| counters[slot as usize] as u64;
+        let volume = plan.voxelize().then(|| {
+            // The figures of the first style that used its volume.
+            let first = plan.styles.iter().position(|s| s.voxelize).unwrap_or(0);
+            let grid = self.slots[first].volume.grid;
+            let (rays, samples) = (count(frame_counter::RAYMARCH_RAYS), count(frame_counter::RAYMARCH_SAMPLES));
+            let bytes = self.slots.iter().zip(&plan.styles).filter(|(_, p)| p.voxelize).flat_map(|(s, _)| s.volume.memory()).map(|(_, b)| b).sum();
+            VolumeStats {
+                resolution: grid.dims.to_array(),
+                voxel_size: grid.voxel,
+                bytes,
+                rays,
+                samples_per_ray: if rays > 0 { samples as f64 / rays as f64 } else { 0.0 },
+                plain_samples_per_ray: grid.raymarch_step(0).1,
+            }
+        });
+        let ppll = plan.linked_list.then(|| {
+            let fragments = count(frame_counter::FRAGMENTS);
+            PpllStats {
+                fragments,
+                capacity: self.pool.capacity,
+                dropped: fragments.saturating_sub(self.pool.capacity),
+                grows: self.pool.grows,
+                shrinks: self.pool.shrinks,
+            }
+        });
+        let pixels = if plan.readback {
+            let bytes = self.width as usize * self.height as usize * 4;
+            Some(self.targets.readback.mapped()?[..bytes].to_vec())
+        } else {
+            None
+        };
+        let mut lod = LodStats::default();
+        for list in lists {
+            lod.raster_instances += list.raster;
+            lod.volume_instances += list.volume;
+            lod.style_levels.push(list.levels.clone());
+            lod.levels.extend(list.levels);
+        }
+        Ok(FrameOutput { passes, frame_ms, hair_pixels: count(frame_counter::HAIR_PIXELS), ppll, volume, lod, pixels })
+    }
+}

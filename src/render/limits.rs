@@ -1,0 +1,169 @@
+//! Every limit known before the work starts: the resources a scene and its settings need are
+//! sized here from the device's limits, and a request the device cannot hold is refused with
+//! one line naming the setting, what it needs and the limit (exit code 2), before anything is
+//! allocated or rendered.
+
+use super::camera::Camera;
+use super::content::StyleRef;
+use super::ppll::{PpllPool, NODE_BYTES};
+use super::renderer::{initial_nodes, style_grid};
+use super::style::needs_volume;
+use super::volume::resources::images_for;
+use super::volume::VolumeGrid;
+use crate::gpu::GpuContext;
+use crate::settings::RenderSettings;
+
+/// A request beyond what the device holds: exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct LimitError(pub String);
+
+fn refuse(text: String) -> anyhow::Result<()> {
+    Err(LimitError(text).into())
+}
+
+/// Bytes in a short human form (MB or GB, decimal).
+pub fn show_bytes(bytes: u64) -> String {
+    if bytes >= 1_000_000_000 {
+        format!("{:.2} GB", bytes as f64 / 1e9)
+    } else {
+        format!("{:.1} MB", bytes as f64 / 1e6)
+    }
+}
+
+/// What a renderer for this scene would allocate up front, per resource.
+struct Budget<'a> {
+    ctx: &'a GpuContext,
+    total: u64,
+}
+
+impl Budget<'_> {
+    /// One allocation of `bytes` for `what`, asked for by `why` (a setting or flag).
+    fn allocation(&mut self, what: &str, bytes: u64, why: &str) -> anyhow::Result<()> {
+        let limit = self.ctx.max_allocation_size;
+        if bytes > limit {
+            return refuse(format!(
+                "{why}: the {what} needs {} in one allocation; {} allows at most {}",
+                show_bytes(bytes),
+                self.ctx.device_name,
+                show_bytes(limit)
+            ));
+        }
+        self.total += bytes;
+        Ok(())
+    }
+
+    fn image_2d(&mut self, what: &str, width: u32, height: u32, texel_bytes: u64, why: &str) -> anyhow::Result<()> {
+        let max = self.ctx.properties.limits.max_image_dimension2_d;
+        if width > max || height > max {
+            return refuse(format!("{why}: the {what} would be {width}x{height}; {} allows at most {max} per side", self.ctx.device_name));
+        }
+        self.allocation(what, width as u64 * height as u64 * texel_bytes, why)
+    }
+}
+
+/// Check the volume a grid needs against the 3D image and allocation limits.
+pub fn check_volume(ctx: &GpuContext, grid: &VolumeGrid) -> anyhow::Result<()> {
+    let mut budget = Budget { ctx, total: 0 };
+    volume_into(&mut budget, grid)
+}
+
+fn volume_into(budget: &mut Budget, grid: &VolumeGrid) -> anyhow::Result<()> {
+    let max = budget.ctx.properties.limits.max_image_dimension3_d;
+    let why = format!("setting volume_resolution (a {}x{}x{} grid)", grid.dims.x, grid.dims.y, grid.dims.z);
+    for image in images_for(grid) {
+        let e = image.extent;
+        if e.max_element() > max {
+            return refuse(format!(
+                "{why}: the {} would be {}x{}x{}; {} allows at most {max} per side",
+                image.name, e.x, e.y, e.z, budget.ctx.device_name
+            ));
+        }
+        budget.allocation(image.name, image.bytes(), &why)?;
+    }
+    Ok(())
+}
+
+/// Check a shadow map of `size` texels per side.
+pub fn check_shadow_map(ctx: &GpuContext, size: u32) -> anyhow::Result<()> {
+    Budget { ctx, total: 0 }.image_2d("shadow map", size, size, 4, &format!("setting shadow_map_size={size}"))
+}
+
+/// Check everything a renderer for this scene allocates before it draws its first frame.
+pub fn check_scene(
+    ctx: &GpuContext,
+    styles: &[StyleRef],
+    meshes: &[crate::mesh::Mesh],
+    settings: &RenderSettings,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> anyhow::Result<()> {
+    if styles.is_empty() {
+        return refuse("a scene needs at least one hair style".into());
+    }
+    let mut budget = Budget { ctx, total: 0 };
+    let view = format!("--width {width} --height {height}");
+    if width == 0 || height == 0 {
+        return refuse(format!("{view}: a view needs at least one pixel"));
+    }
+    // Colour (RGBA16F), depth, output, the list heads, the readback copy; the mesh layer.
+    for (what, texel) in [("colour target", 8), ("depth target", 4), ("output image", 4), ("linked-list heads", 4), ("readback buffer", 4)] {
+        budget.image_2d(what, width, height, texel, &view)?;
+    }
+    if !meshes.is_empty() {
+        budget.image_2d("mesh colour layer", width, height, 8, &view)?;
+    }
+    budget.image_2d("shadow map", settings.shadow_map_size, settings.shadow_map_size, 4, &format!("setting shadow_map_size={}", settings.shadow_map_size))?;
+
+    let range = ctx.properties.limits.max_storage_buffer_range as u64;
+    for (i, style) in styles.iter().enumerate() {
+        let hair = style.hair;
+        let why = format!("hair style {} ({} strands, {} points)", i + 1, hair.strands, hair.positions.len());
+        let point_bytes = std::mem::size_of_val(hair.positions.as_slice()) as u64;
+        if point_bytes > range {
+            return refuse(format!(
+                "{why}: its positions need {} in one storage buffer; {} binds at most {}",
+                show_bytes(point_bytes),
+                ctx.device_name,
+                show_bytes(range)
+            ));
+        }
+        if hair.indices.len() as u64 > u32::MAX as u64 {
+            return refuse(format!("{why}: more segments than 32-bit indices address"));
+        }
+        for (what, bytes) in [("positions", point_bytes), ("tangents", point_bytes), ("colours", point_bytes / 4), ("indices", hair.indices.len() as u64 * 4)] {
+            budget.allocation(what, bytes, &why)?;
+        }
+        if needs_volume(settings) {
+            volume_into(&mut budget, &style_grid(style, settings, camera, height))?;
+        }
+    }
+
+    let nodes = initial_nodes(styles, settings, camera, width, height);
+    let max_nodes = PpllPool::max_nodes(ctx);
+    if nodes > max_nodes {
+        return refuse(format!(
+            "{view}, strand_width {}: the linked list would need about {:.1}M fragments (estimated from the projected strands); {} holds at most {:.1}M: lower the resolution or strand_width",
+            settings.strand_width,
+            nodes as f64 / 1e6,
+            ctx.device_name,
+            max_nodes as f64 / 1e6
+        ));
+    }
+    let (chunks, per_chunk) = PpllPool::layout_for(ctx, nodes);
+    for _ in 0..chunks {
+        budget.allocation("linked-list node chunk", per_chunk * NODE_BYTES, &view)?;
+    }
+
+    let heap = ctx.device_local_heap;
+    if heap > 0 && budget.total > heap {
+        return refuse(format!(
+            "{view} with these settings: the renderer needs {} of device memory; {} has {}",
+            show_bytes(budget.total),
+            ctx.device_name,
+            show_bytes(heap)
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,167 @@
+//! The frame plan: which passes a frame runs, and for which styles, from the settings and
+//! each style's levels of detail alone. Pure (no GPU), so it is unit-tested here; the frame
+//! recorder (`frame.rs`) follows it pass by pass.
+
+use crate::settings::{RenderSettings, ShadowMode};
+
+/// What one hair style needs this frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StylePlan {
+    /// Copies drawn as strands (level < 1) and raymarched (level > 0).
+    pub raster_instances: u32,
+    pub volume_instances: u32,
+    /// Its strands go into the shadow map (ADSM).
+    pub shadow_map: bool,
+    /// Its volume is rebuilt: raymarched copies, or strands that read volume shadows or AO.
+    pub voxelize: bool,
+    /// Its light-transmittance volume is rebuilt (volume shadows through the cache).
+    pub transmittance: bool,
+}
+
+/// Every pass of a frame, in order, and what each style needs.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FramePlan {
+    pub styles: Vec<StylePlan>,
+    pub animate: bool,
+    /// The shadow map is drawn (ADSM strands, or meshes with any shadows).
+    pub shadow_map: bool,
+    pub meshes: bool,
+    /// The linked list is cleared and resolved (sorted strands, or raymarched surfaces).
+    pub linked_list: bool,
+    pub strands: bool,
+    pub raymarch: bool,
+    pub readback: bool,
+}
+
+impl FramePlan {
+    /// `instances`: per style, (rasterized copies, raymarched copies) this frame.
+    pub fn new(settings: &RenderSettings, instances: &[(u32, u32)], has_meshes: bool, readback: bool) -> FramePlan {
+        let strand_volume = settings.shadows == ShadowMode::Volume || settings.ambient_occlusion;
+        let styles: Vec<StylePlan> = instances
+            .iter()
+            .map(|&(raster, volume)| {
+                let voxelize = volume > 0 || (raster > 0 && strand_volume);
+                let volume_shadows =
+                    (raster > 0 && settings.shadows == ShadowMode::Volume) || (volume > 0 && settings.shadows != ShadowMode::None);
+                StylePlan {
+                    raster_instances: raster,
+                    volume_instances: volume,
+                    shadow_map: raster > 0 && settings.shadows == ShadowMode::Adsm,
+                    voxelize,
+                    transmittance: voxelize && volume_shadows && settings.transmittance_cache,
+                }
+            })
+            .collect();
+        let strands = styles.iter().any(|s| s.raster_instances > 0);
+        let raymarch = styles.iter().any(|s| s.volume_instances > 0);
+        FramePlan {
+            animate: settings.animate,
+            shadow_map: settings.shadows != ShadowMode::None && (styles.iter().any(|s| s.shadow_map) || has_meshes),
+            meshes: has_meshes,
+            linked_list: raymarch || (strands && settings.transparency),
+            strands,
+            raymarch,
+            readback,
+            styles,
+        }
+    }
+
+    pub fn voxelize(&self) -> bool {
+        self.styles.iter().any(|s| s.voxelize)
+    }
+
+    pub fn transmittance(&self) -> bool {
+        self.styles.iter().any(|s| s.transmittance)
+    }
+
+    /// The passes in the order the frame records them (their profiler names).
+    pub fn passes(&self) -> Vec<&'static str> {
+        let mut out = Vec::new();
+        let mut add = |on: bool, name| {
+            if on {
+                out.push(name);
+            }
+        };
+        add(self.animate, "animate");
+        add(self.shadow_map, "shadow_map");
+        add(self.voxelize(), "voxelize");
+        add(self.transmittance(), "transmittance");
+        add(true, "clear");
+        add(self.linked_list, "ppll_clear");
+        add(self.meshes, "meshes");
+        add(self.strands, "strands");
+        add(self.raymarch, "raymarch");
+        add(self.linked_list, "ppll_resolve");
+        add(true, "composite");
+        add(self.readback, "readback");
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(edits: &[&str]) -> RenderSettings {
+        let mut s = RenderSettings::default();
+        for e in edits {
+            s.apply(e).unwrap();
+        }
+        s
+    }
+
+    #[test]
+    fn default_raster_frame() {
+        let plan = FramePlan::new(&settings(&[]), &[(1, 0)], false, false);
+        assert_eq!(plan.passes(), ["shadow_map", "voxelize", "clear", "ppll_clear", "strands", "ppll_resolve", "composite"]);
+        // ADSM shadows: no transmittance volume; AO needs the density volume.
+        assert!(plan.styles[0].voxelize && !plan.styles[0].transmittance);
+    }
+
+    #[test]
+    fn opaque_strands_without_effects_need_three_passes() {
+        let s = settings(&["transparency=off", "shadows=none", "ambient_occlusion=off"]);
+        let plan = FramePlan::new(&s, &[(1, 0)], false, true);
+        assert_eq!(plan.passes(), ["clear", "strands", "composite", "readback"]);
+    }
+
+    #[test]
+    fn raymarch_needs_no_shadow_map_but_its_volume_shadows() {
+        let s = settings(&["renderer=raymarch"]);
+        let plan = FramePlan::new(&s, &[(0, 1)], false, false);
+        assert_eq!(plan.passes(), ["voxelize", "transmittance", "clear", "ppll_clear", "raymarch", "ppll_resolve", "composite"]);
+        let uncached = FramePlan::new(&settings(&["renderer=raymarch", "transmittance_cache=off"]), &[(0, 1)], false, false);
+        assert!(!uncached.transmittance());
+        let unshadowed = FramePlan::new(&settings(&["renderer=raymarch", "shadows=none"]), &[(0, 1)], false, false);
+        assert!(!unshadowed.transmittance() && !unshadowed.shadow_map);
+    }
+
+    #[test]
+    fn meshes_keep_the_shadow_map_whatever_the_strands_use() {
+        let s = settings(&["shadows=volume"]);
+        let plan = FramePlan::new(&s, &[(1, 0)], true, false);
+        assert!(plan.shadow_map && !plan.styles[0].shadow_map && plan.meshes);
+        assert!(plan.styles[0].transmittance);
+        assert!(!FramePlan::new(&settings(&["shadows=none"]), &[(1, 0)], true, false).shadow_map);
+    }
+
+    #[test]
+    fn hybrid_styles_each_get_their_own_paths() {
+        let s = settings(&["renderer=hybrid", "ambient_occlusion=off"]);
+        // A near style (strands only), a far one (volume only), one in between (both).
+        let plan = FramePlan::new(&s, &[(1, 0), (0, 1), (1, 1)], false, false);
+        assert!(plan.strands && plan.raymarch && plan.linked_list);
+        assert_eq!(plan.styles.iter().map(|p| p.voxelize).collect::<Vec<_>>(), [false, true, true]);
+        assert_eq!(plan.styles.iter().map(|p| p.shadow_map).collect::<Vec<_>>(), [true, false, true]);
+        // Opaque strands still sort the raymarched surfaces through the list.
+        let s = settings(&["renderer=hybrid", "transparency=off"]);
+        assert!(FramePlan::new(&s, &[(0, 1)], false, false).linked_list);
+        assert!(!FramePlan::new(&s, &[(1, 0)], false, false).linked_list);
+    }
+
+    #[test]
+    fn animation_runs_first() {
+        let plan = FramePlan::new(&settings(&["animate=on"]), &[(1, 0)], false, false);
+        assert_eq!(plan.passes()[0], "animate");
+    }
+}

@@ -1,0 +1,280 @@
+//! The renderer for a scene (hair styles and meshes) into one view size: what it owns, how it
+//! is built (every limit checked first, see `limits`), and the frame loop that grows the
+//! linked list and renders again when a frame overflowed it. Frames are recorded in
+//! `frame.rs`; resources that follow the settings are rebuilt in `rebuild.rs`.
+
+use super::camera::Camera;
+use super::composite::CompositePass;
+use super::content::{scene_sphere, StyleRef};
+use super::graph::{ResourceStates, Submission};
+use super::limits;
+use super::lod;
+use super::meshes::MeshPass;
+use super::ppll::{self, PpllPool};
+use super::report::FrameOutput;
+use super::resolve::ResolvePass;
+use super::shadow_map::ShadowMap;
+use super::style::{self, Shared, StyleSlot};
+use super::targets::Targets;
+use super::volume::{self, VolumeGrid};
+use crate::gpu::{Buffer, GpuContext, Owned, Profiler};
+use crate::settings::{RenderSettings, RendererKind};
+use anyhow::Result;
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+pub struct Renderer {
+    pub width: u32,
+    pub height: u32,
+    pub(super) targets: Targets,
+    pub(super) shadow_map: ShadowMap,
+    pub(super) pool: PpllPool,
+    pub(super) resolve: ResolvePass,
+    pub(super) composite: CompositePass,
+    pub(super) volume_sampler: Owned<vk::Sampler>,
+    pub(super) slots: Vec<StyleSlot>,
+    pub(super) meshes: Option<MeshPass>,
+    /// Every copy's offset, for the meshes (w unused).
+    pub(super) mesh_instances: Buffer,
+    /// Where the copies of the scene stand (one at the origin when `instances` is 1).
+    pub(super) offsets: Vec<glam::Vec3>,
+    /// One copy of the scene: every style and mesh.
+    pub(super) scene_center: glam::Vec3,
+    pub(super) scene_radius: f32,
+    pub(super) frame_index: u64,
+    pub(super) profiler: Profiler,
+    pub(super) states: ResourceStates,
+    /// Last: every resource above goes before the context's handle.
+    pub(super) ctx: Arc<GpuContext>,
+}
+
+pub(super) fn mesh_instance_buffer(ctx: &GpuContext, offsets: &[glam::Vec3]) -> Result<Buffer> {
+    let mut buffer = Buffer::new(ctx, "mesh instances", (offsets.len().max(1) * 16) as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::CpuToGpu)?;
+    let data: Vec<[f32; 4]> = offsets.iter().map(|o| o.extend(0.0).to_array()).collect();
+    buffer.mapped_mut()?[..data.len() * 16].copy_from_slice(bytemuck::cast_slice(&data));
+    Ok(buffer)
+}
+
+/// Pixels a line is drawn wide: with anti-aliasing, wide enough for the coverage to fall off.
+pub fn drawn_line_width(ctx: &GpuContext, settings: &RenderSettings) -> f32 {
+    line_width_for(ctx, settings, settings.strand_width)
+}
+
+pub(super) fn line_width_for(ctx: &GpuContext, settings: &RenderSettings, strand_width: f32) -> f32 {
+    if !ctx.wide_lines {
+        return 1.0;
+    }
+    let width = if settings.antialiasing { strand_width.ceil() + 2.0 } else { strand_width.round().max(1.0) };
+    width.clamp(ctx.line_width_range[0], ctx.line_width_range[1])
+}
+
+/// Fragments the first linked-list pool is sized for (later frames adapt it).
+pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, camera: &Camera, width: u32, height: u32) -> u64 {
+    match settings.ppll_nodes {
+        // The raymarcher leaves at most one fragment per pixel and style.
+        0 if settings.renderer == RendererKind::Raymarch => width as u64 * height as u64 * styles.len() as u64,
+        0 => styles
+            .iter()
+            .map(|s| {
+                let w = s.width.unwrap_or(settings.strand_width);
+                ppll::estimate_fragments(&s.hair.positions, &s.hair.indices, camera.view_projection(), width, height, w + 1.0)
+            })
+            .sum(),
+        n => n as u64,
+    }
+}
+
+impl Renderer {
+    /// A renderer for one style. `settings` and `camera` size the first linked-list pool;
+    /// later frames adapt it.
+    pub fn new(
+        ctx: Arc<GpuContext>,
+        hair: &crate::hair::PreparedHair,
+        hints: &crate::hair::ShadingHints,
+        settings: &RenderSettings,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<Renderer> {
+        Self::for_scene(ctx, &[StyleRef { hair, hints, width: None }], &[], settings, camera, width, height)
+    }
+
+    /// A renderer for several styles (each with its own level of detail, volume and
+    /// material) and opaque meshes, all in one frame and one sorted linked list. Every
+    /// resource is sized and checked against the device's limits before any is made.
+    pub fn for_scene(
+        ctx: Arc<GpuContext>,
+        styles: &[StyleRef],
+        mesh_list: &[crate::mesh::Mesh],
+        settings: &RenderSettings,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<Renderer> {
+        limits::check_scene(&ctx, styles, mesh_list, settings, camera, width, height)?;
+        let targets = Targets::new(&ctx, width, height, !mesh_list.is_empty())?;
+        let pool = PpllPool::new(&ctx, width, height, initial_nodes(styles, settings, camera, width, height))?;
+        let (scene_center, scene_radius) = scene_sphere(styles, mesh_list);
+        let offsets = lod::instance_offsets(settings.instances, scene_radius);
+        let shadow_map = ShadowMap::new(&ctx, settings.shadow_map_size)?;
+        let volume_sampler = volume::create_sampler(&ctx)?;
+        let mut slots = Vec::with_capacity(styles.len());
+        {
+            let shared = Shared { shadow_map: &shadow_map, pool: &pool, targets: &targets, sampler: volume_sampler.raw(), instances: offsets.len() };
+            for style in styles {
+                slots.push(StyleSlot::new(&ctx, style, settings, camera, height, &shared)?);
+            }
+        }
+        let resolve = ResolvePass::new(&ctx, &targets, &slots[0].uniforms, &pool)?;
+        let composite = CompositePass::new(&ctx, &targets)?;
+        let mesh_instances = mesh_instance_buffer(&ctx, &offsets)?;
+        let meshes = if mesh_list.is_empty() {
+            None
+        } else {
+            Some(MeshPass::new(&ctx, mesh_list, &slots[0].uniforms, &mesh_instances, &shadow_map)?)
+        };
+        let profiler = Profiler::new(&ctx, 24)?;
+        let mut renderer = Renderer {
+            width,
+            height,
+            targets,
+            shadow_map,
+            pool,
+            resolve,
+            composite,
+            volume_sampler,
+            slots,
+            meshes,
+            mesh_instances,
+            offsets,
+            scene_center,
+            scene_radius,
+            frame_index: 0,
+            profiler,
+            states: ResourceStates::default(),
+            ctx,
+        };
+        renderer.update_crowd_sphere();
+        Ok(renderer)
+    }
+
+    /// Every style's light view covers every copy of every style and mesh, so they all
+    /// share one shadow map.
+    pub(super) fn update_crowd_sphere(&mut self) {
+        let (center, radius) = lod::crowd_sphere(self.scene_center, self.scene_radius, &self.offsets);
+        for slot in &mut self.slots {
+            slot.scene.center = center;
+            slot.scene.radius = radius;
+        }
+    }
+
+    pub fn context(&self) -> &Arc<GpuContext> {
+        &self.ctx
+    }
+
+    /// Hair styles this renderer draws.
+    pub fn styles(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Render one frame with `camera`; read the image back if `readback`. A frame whose
+    /// fragments overflow the linked-list pool grows the pool and is rendered again.
+    pub fn render(&mut self, settings: &RenderSettings, camera: &Camera, submission: Submission, readback: bool) -> Result<FrameOutput> {
+        self.follow_settings(settings, camera)?;
+        let time = self.frame_index as f32 / 60.0;
+        self.slots.iter_mut().for_each(|s| s.scene.time = time);
+        self.frame_index += 1;
+        loop {
+            let output = self.render_once(settings, camera, submission, readback)?;
+            let Some(ppll) = output.ppll else { return Ok(output) };
+            let generation = self.pool.generation;
+            let again = self.pool.adapt(&self.ctx, ppll.fragments)?;
+            if self.pool.generation != generation {
+                for slot in &self.slots {
+                    slot.strands.bind_pool(&self.pool)?;
+                    slot.raymarch.bind_pool(&self.pool)?;
+                }
+                self.resolve.bind_pool(&self.pool)?;
+            }
+            if !again {
+                return Ok(output);
+            }
+            log::info!("ppll: {} fragments overflowed the pool; grew to {} and rendering again", ppll.fragments, self.pool.capacity);
+        }
+    }
+
+    /// Keep a host-visible copy of the first style's voxel counts after every voxelization
+    /// (tests, tools).
+    pub fn read_voxel_counts(&mut self, enable: bool) -> Result<()> {
+        let ctx = self.ctx.clone();
+        self.slots[0].volume.keep_counts(&ctx, enable)
+    }
+
+    /// The first style's counts of the last voxelization (x fastest), if `read_voxel_counts` is on.
+    pub fn voxel_counts(&self) -> Result<Option<Vec<u32>>> {
+        self.slots[0].volume.counts()
+    }
+
+    /// The first style's volume grid.
+    pub fn volume_grid(&self) -> VolumeGrid {
+        self.slots[0].volume.grid
+    }
+
+    /// Record into `cmd` (a command buffer the caller submits, after the last `render`) the
+    /// barrier that makes the output image a transfer source, and return the image and its
+    /// size. The renderer's tracked state follows, so the next frame orders its writes after
+    /// the caller's read (the viewer's blit into the swapchain).
+    pub fn output_for_transfer(&mut self, cmd: vk::CommandBuffer) -> (vk::Image, vk::Extent2D) {
+        use super::graph;
+        graph::record_barriers(&self.ctx, &mut self.states, cmd, &[graph::image(&self.targets.output, graph::Use::TransferSrc)]);
+        (self.targets.output.raw, self.targets.extent())
+    }
+
+    /// GPU memory by resource, in bytes (summed over the styles).
+    pub fn memory(&self) -> Vec<(&'static str, u64)> {
+        let mut out: Vec<(&'static str, u64)> = Vec::new();
+        let mut add = |items: Vec<(&'static str, u64)>| {
+            for (name, bytes) in items {
+                match out.iter_mut().find(|(n, _)| *n == name) {
+                    Some(entry) => entry.1 += bytes,
+                    None => out.push((name, bytes)),
+                }
+            }
+        };
+        for slot in &self.slots {
+            add(slot.geometry.memory());
+        }
+        add(self.targets.memory());
+        add(self.pool.memory());
+        add(self.shadow_map.memory());
+        for slot in &self.slots {
+            add(slot.memory());
+        }
+        if let Some(m) = &self.meshes {
+            add(m.memory());
+        }
+        out
+    }
+
+    pub fn ppll_capacity(&self) -> u64 {
+        self.pool.capacity
+    }
+
+    /// Resources the barrier tracker holds state for (tests: it forgets dropped ones).
+    pub fn tracked_resources(&self) -> usize {
+        self.states.len()
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // Every field's resources may still be in use on the GPU; they drop after this.
+        let _ = self.ctx.wait_idle();
+    }
+}
+
+/// The volume grid a style would get for this view (the limit checks use it too).
+pub(super) fn style_grid(style: &StyleRef, settings: &RenderSettings, camera: &Camera, height: u32) -> VolumeGrid {
+    style::grid_for(settings, camera, style::volume_bounds(style, settings), style.hair.radius, height)
+}

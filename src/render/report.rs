@@ -1,0 +1,61 @@
+//! What a rendered frame reports: its passes' GPU times, pixel and fragment counts, the
+//! volume's and the level of detail's figures, and optionally its pixels.
+
+use serde::Serialize;
+
+/// Linked-list figures of a delivered frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct PpllStats {
+    /// Fragments the frame appended.
+    pub fragments: u64,
+    /// Nodes the pool holds.
+    pub capacity: u64,
+    /// Fragments that did not fit (always 0 in a delivered frame: it is rendered again).
+    pub dropped: u64,
+    /// Times the pool grew (since the renderer was made).
+    pub grows: u32,
+    pub shrinks: u32,
+}
+
+/// Volume figures of a frame that used the volume.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct VolumeStats {
+    /// Voxels per axis.
+    pub resolution: [u32; 3],
+    pub voxel_size: f32,
+    pub bytes: u64,
+    /// Rays the raymarcher cast and their mean samples (0 when it did not run).
+    pub rays: u64,
+    pub samples_per_ray: f64,
+    /// Samples per ray of a plain march (one per voxel along the box diagonal), for comparison.
+    pub plain_samples_per_ray: u32,
+}
+
+/// Level-of-detail figures of a frame: which paths ran for how many instances.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct LodStats {
+    /// Each instance's level (0 strands .. 1 volume), style after style.
+    pub levels: Vec<f32>,
+    /// The same levels per style (a style's copies in instance order).
+    pub style_levels: Vec<Vec<f32>>,
+    pub raster_instances: u32,
+    pub volume_instances: u32,
+}
+
+/// What one rendered frame produced.
+#[derive(Clone, Debug)]
+pub struct FrameOutput {
+    /// (pass, GPU milliseconds) in execution order.
+    pub passes: Vec<(&'static str, f64)>,
+    /// GPU time of the frame: the sum of its passes.
+    pub frame_ms: f64,
+    /// Pixels that hair covers.
+    pub hair_pixels: u64,
+    /// Linked-list figures (None when transparency is off).
+    pub ppll: Option<PpllStats>,
+    /// Volume figures (None when no pass used the volume).
+    pub volume: Option<VolumeStats>,
+    pub lod: LodStats,
+    /// RGBA8, sRGB, row-major, top row first (when read back).
+    pub pixels: Option<Vec<u8>>,
+}

@@ -1,0 +1,183 @@
+//! What the renderer keeps per hair style: its buffers, volume, uniforms and the passes'
+//! bindings to them. Every style picks its own level of detail. Built field by field so that
+//! a failure drops what was made before it.
+
+use super::animate::AnimatePass;
+use super::camera::Camera;
+use super::content::StyleRef;
+use super::geometry::HairGeometry;
+use super::ppll::PpllPool;
+use super::raymarch::RaymarchPass;
+use super::shadow_map::{ShadowMap, ShadowMapPass};
+use super::strands::StrandPass;
+use super::targets::Targets;
+use super::uniforms::{self, FrameUniforms, SceneInfo};
+use super::volume::{self, TransmittancePass, VolumeGrid, VolumeResources, VoxelizePass};
+use crate::gpu::{Buffer, GpuContext};
+use crate::hair::ShadingHints;
+use crate::settings::{RenderSettings, RendererKind, ShadowMode};
+use anyhow::Result;
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+pub struct StyleSlot {
+    pub geometry: HairGeometry,
+    /// The frame uniforms as this style sees them (its volume, width, colour, exponent).
+    pub uniforms: Buffer,
+    /// This frame's instance lists for this style, host-written each frame.
+    pub instances: Buffer,
+    pub shadow: ShadowMapPass,
+    pub strands: StrandPass,
+    pub volume: VolumeResources,
+    pub voxelize: VoxelizePass,
+    pub transmittance: TransmittancePass,
+    pub raymarch: RaymarchPass,
+    pub animate: Option<AnimatePass>,
+    /// The volume's bounds: the hair's, grown by the animation's reach.
+    pub volume_bounds: (glam::Vec3, glam::Vec3),
+    pub hair_center: glam::Vec3,
+    pub hair_radius: f32,
+    pub hints: ShadingHints,
+    pub width: Option<f32>,
+    pub scene: SceneInfo,
+}
+
+/// Whether a frame with these settings may read the volume.
+pub fn needs_volume(settings: &RenderSettings) -> bool {
+    settings.renderer != RendererKind::Raster || settings.shadows == ShadowMode::Volume || settings.ambient_occlusion
+}
+
+/// The volume grid for this view (see `volume::choose_resolution`).
+pub fn grid_for(settings: &RenderSettings, camera: &Camera, bounds: (glam::Vec3, glam::Vec3), radius: f32, height: u32) -> VolumeGrid {
+    if !needs_volume(settings) {
+        // A placeholder: bound but never read.
+        return VolumeGrid::around(bounds.0, bounds.1, 4);
+    }
+    let distance = (camera.eye - camera.target).length();
+    let resolution = volume::choose_resolution(settings, radius, distance, camera.fov_y, height);
+    VolumeGrid::around(bounds.0, bounds.1, resolution)
+}
+
+/// The bounds a style's volume covers: the hair, grown by the animation's reach.
+pub fn volume_bounds(style: &StyleRef, settings: &RenderSettings) -> (glam::Vec3, glam::Vec3) {
+    let hair = style.hair;
+    let reach = if settings.animate { settings.animation_amplitude * hair.radius } else { 0.0 };
+    (hair.bounds_min - glam::Vec3::splat(reach), hair.bounds_max + glam::Vec3::splat(reach))
+}
+
+pub fn instance_buffer(ctx: &GpuContext, count: usize) -> Result<Buffer> {
+    Buffer::new(ctx, "instances", (2 * count.max(1) * 16) as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::CpuToGpu)
+}
+
+/// The linear mean of the style's (sRGB, packed) vertex colours.
+fn mean_color(colors: &[u32]) -> glam::Vec3 {
+    if colors.is_empty() {
+        return glam::Vec3::splat(0.5);
+    }
+    // A sample is enough for a mean colour, and keeps this cheap on millions of vertices.
+    let stride = (colors.len() / 4096).max(1);
+    let (mut sum, mut n) = (glam::Vec3::ZERO, 0.0);
+    for &c in colors.iter().step_by(stride) {
+        let srgb = glam::Vec3::new((c & 0xff) as f32, ((c >> 8) & 0xff) as f32, ((c >> 16) & 0xff) as f32) / 255.0;
+        sum += srgb.map(uniforms::srgb_to_linear);
+        n += 1.0;
+    }
+    sum / n
+}
+
+/// What the passes of a style bind that the renderer shares between styles.
+pub struct Shared<'a> {
+    pub shadow_map: &'a ShadowMap,
+    pub pool: &'a PpllPool,
+    pub targets: &'a Targets,
+    pub sampler: vk::Sampler,
+    pub instances: usize,
+}
+
+impl StyleSlot {
+    pub fn new(ctx: &GpuContext, style: &StyleRef, settings: &RenderSettings, camera: &Camera, height: u32, shared: &Shared) -> Result<StyleSlot> {
+        let hair = style.hair;
+        let geometry = HairGeometry::new(ctx, hair)?;
+        let uniforms = Buffer::new(
+            ctx,
+            "frame uniforms",
+            std::mem::size_of::<FrameUniforms>() as u64,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let instances = instance_buffer(ctx, shared.instances)?;
+        let shadow = ShadowMapPass::new(ctx, &geometry, &uniforms, &instances)?;
+        let volume_bounds = volume_bounds(style, settings);
+        let grid = grid_for(settings, camera, volume_bounds, hair.radius, height);
+        let volume = VolumeResources::new(ctx, grid)?;
+        let sampler = shared.sampler;
+        let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, sampler)?;
+        let voxelize = VoxelizePass::new(ctx, &geometry, &uniforms, &volume)?;
+        let transmittance = TransmittancePass::new(ctx, &uniforms, &volume, sampler)?;
+        let raymarch = RaymarchPass::new(ctx, &uniforms, shared.targets, &instances, shared.pool, &volume, sampler)?;
+        let animate = if settings.animate { Some(AnimatePass::new(ctx, hair, &geometry, &uniforms)?) } else { None };
+        let base_thickness = hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
+        let scene = SceneInfo {
+            // The light's view: set to the whole crowd by the renderer.
+            center: hair.center,
+            radius: hair.radius,
+            hair_radius: hair.radius,
+            base_thickness: if base_thickness > 0.0 { base_thickness } else { 1.0 },
+            pool_capacity: 0,
+            pool_chunk_nodes: 0,
+            volume: volume.grid,
+            volume_color: mean_color(&hair.colors),
+            time: 0.0,
+        };
+        Ok(StyleSlot {
+            geometry,
+            uniforms,
+            instances,
+            shadow,
+            strands,
+            volume,
+            voxelize,
+            transmittance,
+            raymarch,
+            animate,
+            volume_bounds,
+            hair_center: hair.center,
+            hair_radius: hair.radius,
+            hints: style.hints.clone(),
+            width: style.width,
+            scene,
+        })
+    }
+
+    /// Install a new volume (built by the caller, so a failure left the old one in place)
+    /// and point every pass at it.
+    pub fn replace_volume(&mut self, ctx: &GpuContext, volume: VolumeResources, sampler: vk::Sampler) -> Result<()> {
+        self.voxelize.bind_volume(&volume)?;
+        self.transmittance.bind_volume(&volume, sampler)?;
+        self.strands.bind_volume(&volume, sampler)?;
+        self.raymarch.bind_volume(ctx, &volume, sampler)?;
+        self.scene.volume = volume.grid;
+        // The old volume drops here; the caller waited for the device.
+        self.volume = volume;
+        Ok(())
+    }
+
+    /// Install a new instance buffer and point every pass at it.
+    pub fn replace_instances(&mut self, instances: Buffer) -> Result<()> {
+        self.strands.bind_instances(&instances)?;
+        self.shadow.bind_instances(&instances)?;
+        self.raymarch.bind_instances(&instances)?;
+        self.instances = instances;
+        Ok(())
+    }
+
+    /// GPU memory of the style's volume and buffers (its geometry is `geometry.memory()`).
+    pub fn memory(&self) -> Vec<(&'static str, u64)> {
+        let mut out = self.volume.memory();
+        if let Some(a) = &self.animate {
+            out.extend(a.memory());
+        }
+        out.extend([("frame_uniforms", self.uniforms.size), ("instances", self.instances.size)]);
+        out
+    }
+}

@@ -1,0 +1,131 @@
+//! voxelize: clear, scatter (segments or vertices), build the sampled volumes.
+//!
+//! Reads: frame uniforms, hair positions / tangents / indices.
+//! Writes: counts, tangent sums, info (cleared first), density, tangent, occupancy; the host
+//! copy of the counts when one is kept.
+
+use super::VolumeResources;
+use crate::gpu::pipeline;
+use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
+use crate::render::geometry::HairGeometry;
+use crate::render::graph::{buffer, image, FrameRecorder, Stage, Use};
+use crate::settings::Voxelization;
+use crate::shader_interface::binding;
+use anyhow::Result;
+use ash::vk;
+
+pub struct VoxelizePass {
+    segments: Pipeline,
+    vertices: Pipeline,
+    build: Pipeline,
+    descriptors: DescriptorSet,
+}
+
+impl VoxelizePass {
+    pub fn new(ctx: &GpuContext, geometry: &HairGeometry, uniforms: &Buffer, volume: &VolumeResources) -> Result<VoxelizePass> {
+        let segments = Shader::load("volume/voxelize_segments.comp")?;
+        let vertices = Shader::load("volume/voxelize_vertices.comp")?;
+        let build = Shader::load("volume/volume_build.comp")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&segments, &vertices, &build])?;
+        descriptors.bind_buffer(binding::FRAME, uniforms)?;
+        descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
+        descriptors.bind_buffer(binding::HAIR_TANGENTS, &geometry.tangents)?;
+        descriptors.bind_buffer(binding::HAIR_INDICES, &geometry.indices)?;
+        let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
+        let pass = VoxelizePass {
+            segments: pipeline::compute(ctx, &segments, &layout)?,
+            vertices: pipeline::compute(ctx, &vertices, &layout)?,
+            build: pipeline::compute(ctx, &build, &layout)?,
+            descriptors,
+        };
+        pass.bind_volume(volume)?;
+        pass.descriptors.check_complete("voxelize")?;
+        Ok(pass)
+    }
+
+    pub fn bind_volume(&self, volume: &VolumeResources) -> Result<()> {
+        let s = &self.descriptors;
+        s.bind_storage_image(binding::VOXEL_COUNTS, &volume.counts)?;
+        s.bind_storage_image(binding::VOXEL_TANGENT_SUMS, &volume.tangent_sums)?;
+        s.bind_buffer(binding::VOLUME_INFO, &volume.info)?;
+        s.bind_storage_image(binding::DENSITY_OUT, &volume.density)?;
+        s.bind_storage_image(binding::TANGENT_OUT, &volume.tangent)?;
+        s.bind_storage_image(binding::OCCUPANCY_OUT, &volume.occupancy)
+    }
+
+    pub fn add(&self, frame: &mut FrameRecorder, geometry: &HairGeometry, uniforms: &Buffer, volume: &VolumeResources, mode: Voxelization) -> Result<()> {
+        let elements = match mode {
+            Voxelization::Segments => geometry.segments as u32,
+            Voxelization::Vertices => (geometry.positions.size / 16) as u32,
+        };
+        frame.begin_pass("voxelize")?;
+        // The clear is part of the pass: every frame starts from an empty volume.
+        frame.step(
+            &[
+                image(&volume.counts, Use::TransferDst),
+                image(&volume.occupancy, Use::TransferDst),
+                image(&volume.tangent_sums, Use::TransferDst),
+                buffer(&volume.info, Use::TransferDst),
+            ],
+            |ctx, cmd| {
+                let zero = vk::ClearColorValue { uint32: [0; 4] };
+                let range = crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR);
+                let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
+                // SAFETY: `cmd` is recording; the images and buffer are in TRANSFER_DST.
+                unsafe {
+                    ctx.device.cmd_clear_color_image(cmd, volume.counts.raw, dst, &zero, &[range]);
+                    ctx.device.cmd_clear_color_image(cmd, volume.occupancy.raw, dst, &zero, &[range]);
+                    ctx.device.cmd_clear_color_image(cmd, volume.tangent_sums.raw, dst, &zero, &[range]);
+                    ctx.device.cmd_fill_buffer(cmd, volume.info.raw, 0, 4, 0);
+                    ctx.device.cmd_update_buffer(cmd, volume.info.raw, 4, bytemuck::bytes_of(&elements));
+                }
+            },
+        )?;
+        let scatter = match mode {
+            Voxelization::Segments => &self.segments,
+            Voxelization::Vertices => &self.vertices,
+        };
+        frame.step(
+            &[
+                buffer(uniforms, Use::StorageRead(Stage::Compute)),
+                buffer(&geometry.positions, Use::StorageRead(Stage::Compute)),
+                buffer(&geometry.tangents, Use::StorageRead(Stage::Compute)),
+                buffer(&geometry.indices, Use::StorageRead(Stage::Compute)),
+                image(&volume.counts, Use::StorageWrite(Stage::Compute)),
+                image(&volume.tangent_sums, Use::StorageWrite(Stage::Compute)),
+                buffer(&volume.info, Use::StorageWrite(Stage::Compute)),
+            ],
+            |ctx, cmd| {
+                scatter.bind(ctx, cmd, &self.descriptors);
+                scatter.dispatch_linear(ctx, cmd, elements);
+            },
+        )?;
+        let dims = volume.grid.dims;
+        frame.step(
+            &[
+                image(&volume.counts, Use::StorageRead(Stage::Compute)),
+                image(&volume.tangent_sums, Use::StorageRead(Stage::Compute)),
+                buffer(&volume.info, Use::StorageRead(Stage::Compute)),
+                image(&volume.density, Use::StorageWrite(Stage::Compute)),
+                image(&volume.tangent, Use::StorageWrite(Stage::Compute)),
+                image(&volume.occupancy, Use::StorageWrite(Stage::Compute)),
+            ],
+            |ctx, cmd| {
+                self.build.bind(ctx, cmd, &self.descriptors);
+                self.build.dispatch(ctx, cmd, dims.to_array());
+            },
+        )?;
+        if let Some(readback) = &volume.counts_readback {
+            frame.step(&[image(&volume.counts, Use::TransferSrc), buffer(readback, Use::TransferDst)], |ctx, cmd| {
+                let region = vk::BufferImageCopy::default()
+                    .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
+                    .image_extent(volume.counts.extent);
+                // SAFETY: `cmd` is recording; the image is in TRANSFER_SRC and the buffer holds it.
+                unsafe {
+                    ctx.device.cmd_copy_image_to_buffer(cmd, volume.counts.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, readback.raw, &[region])
+                };
+            })?;
+        }
+        frame.end_pass()
+    }
+}

@@ -1,0 +1,271 @@
+//! Every number Rust and GLSL share, in one place: descriptor bindings, the frame block's
+//! layout, fixed-point scales, enum values and limits. `build.rs` includes this file and
+//! writes `glsl_header()` as the virtual include `"interface.glsl"` that every shader
+//! includes (hot reload serves the same text), so the two sides cannot drift. Workgroup
+//! sizes are not here: they are read back from each compute shader's SPIR-V.
+//!
+//! Depends on nothing but core, so that build.rs can compile it too.
+
+/// Descriptor bindings. Every pass has one set of its own, and each resource has one number
+/// wherever it is bound, so a shader include serves every pass that reads that resource.
+pub mod binding {
+    pub const FRAME: u32 = 0;
+    pub const HAIR_POSITIONS: u32 = 1;
+    pub const HAIR_TANGENTS: u32 = 2;
+    pub const HAIR_COLORS: u32 = 3;
+    pub const SHADOW_MAP: u32 = 4;
+    pub const PPLL_HEADS: u32 = 5;
+    pub const PPLL_COUNTER: u32 = 6;
+    /// `PPLL_MAX_CHUNKS` node chunks from here on.
+    pub const PPLL_CHUNK0: u32 = 7;
+    pub const HAIR_INDICES: u32 = 15;
+    pub const DENSITY: u32 = 16;
+    pub const TANGENT_VOLUME: u32 = 17;
+    pub const TRANSMITTANCE: u32 = 18;
+    pub const OCCUPANCY: u32 = 19;
+    pub const SCENE_DEPTH: u32 = 20;
+    pub const INSTANCES: u32 = 21;
+    pub const VOXEL_COUNTS: u32 = 22;
+    pub const VOXEL_TANGENT_SUMS: u32 = 23;
+    pub const VOLUME_INFO: u32 = 24;
+    pub const DENSITY_OUT: u32 = 25;
+    pub const TANGENT_OUT: u32 = 26;
+    pub const OCCUPANCY_OUT: u32 = 27;
+    pub const TRANSMITTANCE_OUT: u32 = 28;
+    pub const REST_POSITIONS: u32 = 29;
+    pub const STRAND_TABLE: u32 = 30;
+    pub const HAIR_COLOR_TARGET: u32 = 31;
+    pub const OUTPUT_IMAGE: u32 = 32;
+    pub const COUNTERS: u32 = 33;
+    pub const MESH_COLOR: u32 = 34;
+    pub const MESH_POSITIONS: u32 = 35;
+    pub const MESH_NORMALS: u32 = 36;
+    pub const MESH_ALBEDO: u32 = 37;
+
+    /// (GLSL name, value) of every binding, for the header.
+    pub const ALL: &[(&str, u32)] = &[
+        ("FRAME", FRAME),
+        ("HAIR_POSITIONS", HAIR_POSITIONS),
+        ("HAIR_TANGENTS", HAIR_TANGENTS),
+        ("HAIR_COLORS", HAIR_COLORS),
+        ("SHADOW_MAP", SHADOW_MAP),
+        ("PPLL_HEADS", PPLL_HEADS),
+        ("PPLL_COUNTER", PPLL_COUNTER),
+        ("PPLL_CHUNK0", PPLL_CHUNK0),
+        ("HAIR_INDICES", HAIR_INDICES),
+        ("DENSITY", DENSITY),
+        ("TANGENT_VOLUME", TANGENT_VOLUME),
+        ("TRANSMITTANCE", TRANSMITTANCE),
+        ("OCCUPANCY", OCCUPANCY),
+        ("SCENE_DEPTH", SCENE_DEPTH),
+        ("INSTANCES", INSTANCES),
+        ("VOXEL_COUNTS", VOXEL_COUNTS),
+        ("VOXEL_TANGENT_SUMS", VOXEL_TANGENT_SUMS),
+        ("VOLUME_INFO", VOLUME_INFO),
+        ("DENSITY_OUT", DENSITY_OUT),
+        ("TANGENT_OUT", TANGENT_OUT),
+        ("OCCUPANCY_OUT", OCCUPANCY_OUT),
+        ("TRANSMITTANCE_OUT", TRANSMITTANCE_OUT),
+        ("REST_POSITIONS", REST_POSITIONS),
+        ("STRAND_TABLE", STRAND_TABLE),
+        ("HAIR_COLOR_TARGET", HAIR_COLOR_TARGET),
+        ("OUTPUT_IMAGE", OUTPUT_IMAGE),
+        ("COUNTERS", COUNTERS),
+        ("MESH_COLOR", MESH_COLOR),
+        ("MESH_POSITIONS", MESH_POSITIONS),
+        ("MESH_NORMALS", MESH_NORMALS),
+        ("MESH_ALBEDO", MESH_ALBEDO),
+    ];
+}
+
+/// Storage buffers of linked-list nodes (each within `maxStorageBufferRange`).
+pub const PPLL_MAX_CHUNKS: u32 = 8;
+/// Words per linked-list node: next index, depth, packed colour.
+pub const PPLL_NODE_WORDS: u32 = 3;
+/// Largest k-buffer the resolve keeps (the `k_buffer` setting's upper bound).
+pub const MAX_K_BUFFER: u32 = 64;
+/// Voxel coordinates in fixed point: this many steps per voxel.
+pub const VOXEL_FIXED_ONE: u32 = 64;
+/// Voxels per side of an occupancy cell (empty-space skipping).
+pub const OCCUPANCY_CELL: u32 = 8;
+/// The voxelizer's quantization of a unit tangent component.
+pub const TANGENT_QUANTUM: u32 = 127;
+
+/// Slots of the linked list's counter buffer.
+pub mod ppll_counter {
+    pub const FRAGMENTS: u32 = 0;
+    pub const RAYMARCH_RAYS: u32 = 1;
+    pub const RAYMARCH_SAMPLES: u32 = 2;
+    pub const SLOTS: u32 = 4;
+}
+
+/// Slots of the host-visible frame counters: hair pixels (the composite), and the linked
+/// list's counters copied there by the resolve.
+pub mod frame_counter {
+    pub const HAIR_PIXELS: u32 = 0;
+    pub const FRAGMENTS: u32 = 1;
+    pub const RAYMARCH_RAYS: u32 = 2;
+    pub const RAYMARCH_SAMPLES: u32 = 3;
+    pub const SLOTS: u32 = 4;
+}
+
+/// `shadows` as the shaders see it.
+pub mod shadow_mode {
+    pub const NONE: u32 = 0;
+    pub const ADSM: u32 = 1;
+    pub const VOLUME: u32 = 2;
+}
+
+/// `shading` as the shaders see it (the reference's "Reflection Model").
+pub mod shading_mode {
+    pub const KAJIYA_KAY: u32 = 0;
+    /// White × shadow × AO.
+    pub const OCCLUSION: u32 = 1;
+    /// White × shadow.
+    pub const SHADOWS: u32 = 2;
+    /// White × AO.
+    pub const AO: u32 = 3;
+}
+
+/// Declares the frame block once: the Rust struct (`FrameBlock`, std430 = repr(C) here since
+/// every member is 16-byte aligned) and the GLSL block the header carries.
+macro_rules! frame_block {
+    ($( $(#[doc = $doc:literal])* $name:ident : $glsl:ident ),* $(,)?) => {
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        pub struct FrameBlock {
+            $( $(#[doc = $doc])* pub $name: frame_block!(@rust $glsl), )*
+        }
+
+        /// (GLSL type, member name) of the frame block, in order.
+        pub const FRAME_MEMBERS: &[(&str, &str)] = &[ $( (stringify!($glsl), stringify!($name)), )* ];
+    };
+    (@rust mat4) => { [f32; 16] };
+    (@rust vec4) => { [f32; 4] };
+    (@rust uvec4) => { [u32; 4] };
+}
+
+frame_block! {
+    view_proj: mat4,
+    /// World → light clip space (orthographic), depth 0..1.
+    light_view_proj: mat4,
+    /// xyz camera position.
+    eye: vec4,
+    /// xyz unit vector towards the light.
+    light_direction: vec4,
+    /// rgb specular intensity.
+    light_intensity: vec4,
+    /// rgb override colour (sRGB); w = 1 to use it instead of the file's.
+    hair_tint: vec4,
+    /// x specular exponent, y strand width (px), z hair alpha, w 1 / base thickness.
+    shading: vec4,
+    /// width, height, 1 / width, 1 / height.
+    viewport: vec4,
+    /// x map size, y occluders per unit of light depth, z kernel taps, w tap stride (texels).
+    shadow: vec4,
+    /// x antialiasing, y shadow mode, z k-buffer size, w pool capacity.
+    flags: uvec4,
+    /// x nodes per storage chunk, y hybrid switches by dither (1) or cross-fades (0).
+    pool: uvec4,
+    /// xyz min corner of the volume (world), w voxel size (world).
+    volume_origin: vec4,
+    /// xyz voxels, w occupancy cell size (voxels).
+    volume_size: uvec4,
+    /// x isosurface, y step (voxels), z max steps, w shadow strands per voxel of full density.
+    raymarch: vec4,
+    /// x radius (voxels), y clamp, z exponent, w enabled (1).
+    ao: vec4,
+    /// x skip empty space, y transmittance cache, z stop at the surface, w voxelize vertices (1) or segments (0).
+    volume_flags: uvec4,
+    /// rgb linear colour of the volume's surface.
+    volume_color: vec4,
+    /// x time (s), y sway amplitude (world), z enabled, w shading mode.
+    animation: vec4,
+    /// xyz VOXEL_FIXED_ONE / voxel size: world offset → fixed-point voxel units.
+    voxel_scale: vec4,
+}
+
+/// The GLSL text of `interface.glsl`: every constant above as a `#define`, and the frame
+/// block (a read-only storage buffer: see the comment in the text).
+pub fn glsl_header() -> String {
+    let mut out = String::from("// Generated from src/shader_interface.rs: do not edit.\n");
+    out.push_str("#ifndef VKHR_INTERFACE_GLSL\n#define VKHR_INTERFACE_GLSL\n");
+    for (name, value) in binding::ALL {
+        out.push_str(&format!("#define BINDING_{name} {value}\n"));
+    }
+    let defines: &[(&str, u32)] = &[
+        ("PPLL_MAX_CHUNKS", PPLL_MAX_CHUNKS),
+        ("PPLL_NODE_WORDS", PPLL_NODE_WORDS),
+        ("MAX_K_BUFFER", MAX_K_BUFFER),
+        ("VOXEL_FIXED_ONE", VOXEL_FIXED_ONE),
+        ("OCCUPANCY_CELL", OCCUPANCY_CELL),
+        ("TANGENT_QUANTUM", TANGENT_QUANTUM),
+        ("PPLL_COUNTER_FRAGMENTS", ppll_counter::FRAGMENTS),
+        ("PPLL_COUNTER_RAYMARCH_RAYS", ppll_counter::RAYMARCH_RAYS),
+        ("PPLL_COUNTER_RAYMARCH_SAMPLES", ppll_counter::RAYMARCH_SAMPLES),
+        ("PPLL_COUNTER_SLOTS", ppll_counter::SLOTS),
+        ("FRAME_COUNTER_HAIR_PIXELS", frame_counter::HAIR_PIXELS),
+        ("FRAME_COUNTER_FRAGMENTS", frame_counter::FRAGMENTS),
+        ("FRAME_COUNTER_RAYMARCH_RAYS", frame_counter::RAYMARCH_RAYS),
+        ("FRAME_COUNTER_RAYMARCH_SAMPLES", frame_counter::RAYMARCH_SAMPLES),
+        ("FRAME_COUNTER_SLOTS", frame_counter::SLOTS),
+        ("SHADOWS_NONE", shadow_mode::NONE),
+        ("SHADOWS_ADSM", shadow_mode::ADSM),
+        ("SHADOWS_VOLUME", shadow_mode::VOLUME),
+        ("SHADE_KAJIYA_KAY", shading_mode::KAJIYA_KAY),
+        ("SHADE_OCCLUSION", shading_mode::OCCLUSION),
+        ("SHADE_SHADOWS", shading_mode::SHADOWS),
+        ("SHADE_AO", shading_mode::AO),
+    ];
+    for (name, value) in defines {
+        out.push_str(&format!("#define {name} {value}\n"));
+    }
+    out.push_str(
+        "// A read-only storage buffer, not a uniform block: Mesa 22's lavapipe recompiles every\n\
+         // shader whose control flow reads a uniform block each time its set is bound (\"uniform\n\
+         // inlining\") and never frees the variants, which leaked about 1.4 MiB per frame.\n",
+    );
+    out.push_str("layout(set = 0, binding = BINDING_FRAME, std430) readonly buffer FrameBlock {\n");
+    for (ty, name) in FRAME_MEMBERS {
+        out.push_str(&format!("    {ty} {name};\n"));
+    }
+    out.push_str("} frame;\n#endif\n");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_frame_block_is_as_large_as_its_glsl() {
+        let glsl: usize = FRAME_MEMBERS.iter().map(|(ty, _)| if *ty == "mat4" { 64 } else { 16 }).sum();
+        assert_eq!(std::mem::size_of::<FrameBlock>(), glsl);
+    }
+
+    #[test]
+    fn bindings_are_unique() {
+        let mut values: Vec<u32> = binding::ALL.iter().map(|(_, v)| *v).collect();
+        values.sort();
+        let n = values.len();
+        values.dedup();
+        assert_eq!(values.len(), n, "two resources share a binding number");
+        let chunks_end = binding::PPLL_CHUNK0 + PPLL_MAX_CHUNKS;
+        let inside = |v: u32| v > binding::PPLL_CHUNK0 && v < chunks_end;
+        assert!(binding::ALL.iter().all(|(_, v)| !inside(*v)), "a binding inside the node chunks' range");
+        assert!(values.iter().all(|v| *v < 64), "bindings past the 64 the descriptor sets track");
+    }
+
+    #[test]
+    fn the_header_defines_every_number() {
+        let header = glsl_header();
+        for (name, value) in binding::ALL {
+            assert!(header.contains(&format!("#define BINDING_{name} {value}\n")), "{name}");
+        }
+        assert!(header.contains(&format!("#define VOXEL_FIXED_ONE {VOXEL_FIXED_ONE}\n")));
+        assert!(header.contains(&format!("#define MAX_K_BUFFER {MAX_K_BUFFER}\n")));
+        for (ty, name) in FRAME_MEMBERS {
+            assert!(header.contains(&format!("    {ty} {name};\n")), "{name}");
+        }
+    }
+}
