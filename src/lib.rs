@@ -3,6 +3,8 @@
 //! Data flows one way: file → [`hair::HairStyle`] → [`hair::PreparedHair`] → GPU buffers →
 //! passes ([`render`]) → image.
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 pub mod app;
 pub mod bench;
 pub mod cli;

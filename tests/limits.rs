@@ -24,8 +24,18 @@ fn assert_refused(args: &[&str], names: &[&str]) {
 }
 
 #[test]
+fn a_view_beyond_the_device_memory_is_refused_before_rendering() {
+    // Before: exit 1 after 57 s at 3.7 GB resident.
+    assert_refused(&["builtin:curly", "--headless", "--width", "8192", "--height", "8192"], &["--width 8192 --height 8192"]);
+}
+
+#[test]
 fn a_view_whose_linked_list_cannot_fit_is_refused_before_rendering() {
-    assert_refused(&["builtin:curly", "--headless", "--width", "8192", "--height", "8192"], &["--width 8192 --height 8192", "fragments"]);
+    // Before: exit 1 after 33 s at 1.7 GB (102M fragments against lavapipe's 89.5M).
+    assert_refused(
+        &["builtin:curly", "--headless", "--width", "256", "--height", "256", "--set", "strand_width=64"],
+        &["--width 256 --height 256", "strand_width", "fragments"],
+    );
 }
 
 #[test]

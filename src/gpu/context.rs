@@ -357,6 +357,12 @@ impl GpuContext {
         self.end_and_wait(&cmd)
     }
 
+    /// A command buffer and fence to record and submit with again and again (a renderer's
+    /// frames): no per-frame object creation.
+    pub fn submitter(&self) -> Result<Submitter> {
+        Ok(Submitter { cmd: CommandBuffer::allocate(&self.command_pool)?, fence: self.fence()?, recording: false })
+    }
+
     /// A command buffer from the context's pool, begun for one submission.
     pub fn begin_commands(&self) -> Result<CommandBuffer> {
         let cmd = CommandBuffer::allocate(&self.command_pool)?;
@@ -438,6 +444,59 @@ impl GpuContext {
         // SAFETY: the queue lock keeps submissions out while waiting.
         unsafe { self.device.device_wait_idle()? };
         Ok(())
+    }
+}
+
+/// One reusable command buffer and its fence: `begin`, record, `end_and_wait`, repeat.
+pub struct Submitter {
+    cmd: CommandBuffer,
+    fence: Owned<vk::Fence>,
+    recording: bool,
+}
+
+impl Submitter {
+    /// The command buffer, reset and begun if it is not recording already.
+    pub fn begin(&mut self, ctx: &GpuContext) -> Result<vk::CommandBuffer> {
+        if !self.recording {
+            let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            // SAFETY: the last submission of this buffer was waited on (`end_and_wait`), so it
+            // is not pending; the pool allows resetting single buffers.
+            unsafe {
+                ctx.device.reset_command_buffer(self.cmd.raw(), vk::CommandBufferResetFlags::empty())?;
+                ctx.device.begin_command_buffer(self.cmd.raw(), &begin)?;
+            }
+            self.recording = true;
+        }
+        Ok(self.cmd.raw())
+    }
+
+    pub fn is_recording(&self) -> bool {
+        self.recording
+    }
+
+    /// Submit what was recorded since `begin` and wait for it.
+    pub fn end_and_wait(&mut self, ctx: &GpuContext) -> Result<()> {
+        if !self.recording {
+            return Ok(());
+        }
+        self.recording = false;
+        let cmd = self.cmd.raw();
+        let fence = self.fence.raw();
+        // SAFETY: `cmd` is recording; the fence is unsignalled (reset after each wait).
+        unsafe { ctx.device.end_command_buffer(cmd)? };
+        let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        ctx.submit(&[vk::SubmitInfo2::default().command_buffer_infos(&cmds)], fence).context("GPU submission failed")?;
+        // SAFETY: the fence was just submitted; reset once signalled for the next submission.
+        unsafe {
+            ctx.device.wait_for_fences(&[fence], true, u64::MAX).context("waiting for the GPU failed")?;
+            ctx.device.reset_fences(&[fence])?;
+        }
+        Ok(())
+    }
+
+    /// Drop what was recorded (a frame abandoned by an error).
+    pub fn abandon(&mut self) {
+        self.recording = false;
     }
 }
 

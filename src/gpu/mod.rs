@@ -13,7 +13,7 @@ pub mod shader_compiler;
 pub mod shaders;
 pub mod swapchain;
 
-pub use context::{ContextOptions, GpuContext, ValidationCounts};
+pub use context::{ContextOptions, GpuContext, Submitter, ValidationCounts};
 pub use descriptors::DescriptorSet;
 pub use device::{CommandBuffer, Owned};
 pub use memory::{Buffer, Image};

@@ -41,7 +41,7 @@ impl Renderer {
         let plan = FramePlan::new(settings, &instances, self.meshes.is_some(), readback);
         let mesh_instances = (&self.mesh_instances, self.offsets.len() as u32);
 
-        let mut frame = FrameRecorder::new(&ctx, &mut self.profiler, &mut self.states, submission);
+        let mut frame = FrameRecorder::new(&ctx, &mut self.submitter, &mut self.profiler, &mut self.states, submission);
         if plan.animate {
             frame.begin_pass("animate")?;
             for slot in &self.slots {

@@ -7,7 +7,7 @@
 //! one command buffer; with per-pass submission the per-pass times are right everywhere.
 
 use crate::gpu::memory::ResourceId;
-use crate::gpu::{Buffer, CommandBuffer, GpuContext, Image, Profiler};
+use crate::gpu::{Buffer, GpuContext, Image, Profiler, Submitter};
 use anyhow::Result;
 use ash::vk;
 use std::collections::HashMap;
@@ -235,7 +235,7 @@ pub struct FrameRecorder<'a> {
     committed: ResourceStates,
     finished: bool,
     submission: Submission,
-    cmd: Option<CommandBuffer>,
+    submitter: &'a mut Submitter,
     /// Passes opened with `begin_pass` and not yet ended: inside one, `pass` is a step.
     open: u32,
 }
@@ -243,6 +243,7 @@ pub struct FrameRecorder<'a> {
 impl<'a> FrameRecorder<'a> {
     pub fn new(
         ctx: &'a GpuContext,
+        submitter: &'a mut Submitter,
         profiler: &'a mut Profiler,
         states: &'a mut ResourceStates,
         submission: Submission,
@@ -250,20 +251,16 @@ impl<'a> FrameRecorder<'a> {
         profiler.begin_frame(ctx);
         states.prune();
         let committed = states.clone();
-        FrameRecorder { ctx, profiler, states, committed, finished: false, submission, cmd: None, open: 0 }
+        FrameRecorder { ctx, profiler, states, committed, finished: false, submission, submitter, open: 0 }
     }
 
     fn command_buffer(&mut self) -> Result<vk::CommandBuffer> {
-        if self.cmd.is_none() {
-            self.cmd = Some(self.ctx.begin_commands()?);
-        }
-        Ok(self.cmd.as_ref().map(|c| c.raw()).expect("just made"))
+        self.submitter.begin(self.ctx)
     }
 
     fn submit(&mut self) -> Result<()> {
-        if let Some(cmd) = self.cmd.take() {
-            // Waited on, so the buffer is free to drop right after.
-            self.ctx.end_and_wait(&cmd)?;
+        if self.submitter.is_recording() {
+            self.submitter.end_and_wait(self.ctx)?;
             self.committed = self.states.clone();
         }
         Ok(())
@@ -348,6 +345,7 @@ impl Drop for FrameRecorder<'_> {
     fn drop(&mut self) {
         if !self.finished {
             // Commands recorded since the last submission never ran.
+            self.submitter.abandon();
             *self.states = std::mem::take(&mut self.committed);
         }
     }

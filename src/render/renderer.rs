@@ -17,7 +17,7 @@ use super::shadow_map::ShadowMap;
 use super::style::{self, Shared, StyleSlot};
 use super::targets::Targets;
 use super::volume::{self, VolumeGrid};
-use crate::gpu::{Buffer, GpuContext, Owned, Profiler};
+use crate::gpu::{Buffer, GpuContext, Owned, Profiler, Submitter};
 use crate::settings::{RenderSettings, RendererKind};
 use anyhow::Result;
 use ash::vk;
@@ -44,6 +44,8 @@ pub struct Renderer {
     pub(super) scene_radius: f32,
     pub(super) frame_index: u64,
     pub(super) profiler: Profiler,
+    /// The frames' command buffer and fence, reused every submission.
+    pub(super) submitter: Submitter,
     pub(super) states: ResourceStates,
     /// Last: every resource above goes before the context's handle.
     pub(super) ctx: Arc<GpuContext>,
@@ -135,6 +137,7 @@ impl Renderer {
             Some(MeshPass::new(&ctx, mesh_list, &slots[0].uniforms, &mesh_instances, &shadow_map)?)
         };
         let profiler = Profiler::new(&ctx, 24)?;
+        let submitter = ctx.submitter()?;
         let mut renderer = Renderer {
             width,
             height,
@@ -152,6 +155,7 @@ impl Renderer {
             scene_radius,
             frame_index: 0,
             profiler,
+            submitter,
             states: ResourceStates::default(),
             ctx,
         };
