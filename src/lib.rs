@@ -9,6 +9,7 @@ pub mod cli;
 pub mod gpu;
 pub mod hair;
 pub mod image_io;
+pub mod input;
 pub mod mesh;
 pub mod render;
 pub mod scene;

@@ -210,6 +210,6 @@ fn the_scene_picker_lists_the_shipped_scenes_and_returns_the_one_picked() {
     assert_eq!(picked.len(), 1, "{picked:?}");
     assert!(picked[0].ends_with("pair.ron"), "{picked:?}");
     // What it returns loads as the command line would load it.
-    let loaded = vkhr::app::load_input(&picked[0]).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = vkhr::input::load_input(&picked[0]).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(loaded.styles.len(), 2);
 }

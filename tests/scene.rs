@@ -140,25 +140,25 @@ fn bad_scenes_get_one_line_errors() {
 #[test]
 fn load_input_takes_scenes_hair_files_and_reports_bad_ones() {
     let ron = scenes_dir().join("curly.ron");
-    let loaded = vkhr::app::load_input(ron.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = vkhr::input::load_input(ron.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
     assert!(loaded.strands() > 0);
     assert!(loaded.scene.is_some(), "a .ron input brings scene settings");
 
     let (style, _) = vkhr::hair::load("builtin:curly").unwrap();
     let hair = scratch("dropped.hair");
     vkhr::hair::yuksel::write_file(&style, &hair).unwrap();
-    let loaded = vkhr::app::load_input(hair.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = vkhr::input::load_input(hair.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(loaded.strands(), style.strands());
     assert_eq!(loaded.styles.len(), 1);
     assert!(loaded.scene.is_none());
 
     let bad = scratch("garbage.hair");
     std::fs::write(&bad, b"not a hair file at all").unwrap();
-    let error = vkhr::app::load_input(bad.to_str().unwrap()).unwrap_err().to_string();
+    let error = vkhr::input::load_input(bad.to_str().unwrap()).unwrap_err().to_string();
     assert!(error.contains("garbage.hair"), "{error}");
     assert_eq!(error.lines().count(), 1, "{error}");
 
     let missing = scratch("missing.tfx");
-    let error = vkhr::app::load_input(missing.to_str().unwrap()).unwrap_err().to_string();
+    let error = vkhr::input::load_input(missing.to_str().unwrap()).unwrap_err().to_string();
     assert!(error.contains("missing.tfx") && error.lines().count() == 1, "{error}");
 }

@@ -320,13 +320,13 @@ impl Viewer {
     /// command-line INPUT and render it instead. A scene brings its settings (then the command
     /// line's `--renderer`/`--set`) and camera.
     fn load(&mut self, input: String) {
-        let loaded = match crate::app::load_input(&input) {
+        let loaded = match crate::input::load_input(&input) {
             Ok(loaded) => loaded,
             Err(e) => return self.show_message(e.to_string()),
         };
         let (mut settings, mut distance) = (self.settings.clone(), self.cli.camera_distance);
         if let Some(extras) = &loaded.scene {
-            settings = match crate::app::settings_over(extras.settings.clone(), &self.cli) {
+            settings = match crate::input::settings_over(extras.settings.clone(), &self.cli) {
                 Ok(s) => s,
                 Err(e) => return self.show_message(format!("{input}: {e:#}")),
             };

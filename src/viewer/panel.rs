@@ -53,7 +53,7 @@ impl PanelStats {
 pub fn scene_choices(current: &str) -> Vec<String> {
     let mut choices: Vec<String> = crate::hair::procedural::NAMES.iter().map(|n| format!("builtin:{n}")).collect();
     let mut dirs = vec![std::path::PathBuf::from("assets/scenes"), std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes"))];
-    if crate::app::is_scene(current) {
+    if crate::input::is_scene(current) {
         if let Some(parent) = std::path::Path::new(current).parent() {
             dirs.push(parent.to_path_buf());
         }
