@@ -8,7 +8,7 @@ use crate::hair::{self, LoadError};
 use crate::input::{is_scene, load_input, settings_over};
 use crate::render::camera::Camera;
 use crate::render::{Renderer, Submission};
-use crate::settings::{RenderSettings, SettingError};
+use crate::settings::{RenderSettings, SettingError, SettingsDraft};
 use crate::stats::{self, LoadStats, Stats};
 use anyhow::{Context as _, Result};
 use std::sync::Arc;
@@ -40,14 +40,22 @@ pub fn run(cli: &Cli) -> Result<()> {
         cli.camera_distance = cli.camera_distance.or(extras.camera_distance);
         (extras.settings, Some(loaded), cli)
     } else {
-        (RenderSettings::default(), None, cli.clone())
+        (SettingsDraft::default(), None, cli.clone())
     };
     let cli = &cli;
-    let settings = settings_over(scene_settings, cli)?;
-    if let Some(d) = cli.camera_distance {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(UsageError(format!("--camera-distance must be a positive number of radii, got {d}")).into());
+    let settings = settings_over(scene_settings, cli).map_err(|e| {
+        // A scene's settings were checked field by field when it loaded; what fails now is the
+        // whole, or a --set: name the scene, and the command line if it had a part.
+        let error = anyhow::Error::from(e);
+        match (is_scene(&cli.input), cli.set.is_empty() && cli.renderer.is_none()) {
+            (true, true) => error.context(cli.input.clone()),
+            (true, false) => error.context(format!("{} with --renderer/--set", cli.input)),
+            (false, _) => error,
         }
+    })?;
+    if let Some(d) = cli.camera_distance {
+        // clap checks the flag and `scene::parse` the scene's; this covers a `Cli` built in code.
+        crate::settings::check_camera_distance(d).map_err(|problem| UsageError(format!("--camera-distance: {problem}")))?;
     }
 
     let loaded = match scene_hair {

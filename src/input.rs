@@ -6,24 +6,25 @@ use crate::hair::{self, HairStyle, LoadError, LoadReport};
 use crate::mesh::Mesh;
 use crate::render::{PreparedStyle, SceneContent};
 use crate::scene::SceneStyle;
-use crate::settings::RenderSettings;
-use anyhow::Result;
+use crate::settings::{RenderSettings, SettingError, SettingsDraft};
 
 /// The settings the command line asks for: defaults, then `--renderer`, then each `--set`.
-pub fn settings_from(cli: &Cli) -> Result<RenderSettings> {
-    settings_over(RenderSettings::default(), cli)
+pub fn settings_from(cli: &Cli) -> Result<RenderSettings, SettingError> {
+    settings_over(SettingsDraft::default(), cli)
 }
 
-/// `base` (e.g. a scene's settings), then `--renderer`, then each `--set`.
-pub fn settings_over(base: RenderSettings, cli: &Cli) -> Result<RenderSettings> {
-    let mut settings = base;
+/// `base` (e.g. a scene's settings), then `--renderer`, then each `--set`. Each value is
+/// checked against its own bounds as it is set; the rules between settings (`lod_near <
+/// lod_far`) once on the result, so the order of the `--set`s does not matter.
+pub fn settings_over(base: SettingsDraft, cli: &Cli) -> Result<RenderSettings, SettingError> {
+    let mut draft = base;
     if let Some(kind) = cli.renderer {
-        settings.renderer = kind;
+        draft.renderer = kind;
     }
     for assignment in &cli.set {
-        settings.apply(assignment)?;
+        draft.apply(assignment)?;
     }
-    Ok(settings)
+    draft.validate()
 }
 
 /// What one INPUT brings: hair styles (one for a hair file), meshes, and for a `.ron` scene
@@ -62,10 +63,10 @@ impl LoadedInput {
     }
 }
 
-/// A scene's settings and camera distance (in radii).
+/// A scene's settings (each within its bounds) and camera distance (in radii).
 #[derive(Clone, Debug)]
 pub struct SceneExtras {
-    pub settings: RenderSettings,
+    pub settings: SettingsDraft,
     pub camera_distance: Option<f32>,
 }
 
@@ -77,7 +78,7 @@ pub fn is_scene(input: &str) -> bool {
 /// Load an INPUT as the command line does (and the viewer, for a dropped file): a `.ron`
 /// scene through `scene::load`, anything else (`.hair`, `.tfx`, `.tfxproj`, `builtin:`)
 /// through `hair::load`. The error is one line, `path: problem`.
-pub fn load_input(input: &str) -> std::result::Result<LoadedInput, LoadError> {
+pub fn load_input(input: &str) -> Result<LoadedInput, LoadError> {
     if is_scene(input) {
         let scene = crate::scene::load(std::path::Path::new(input))?;
         let extras = SceneExtras { settings: scene.settings, camera_distance: scene.camera_distance };

@@ -22,7 +22,7 @@
 
 use crate::hair::{self, HairStyle, LoadError, LoadReport};
 use crate::mesh::Mesh;
-use crate::settings::RenderSettings;
+use crate::settings::SettingsDraft;
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -91,8 +91,10 @@ pub struct SceneFile {
     pub camera: CameraDesc,
     #[serde(default)]
     pub lights: Vec<Light>,
+    /// Checked field by field when the scene loads; the rules between settings are checked
+    /// once the command line's `--renderer`/`--set` are applied too.
     #[serde(default)]
-    pub settings: RenderSettings,
+    pub settings: SettingsDraft,
     /// Opaque `.obj` meshes.
     #[serde(default)]
     pub meshes: Vec<MeshEntry>,
@@ -130,7 +132,8 @@ pub struct Scene {
     pub styles: Vec<SceneStyle>,
     pub meshes: Vec<Mesh>,
     pub report: LoadReport,
-    pub settings: RenderSettings,
+    /// Each field within its bounds (the rules between settings come later, with the command line).
+    pub settings: SettingsDraft,
     pub camera_distance: Option<f32>,
 }
 
@@ -178,17 +181,11 @@ pub fn parse(path: &Path, text: &str) -> Result<SceneFile, LoadError> {
             }
         }
     }
-    check_settings(path, &file.settings)?;
-    Ok(file)
-}
-
-/// The settings' own range checks, through the one place that knows them (`set`).
-fn check_settings(path: &Path, settings: &RenderSettings) -> Result<(), LoadError> {
-    let mut checked = RenderSettings::default();
-    for name in RenderSettings::names() {
-        checked.set(name, &settings.get(name).unwrap_or_default()).map_err(|e| LoadError::new(path, e.to_string()))?;
+    if let Some(d) = file.camera.distance {
+        crate::settings::check_camera_distance(d).map_err(|problem| LoadError::new(path, format!("camera.distance: {problem}")))?;
     }
-    Ok(())
+    file.settings.check_fields().map_err(|e| LoadError::new(path, e.to_string()))?;
+    Ok(file)
 }
 
 /// Load a scene file and everything it references.
@@ -226,31 +223,38 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
         mesh.albedo = Vec3::from(srgb).map(crate::render::uniforms::srgb_to_linear);
         meshes.push(mesh);
     }
+    // The camera and the lights set settings too: each checked under the name the scene gives it.
+    let check = |settings: &SettingsDraft, key: &str, what: &str| {
+        settings.check_field(key).map_err(|e| LoadError::new(path, format!("{what}: {}", e.problem)))
+    };
     if let Some(y) = file.camera.yaw {
         settings.camera_yaw = y;
+        check(&settings, "camera_yaw", "camera.yaw")?;
     }
     if let Some(p) = file.camera.pitch {
         settings.camera_pitch = p;
+        check(&settings, "camera_pitch", "camera.pitch")?;
     }
     if let Some(f) = file.camera.fov {
         settings.fov = f;
+        check(&settings, "fov", "camera.fov")?;
     }
     if let Some(light) = file.lights.first() {
-        let (direction, intensity) = match light {
-            Light::Directional { direction, intensity } => (*direction, *intensity),
+        let (direction, intensity, what) = match light {
+            Light::Directional { direction, intensity } => (*direction, *intensity, "direction"),
             Light::Point { position, intensity } => {
                 let centre = bounds_centre(styles.iter().flat_map(|s| &s.style.points));
-                ((Vec3::from(*position) - centre).to_array(), *intensity)
+                ((Vec3::from(*position) - centre).to_array(), *intensity, "position")
             }
         };
         settings.light_direction = direction;
+        check(&settings, "light_direction", &format!("lights[0].{what}"))?;
         settings.light_intensity = intensity;
+        check(&settings, "light_intensity", "lights[0].intensity")?;
         if file.lights.len() > 1 {
             report.notes.push(format!("{} lights: only the first is shaded", file.lights.len()));
         }
     }
-    // The scene's camera and lights set settings too.
-    check_settings(path, &settings)?;
     Ok(Scene { styles, meshes, report, settings, camera_distance: file.camera.distance })
 }
 

@@ -41,9 +41,14 @@ fn help_lists_every_flag_and_setting_with_defaults() {
     ] {
         assert!(text.contains(flag), "--help lacks {flag}");
     }
-    for (name, _, default, _) in vkhr::settings::RenderSettings::table() {
+    for info in vkhr::settings::RenderSettings::table() {
+        let (name, default) = (info.name, &info.default);
         let line = text.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_else(|| panic!("--help lacks {name}"));
         assert!(line.contains(&format!("default {default}")), "{line:?} does not show the default {default}");
+        // The range is in the help too.
+        if let Some(b) = info.bounds {
+            assert!(line.contains(&b.short()), "{line:?} does not show the range {}", b.short());
+        }
     }
     assert!(text.contains("builtin:straight"));
 }
@@ -117,5 +122,53 @@ fn readme_documents_every_flag_and_setting() {
     }
     for name in vkhr::settings::RenderSettings::names() {
         assert!(readme.contains(&format!("| `{name}` |")), "README's settings table lacks {name}");
+    }
+}
+
+/// Exit code 2 and exactly one line on stderr, `vkhr: error: ...`, naming each of `what`.
+fn assert_one_line_usage_error(args: &[&str], what: &[&str]) {
+    let o = vkhr(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?} printed {err:?}");
+    assert!(err.starts_with("vkhr: error: "), "{err:?}");
+    for w in what {
+        assert!(err.contains(w), "{args:?}: {err:?} does not name {w:?}");
+    }
+    assert!(o.stdout.is_empty(), "{args:?} printed on stdout");
+}
+
+#[test]
+fn each_setting_error_names_that_setting_and_its_range() {
+    for (assignment, message) in [
+        ("ao_exponent=300", "setting ao_exponent: must lie between 0 and 256, got 300"),
+        ("animation_amplitude=2", "setting animation_amplitude: must lie between 0 and 1, got 2"),
+        ("isosurface=1e6", "setting isosurface: must be greater than 0 and at most 1000, got 1000000"),
+        ("ao_clamp=2", "setting ao_clamp: must lie between 0 and 1, got 2"),
+        ("volume_shadow_density=-1", "setting volume_shadow_density: must lie between 0 and 1000, got -1"),
+    ] {
+        assert_one_line_usage_error(&["--headless", "--set", assignment], &[message]);
+    }
+}
+
+/// `--export` stops before any rendering: a cheap way to see that the settings were accepted.
+fn exports(args: &[&str]) -> Output {
+    let out = scratch("settings-order.hair");
+    let mut all = vec!["builtin:curly", "--export", out.to_str().unwrap()];
+    all.extend_from_slice(args);
+    vkhr(&all)
+}
+
+#[test]
+fn the_order_of_set_does_not_matter() {
+    for args in [["--set", "lod_near=10", "--set", "lod_far=20"], ["--set", "lod_far=20", "--set", "lod_near=10"]] {
+        let o = exports(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    // The rule between the two still holds on the result, whichever came first.
+    for args in [["--set", "lod_near=10", "--set", "lod_far=5"], ["--set", "lod_far=5", "--set", "lod_near=10"]] {
+        let o = exports(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert_eq!(stderr(&o).trim(), "vkhr: error: setting lod_near: must be less than lod_far (5), got 10");
     }
 }

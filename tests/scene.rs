@@ -135,6 +135,50 @@ fn bad_scenes_get_one_line_errors() {
     assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: -1.0)])", "scale");
 }
 
+#[test]
+fn the_scene_camera_and_lights_are_named_as_the_scene_names_them() {
+    let curly = "(path: \"builtin:curly\")";
+    let path = scratch("camera-distance.ron");
+    std::fs::write(&path, format!("(hair: [{curly}], camera: (distance: Some(0.0)))")).unwrap();
+    let o = vkhr(&["--headless", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(!err.contains("--camera-distance"), "{err}");
+    assert_bad_scene(&format!("(hair: [{curly}], camera: (distance: Some(0.0)))"), "camera.distance: must lie between 0.001 and 100000 radii, got 0");
+    assert_bad_scene(&format!("(hair: [{curly}], camera: (fov: Some(0.0)))"), "camera.fov: must lie between 1 and 179, got 0");
+    assert_bad_scene(&format!("(hair: [{curly}], camera: (pitch: Some(90.0)))"), "camera.pitch: must lie between -89 and 89, got 90");
+    assert_bad_scene(
+        &format!("(hair: [{curly}], lights: [Directional(direction: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0))])"),
+        "lights[0].direction: must not be the zero vector",
+    );
+    assert_bad_scene(&format!("(hair: [{curly}], settings: (ao_exponent: 300.0))"), "setting ao_exponent: must lie between 0 and 256, got 300");
+}
+
+/// A scene's settings and the command line are checked as a whole once: a scene whose
+/// `lod_near` only fits with the command line's `lod_far` loads.
+#[test]
+fn scene_settings_and_the_command_line_are_checked_together() {
+    use clap::Parser;
+    let path = scratch("near-lod.ron");
+    std::fs::write(&path, "(hair: [(path: \"builtin:curly\")], settings: (lod_near: 10.0))").unwrap();
+    let loaded = vkhr::input::load_input(path.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    let draft = loaded.scene.unwrap().settings;
+    assert_eq!(draft.lod_near, 10.0);
+    let cli = |args: &[&str]| vkhr::cli::Cli::try_parse_from(std::iter::once("vkhr").chain(args.iter().copied())).unwrap();
+    let settings = vkhr::input::settings_over(draft.clone(), &cli(&["--set", "lod_far=20"])).unwrap();
+    assert_eq!((settings.lod_near, settings.lod_far), (10.0, 20.0));
+    let e = vkhr::input::settings_over(draft, &cli(&[])).unwrap_err();
+    assert_eq!(e.to_string(), "setting lod_near: must be less than lod_far (8), got 10");
+    // The program names the scene when the scene alone is at fault.
+    let out = scratch("near-lod.hair");
+    let o = vkhr(&[path.to_str().unwrap(), "--export", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("near-lod.ron: setting lod_near: must be less than lod_far (8), got 10"), "{err}");
+    let o = vkhr(&[path.to_str().unwrap(), "--set", "lod_far=20", "--export", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// The loader the command line and the viewer's drag and drop share: a scene and a plain
 /// hair file both load through it, a bad file gives a one-line error naming it.
 #[test]

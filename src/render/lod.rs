@@ -85,14 +85,14 @@ mod tests {
     #[test]
     fn hybrid_defaults_are_pure_raster_near_and_pure_volume_far() {
         let mut s = RenderSettings::default();
-        s.renderer = RendererKind::Hybrid;
+        s.edit(|d| d.renderer = RendererKind::Hybrid).unwrap();
         let fov = 45f32.to_radians();
         assert_eq!(level(&s, Vec3::new(0.0, 0.0, 2.0), Vec3::ZERO, 1.0, fov), 0.0);
         assert_eq!(level(&s, Vec3::new(0.0, 0.0, 8.0), Vec3::ZERO, 1.0, fov), 1.0);
         let mid = level(&s, Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0, fov);
         assert!(mid > 0.0 && mid < 1.0);
         // Coverage mode: the same size on screen gives the same level whatever the units.
-        s.lod_mode = LodMode::Coverage;
+        s.edit(|d| d.lod_mode = LodMode::Coverage).unwrap();
         let a = level(&s, Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0, fov);
         let b = level(&s, Vec3::new(0.0, 0.0, 500.0), Vec3::ZERO, 100.0, fov);
         assert!((a - b).abs() < 1e-6);
@@ -104,7 +104,7 @@ mod tests {
     #[test]
     fn lists_put_each_instance_where_its_level_says() {
         let mut s = RenderSettings::default();
-        s.renderer = RendererKind::Hybrid;
+        s.edit(|d| d.renderer = RendererKind::Hybrid).unwrap();
         let offsets = [Vec3::ZERO, Vec3::new(0.0, 0.0, -5.0), Vec3::new(0.0, 0.0, -100.0)];
         let l = instance_lists(&s, Vec3::new(0.0, 0.0, 1.5), Vec3::ZERO, 1.0, 0.8, &offsets);
         assert_eq!(l.levels[0], 0.0);

@@ -643,7 +643,7 @@ impl Renderer {
             let settings_here = match slot.width {
                 Some(w) => {
                     style_settings = settings.clone();
-                    style_settings.strand_width = w;
+                    style_settings.edit(|d| d.strand_width = w)?;
                     &style_settings
                 }
                 None => settings,

@@ -251,7 +251,11 @@ impl Viewer {
             }
             KeyCode::KeyS => live.screenshot = true,
             KeyCode::KeyT => {
-                std::mem::swap(&mut self.settings.renderer, &mut self.previous);
+                let (now, next) = (self.settings.renderer, self.previous);
+                match self.settings.edit(|d| d.renderer = next) {
+                    Ok(()) => self.previous = now,
+                    Err(e) => log::warn!("renderer: {e}"),
+                }
                 log::info!("renderer: {}", self.settings.renderer.show_setting());
             }
             KeyCode::KeyL => {
@@ -455,7 +459,12 @@ impl Viewer {
         }
         if live.rotate_light {
             let turn = glam::Quat::from_rotation_y(LIGHT_DEGREES_PER_FRAME.to_radians());
-            self.settings.light_direction = (turn * glam::Vec3::from(self.settings.light_direction)).to_array();
+            let direction = (turn * glam::Vec3::from(self.settings.light_direction)).to_array();
+            // A turn keeps the length, so the direction stays within its bounds.
+            if let Err(e) = self.settings.edit(|d| d.light_direction = direction) {
+                log::warn!("light rotation: {e}");
+                live.rotate_light = false;
+            }
         }
         let camera = live.orbit.camera(&self.settings, aspect);
         let screenshot = std::mem::take(&mut live.screenshot);
@@ -564,8 +573,11 @@ impl ApplicationHandler for Viewer {
                     let (dx, dy) = ((position.x - x) as f32, (position.y - y) as f32);
                     if live.left {
                         live.orbit.rotate(dx, dy);
-                        self.settings.camera_yaw = live.orbit.yaw;
-                        self.settings.camera_pitch = live.orbit.pitch;
+                        let (yaw, pitch) = (live.orbit.yaw, live.orbit.pitch);
+                        // The orbit keeps yaw in [0, 360) and pitch within ±89: always valid.
+                        if let Err(e) = self.settings.edit(|d| (d.camera_yaw, d.camera_pitch) = (yaw, pitch)) {
+                            log::warn!("orbit: {e}");
+                        }
                     } else if live.middle {
                         live.orbit.pan_by(dx, dy, fov, live.renderer.height);
                     }

@@ -67,9 +67,10 @@ impl Orbit {
 
     fn camera_raw(&self, fov_y_degrees: f32, aspect: f32) -> Camera {
         let mut s = RenderSettings::default();
-        s.fov = fov_y_degrees;
-        s.camera_yaw = self.yaw;
-        s.camera_pitch = self.pitch;
+        // Brought into the settings' bounds first (the orbit keeps them there anyway).
+        let (yaw, pitch) = (self.yaw.rem_euclid(360.0), self.pitch.clamp(-MAX_PITCH, MAX_PITCH));
+        s.edit(|d| (d.fov, d.camera_yaw, d.camera_pitch) = (fov_y_degrees.clamp(1.0, 179.0), yaw, pitch))
+            .expect("a field of view, yaw and pitch within the settings' bounds");
         Camera::framing(self.center + self.pan, self.radius, Some(self.radii), &s, aspect)
     }
 

@@ -2,13 +2,13 @@
 //! scene files use, under the same names. Pure UI, no GPU: `settings_panel` runs headless in
 //! tests (egui_kittest) as well as in the viewer.
 //!
-//! The controls edit a copy; a changed field reaches the real settings only through
-//! `RenderSettings::set(name, text)`, so the panel can never produce a value that the CLI
-//! would refuse.
+//! The controls edit a copy (a `SettingsDraft`); a changed field reaches the real settings only
+//! through a typed `RenderSettings::edit`, which checks it (and the settings as a whole), so the
+//! panel can never produce settings that the CLI would refuse.
 
 use crate::render::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use crate::settings::{
-    LodMode, RenderSettings, RendererKind, SettingValue, ShadingMode, ShadowMode, Voxelization,
+    LodMode, RenderSettings, RendererKind, SettingValue, SettingsDraft, ShadingMode, ShadowMode, Voxelization,
 };
 use egui::{Color32, ComboBox, Slider, SliderClamping, Ui};
 use std::collections::VecDeque;
@@ -103,14 +103,14 @@ pub fn scene_picker(ui: &mut Ui, current: &str, choices: &[String]) -> Option<St
 fn help(name: &str) -> String {
     RenderSettings::table()
         .into_iter()
-        .find(|(n, ..)| *n == name)
-        .map(|(_, kind, default, help)| format!("{help}\n{name}: {kind}, default {default}"))
+        .find(|info| info.name == name)
+        .map(|info| format!("{}\n{name}: {}, default {}", info.help, info.values(), info.default))
         .unwrap_or_default()
 }
 
 /// Names of the settings whose values differ, in declaration order.
-pub fn changed(a: &RenderSettings, b: &RenderSettings) -> Vec<&'static str> {
-    RenderSettings::names().into_iter().filter(|n| a.get(n) != b.get(n)).collect()
+pub fn changed(a: &SettingsDraft, b: &SettingsDraft) -> Vec<&'static str> {
+    a.differences(b)
 }
 
 /// Draw the panel into `ui`; edits go into `settings` (only valid ones). Returns the names of
@@ -120,12 +120,14 @@ pub fn settings_panel(ui: &mut Ui, settings: &mut RenderSettings, stats: &PanelS
         ui.colored_label(Color32::from_rgb(255, 80, 80), message);
         ui.separator();
     }
-    let mut next = settings.clone();
+    let mut next = settings.draft();
     controls(ui, &mut next);
     let mut applied = Vec::new();
     for name in changed(settings, &next) {
-        let text = next.get(name).unwrap_or_default();
-        match settings.set(name, &text) {
+        // Typed: the control's value itself, checked like any other edit.
+        match settings.edit(|d| {
+            d.copy_from(name, &next);
+        }) {
             Ok(()) => applied.push(name),
             Err(e) => log::debug!("panel: {e}"),
         }
@@ -177,7 +179,7 @@ fn colour(ui: &mut Ui, value: &mut [f32; 3], name: &str) {
     });
 }
 
-fn controls(ui: &mut Ui, s: &mut RenderSettings) {
+fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
     egui::CollapsingHeader::new("Renderer").default_open(true).show(ui, |ui| {
         combo(ui, &mut s.renderer, &[RendererKind::Raster, RendererKind::Raymarch, RendererKind::Hybrid], "renderer");
         slider_f32(ui, &mut s.lod_near, 0.0..=20.0, "lod_near");
