@@ -1,11 +1,30 @@
 //! Every command-line flag, in one place, with its help text.
 
-use crate::settings::{RenderSettings, RendererKind, SettingValue};
+use crate::settings::{RenderSettings, RendererKind, SettingValue, CAMERA_DISTANCE};
 use clap::Parser;
 use std::path::PathBuf;
 
 fn parse_renderer(text: &str) -> Result<RendererKind, String> {
     RendererKind::parse_setting(text)
+}
+
+/// `--camera-distance`: a number of radii within `CAMERA_DISTANCE` (clap quotes the value).
+fn parse_camera_distance(text: &str) -> Result<f32, String> {
+    let d = f32::parse_setting(text)?;
+    if CAMERA_DISTANCE.admits_f32(d) {
+        Ok(d)
+    } else {
+        Err(format!("must {} radii", CAMERA_DISTANCE.rule()))
+    }
+}
+
+/// A clap error as the one line vkhr prints for it: `vkhr: error: ` and clap's first line
+/// (which names the flag), then a pointer to `--help`.
+pub fn usage_error_line(error: &clap::Error) -> String {
+    let text = error.to_string();
+    let first = text.lines().map(str::trim).find(|l| !l.is_empty()).unwrap_or("bad usage");
+    let first = first.strip_prefix("error: ").unwrap_or(first);
+    format!("vkhr: error: {first} (see --help)")
 }
 
 fn after_help() -> String {
@@ -55,8 +74,9 @@ pub struct Cli {
     #[arg(long, value_name = "KIND", value_parser = parse_renderer)]
     pub renderer: Option<RendererKind>,
 
-    /// Camera distance in bounding-sphere radii [default: the hair fills about 60% of the view height].
-    #[arg(long, value_name = "D")]
+    /// Camera distance in bounding-sphere radii, 0.001 to 100000 (below 1 the camera is inside
+    /// the hair) [default: the hair fills about 60% of the view height].
+    #[arg(long, value_name = "D", allow_negative_numbers = true, value_parser = parse_camera_distance)]
     pub camera_distance: Option<f32>,
 
     /// Set any render setting (repeatable); see the list below.

@@ -139,6 +139,27 @@ fn assert_one_line_usage_error(args: &[&str], what: &[&str]) {
 }
 
 #[test]
+fn usage_errors_are_one_line_naming_the_flag() {
+    assert_one_line_usage_error(&["--width", "0"], &["--width", "1..=16384"]);
+    assert_one_line_usage_error(&["--frames", "0"], &["--frames", "1..=100000"]);
+    assert_one_line_usage_error(&["--height", "many"], &["--height", "many"]);
+    assert_one_line_usage_error(&["--bogus"], &["--bogus"]);
+    assert_one_line_usage_error(&["builtin:curly", "--width"], &["--width", "value is required"]);
+    // Negative numbers reach the range check instead of reading as an unknown flag.
+    assert_one_line_usage_error(&["--camera-distance", "-1"], &["--camera-distance", "between 0.001 and 100000"]);
+    assert_one_line_usage_error(&["--camera-distance", "1e-30"], &["--camera-distance", "between 0.001 and 100000"]);
+    assert_one_line_usage_error(&["--camera-distance", "1e6"], &["--camera-distance", "between 0.001 and 100000"]);
+    assert_one_line_usage_error(&["--camera-distance", "NaN"], &["--camera-distance", "finite"]);
+    // clap's own help and version, exit 0.
+    let help = vkhr(&["--help"]);
+    assert_eq!(help.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&help.stdout).contains("Usage: vkhr"));
+    let version = vkhr(&["--version"]);
+    assert_eq!(version.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&version.stdout).trim(), format!("vkhr {}", env!("CARGO_PKG_VERSION")));
+}
+
+#[test]
 fn each_setting_error_names_that_setting_and_its_range() {
     for (assignment, message) in [
         ("ao_exponent=300", "setting ao_exponent: must lie between 0 and 256, got 300"),
