@@ -63,12 +63,7 @@ pub fn run(cli: &Cli) -> Result<()> {
         None => load_input(&cli.input)?,
     };
     let report = &loaded.report;
-    for note in &report.notes {
-        log::info!("{}: {note}", cli.input);
-    }
-    if report.dropped_strands > 0 {
-        eprintln!("vkhr: {}: dropped {} strands with non-finite points", cli.input, report.dropped_strands);
-    }
+    crate::input::report_to_stderr(&cli.input, report);
 
     if let Some(path) = &cli.export {
         let style = loaded.merged_style(&cli.input);
@@ -139,7 +134,10 @@ pub fn run(cli: &Cli) -> Result<()> {
             reference_ppll_bytes: crate::render::ppll::reference_bytes(width, height),
             validation_errors: errors,
             validation_warnings: validation.warnings(),
-            load: LoadStats { dropped_strands: report.dropped_strands, notes: report.notes.clone() },
+            load: LoadStats {
+                dropped_strands: report.dropped_strands,
+                notes: report.warnings.iter().chain(&report.notes).cloned().collect(),
+            },
             settings: settings_json(&settings),
         };
         let text = serde_json::to_string_pretty(&stats)?;

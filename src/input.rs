@@ -1,12 +1,19 @@
 //! What the program draws and with which settings, from an INPUT and the command line: shared by
 //! the headless program (`app`) and the viewer (a dropped file, a scene picked in the panel).
+//!
+//! * `load_input`: a `.ron` scene through `scene::load`, anything else through `hair::load`,
+//!   each style and mesh checked for drawing (coordinates, size, zero-length segments).
+//! * `settings_over`: a scene's settings, then `--renderer` and every `--set`, each checked
+//!   against its own bounds as it comes, and the whole checked once at the end.
+//! * `LoadedInput::prepare`: the renderer's content, relative to the content's centre.
 
 use crate::cli::Cli;
 use crate::hair::{self, HairStyle, LoadError, LoadReport};
-use crate::mesh::Mesh;
 use crate::render::{PreparedStyle, SceneContent};
-use crate::scene::SceneStyle;
+use crate::scene::{SceneMesh, SceneStyle};
 use crate::settings::{RenderSettings, SettingError, SettingsDraft};
+use glam::DVec3;
+use std::path::Path;
 
 /// The settings the command line asks for: defaults, then `--renderer`, then each `--set`.
 pub fn settings_from(cli: &Cli) -> Result<RenderSettings, SettingError> {
@@ -32,35 +39,10 @@ pub fn settings_over(base: SettingsDraft, cli: &Cli) -> Result<RenderSettings, S
 #[derive(Clone, Debug)]
 pub struct LoadedInput {
     pub styles: Vec<SceneStyle>,
-    pub meshes: Vec<Mesh>,
+    pub meshes: Vec<SceneMesh>,
     pub report: LoadReport,
     /// Some for a scene file.
     pub scene: Option<SceneExtras>,
-}
-
-impl LoadedInput {
-    /// Every style's strands as one style (for `--export`).
-    pub fn merged_style(&self, input: &str) -> HairStyle {
-        crate::scene::merge(std::path::Path::new(input), self.styles.iter().map(|s| s.style.clone()).collect())
-    }
-
-    /// What the renderer draws: each style prepared, with its material's width and exponent.
-    pub fn prepare(&self) -> SceneContent {
-        let styles = self
-            .styles
-            .iter()
-            .map(|s| {
-                let mut hints = s.style.shading.clone();
-                hints.specular_exponent = s.exponent.or(hints.specular_exponent);
-                PreparedStyle { hair: hair::prepare::prepare(&s.style), hints, width: s.width }
-            })
-            .collect();
-        SceneContent { styles, meshes: self.meshes.clone() }
-    }
-
-    pub fn strands(&self) -> usize {
-        self.styles.iter().map(|s| s.style.strands()).sum()
-    }
 }
 
 /// A scene's settings (each within its bounds) and camera distance (in radii).
@@ -70,6 +52,55 @@ pub struct SceneExtras {
     pub camera_distance: Option<f32>,
 }
 
+impl LoadedInput {
+    /// Every style's strands as one style, at absolute positions (for `--export`).
+    pub fn merged_style(&self, input: &str) -> HairStyle {
+        crate::scene::merge(Path::new(input), self.styles.iter().map(SceneStyle::absolute).collect())
+    }
+
+    /// The centre of the bounds of every style and mesh, in absolute `f64` coordinates.
+    pub fn centre(&self) -> DVec3 {
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        let styles = self.styles.iter().map(|s| (&s.style.points, s.origin));
+        let meshes = self.meshes.iter().map(|m| (&m.mesh.positions, m.origin));
+        for (points, origin) in styles.chain(meshes) {
+            for p in points {
+                let p = p.as_dvec3() + origin;
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        if lo.x <= hi.x {
+            (lo + hi) * 0.5
+        } else {
+            DVec3::ZERO
+        }
+    }
+
+    /// What the renderer draws: each style prepared, with its material's width and exponent,
+    /// and every style and mesh moved (in `f64`, then rounded to `f32`) so that the content's
+    /// centre is at the origin: precision and volume sizes do not depend on where the hair is.
+    pub fn prepare(&self) -> SceneContent {
+        let centre = self.centre();
+        let styles = self
+            .styles
+            .iter()
+            .map(|s| {
+                let mut hints = s.style.shading.clone();
+                hints.specular_exponent = s.exponent.or(hints.specular_exponent);
+                let hair = hair::prepare::prepare_at(&s.style, s.origin - centre);
+                PreparedStyle { hair, hints, width: s.width }
+            })
+            .collect();
+        let meshes = self.meshes.iter().map(|m| m.mesh.shifted(m.origin - centre)).collect();
+        SceneContent { styles, meshes }
+    }
+
+    pub fn strands(&self) -> usize {
+        self.styles.iter().map(|s| s.style.strands()).sum()
+    }
+}
+
 /// Is `input` a scene file (`.ron`)?
 pub fn is_scene(input: &str) -> bool {
     input.to_ascii_lowercase().ends_with(".ron")
@@ -77,15 +108,30 @@ pub fn is_scene(input: &str) -> bool {
 
 /// Load an INPUT as the command line does (and the viewer, for a dropped file): a `.ron`
 /// scene through `scene::load`, anything else (`.hair`, `.tfx`, `.tfxproj`, `builtin:`)
-/// through `hair::load`. The error is one line, `path: problem`.
+/// through `hair::load`, then checked for drawing (`hair::check_placed`). The error is one
+/// line, `path: problem`.
 pub fn load_input(input: &str) -> Result<LoadedInput, LoadError> {
     if is_scene(input) {
-        let scene = crate::scene::load(std::path::Path::new(input))?;
+        let scene = crate::scene::load(Path::new(input))?;
         let extras = SceneExtras { settings: scene.settings, camera_distance: scene.camera_distance };
         Ok(LoadedInput { styles: scene.styles, meshes: scene.meshes, report: scene.report, scene: Some(extras) })
     } else {
-        let (style, report) = hair::load(input)?;
-        let styles = vec![SceneStyle { style, width: None, exponent: None }];
-        Ok(LoadedInput { styles, meshes: Vec::new(), report, scene: None })
+        let (style, mut report) = hair::load(input)?;
+        hair::check_placed(&style, DVec3::ZERO, &mut report).map_err(|problem| LoadError::new(input, problem))?;
+        Ok(LoadedInput { styles: vec![SceneStyle::unplaced(style)], meshes: Vec::new(), report, scene: None })
+    }
+}
+
+/// What a load did that the user should see, on stderr: dropped strands and warnings (the
+/// notes go to the log).
+pub fn report_to_stderr(input: &str, report: &LoadReport) {
+    for note in &report.notes {
+        log::info!("{input}: {note}");
+    }
+    if report.dropped_strands > 0 {
+        eprintln!("vkhr: {input}: dropped {} strands with non-finite points", report.dropped_strands);
+    }
+    for warning in &report.warnings {
+        eprintln!("vkhr: warning: {input}: {warning}");
     }
 }

@@ -19,11 +19,16 @@
 //! ```ron
 //! meshes: [(path: "../meshes/head.obj", color: Some((0.62, 0.52, 0.46)))],
 //! ```
+//!
+//! An entry's `translate` is kept in `f64` as the placed style's (or mesh's) origin; scale and
+//! rotation apply in `f32` relative to it. A transform that is not finite, or whose result
+//! reaches beyond `hair::MAX_COORDINATE` or is smaller than `hair::MIN_EXTENT`, is an error
+//! naming the scene, the entry and the problem.
 
 use crate::hair::{self, HairStyle, LoadError, LoadReport};
 use crate::mesh::Mesh;
 use crate::settings::SettingsDraft;
-use glam::{Quat, Vec3};
+use glam::{DVec3, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -46,7 +51,7 @@ pub enum Light {
     /// `direction` points towards the light.
     Directional { direction: [f32; 3], intensity: [f32; 3] },
     /// Shaded as a directional light from the hair's centre towards `position`.
-    Point { position: [f32; 3], intensity: [f32; 3] },
+    Point { position: [f64; 3], intensity: [f32; 3] },
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -72,8 +77,9 @@ fn one() -> f32 {
 pub struct HairEntry {
     /// `.hair`, `.tfx`, `.tfxproj` (relative to the scene file) or `builtin:NAME`.
     pub path: String,
+    /// Kept in `f64`: the placed style's origin (see `SceneStyle::origin`).
     #[serde(default)]
-    pub translate: [f32; 3],
+    pub translate: [f64; 3],
     /// Degrees about +Y, applied after `scale` and before `translate`.
     #[serde(default)]
     pub rotate_y: f32,
@@ -106,7 +112,7 @@ pub struct MeshEntry {
     /// `.obj`, relative to the scene file.
     pub path: String,
     #[serde(default)]
-    pub translate: [f32; 3],
+    pub translate: [f64; 3],
     /// Degrees about +Y, applied after `scale` and before `translate`.
     #[serde(default)]
     pub rotate_y: f32,
@@ -120,17 +126,46 @@ pub struct MeshEntry {
 /// One placed hair entry of a scene, with the material terms that stay per style.
 #[derive(Clone, Debug)]
 pub struct SceneStyle {
-    /// Transformed, with the material's colour and alpha applied.
+    /// Scaled and rotated (in `f32`), relative to `origin`; with the material's colour and
+    /// alpha applied.
     pub style: HairStyle,
+    /// Where the style's points are measured from (the entry's `translate`), in `f64` so that
+    /// hair far from the world's origin keeps its shape.
+    pub origin: DVec3,
     pub width: Option<f32>,
     pub exponent: Option<f32>,
+}
+
+impl SceneStyle {
+    /// A style straight from a file, at the world's origin.
+    pub fn unplaced(style: HairStyle) -> SceneStyle {
+        SceneStyle { style, origin: DVec3::ZERO, width: None, exponent: None }
+    }
+
+    /// The style with absolute positions (rounded to `f32`), as `--export` writes it.
+    pub fn absolute(&self) -> HairStyle {
+        let mut style = self.style.clone();
+        if self.origin != DVec3::ZERO {
+            for p in &mut style.points {
+                *p = (p.as_dvec3() + self.origin).as_vec3();
+            }
+        }
+        style
+    }
+}
+
+/// One placed mesh of a scene: positions relative to `origin` (`f64`), like `SceneStyle`.
+#[derive(Clone, Debug)]
+pub struct SceneMesh {
+    pub mesh: Mesh,
+    pub origin: DVec3,
 }
 
 /// A loaded scene: its hair styles and meshes, the settings it asks for, and the camera distance.
 #[derive(Clone, Debug)]
 pub struct Scene {
     pub styles: Vec<SceneStyle>,
-    pub meshes: Vec<Mesh>,
+    pub meshes: Vec<SceneMesh>,
     pub report: LoadReport,
     /// Each field within its bounds (the rules between settings come later, with the command line).
     pub settings: SettingsDraft,
@@ -138,9 +173,9 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Every style's strands in one style (`--export`).
+    /// Every style's strands in one style, at absolute positions (`--export`).
     pub fn merged(&self, name: &Path) -> HairStyle {
-        merge(name, self.styles.iter().map(|s| s.style.clone()).collect())
+        merge(name, self.styles.iter().map(SceneStyle::absolute).collect())
     }
 }
 
@@ -152,7 +187,44 @@ fn resolve(scene_dir: &Path, path: &str) -> String {
     }
 }
 
+/// `(x, y, z)` as a scene file writes it (3 significant digits).
+fn triple<T: Copy + Into<f64>>(v: &[T; 3]) -> String {
+    let [x, y, z] = v.map(|c| hair::short_number(c.into()));
+    format!("({x}, {y}, {z})")
+}
+
+/// An entry's transform, for messages.
+fn transform(translate: &[f64; 3], rotate_y: f32, scale: f32) -> String {
+    format!(
+        "translate {}, rotate_y {}, scale {}",
+        triple(translate),
+        hair::short_number(rotate_y.into()),
+        hair::short_number(scale.into())
+    )
+}
+
+/// What is wrong with an entry's transform, if anything: the translation finite and within
+/// `hair::MAX_COORDINATE`, the rotation finite, the scale finite and positive.
+fn check_transform(translate: &[f64; 3], rotate_y: f32, scale: f32) -> Result<(), String> {
+    if !translate.iter().all(|t| t.is_finite() && t.abs() <= hair::MAX_COORDINATE) {
+        return Err(format!(
+            "translate must be finite and within ±{:e}, got {}",
+            hair::MAX_COORDINATE,
+            triple(translate)
+        ));
+    }
+    if !rotate_y.is_finite() {
+        return Err(format!("rotate_y must be a finite number of degrees, got {}", hair::short_number(rotate_y.into())));
+    }
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(format!("scale must be a positive number, got {}", hair::short_number(scale.into())));
+    }
+    Ok(())
+}
+
 /// Parse scene text (`path` names the file in errors; relative hair paths start from its folder).
+/// Everything that needs no file is checked here: transforms, materials, the camera and each
+/// setting's bounds.
 pub fn parse(path: &Path, text: &str) -> Result<SceneFile, LoadError> {
     let file: SceneFile = ron::from_str(text).map_err(|e| {
         let p = e.span.start;
@@ -161,23 +233,33 @@ pub fn parse(path: &Path, text: &str) -> Result<SceneFile, LoadError> {
     if file.hair.is_empty() {
         return Err(LoadError::new(path, "the scene lists no hair"));
     }
-    for mesh in &file.meshes {
-        if !(mesh.scale.is_finite() && mesh.scale > 0.0) {
-            return Err(LoadError::new(path, format!("{}: scale must be a positive number", mesh.path)));
-        }
+    for (i, mesh) in file.meshes.iter().enumerate() {
+        let fail = |problem: String| LoadError::new(path, format!("meshes[{i}] {}: {problem}", mesh.path));
+        check_transform(&mesh.translate, mesh.rotate_y, mesh.scale).map_err(fail)?;
         if let Some(c) = mesh.color {
             if !c.iter().all(|v| (0.0..=1.0).contains(v)) {
-                return Err(LoadError::new(path, format!("{}: color components must lie in [0, 1]", mesh.path)));
+                return Err(fail(format!("color components must lie between 0 and 1, got {}", triple(&c))));
             }
         }
     }
-    for entry in &file.hair {
-        if !(entry.scale.is_finite() && entry.scale > 0.0) {
-            return Err(LoadError::new(path, format!("{}: scale must be a positive number", entry.path)));
+    for (i, entry) in file.hair.iter().enumerate() {
+        let fail = |problem: String| LoadError::new(path, format!("hair[{i}] {}: {problem}", entry.path));
+        check_transform(&entry.translate, entry.rotate_y, entry.scale).map_err(fail)?;
+        let m = &entry.material;
+        if let Some(c) = m.color {
+            if !c.iter().all(|v| (0.0..=1.0).contains(v)) {
+                return Err(fail(format!("material color components must lie between 0 and 1, got {}", triple(&c))));
+            }
         }
-        if let Some(a) = entry.material.alpha {
-            if !(0.0..=1.0).contains(&a) {
-                return Err(LoadError::new(path, format!("{}: material alpha must lie in [0, 1]", entry.path)));
+        for (what, value, range) in [
+            ("alpha", m.alpha, 0.0..=1.0),
+            ("width", m.width, 0.1..=64.0),
+            ("exponent", m.exponent, 1.0..=10_000.0),
+        ] {
+            if let Some(v) = value {
+                if !range.contains(&v) {
+                    return Err(fail(format!("material {what} must lie between {} and {}, got {v}", range.start(), range.end())));
+                }
             }
         }
     }
@@ -198,30 +280,43 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
     let mut settings = file.settings.clone();
     let mut styles = Vec::new();
     let mut report = LoadReport::default();
-    for entry in &file.hair {
+    for (i, entry) in file.hair.iter().enumerate() {
         let input = resolve(&dir, &entry.path);
         // Name the scene too: the user opened the scene, not the file it points at.
         let (mut style, r) = hair::load(&input).map_err(|e| LoadError::new(path, e.to_string()))?;
+        let name = format!("hair[{i}] {}", entry.path);
         report.dropped_strands += r.dropped_strands;
-        report.notes.extend(r.notes);
+        report.notes.extend(r.notes.into_iter().map(|n| format!("{name}: {n}")));
+        report.warnings.extend(r.warnings.into_iter().map(|w| format!("{name}: {w}")));
+        let drawable_before = style.segments() - hair::zero_length_segments(&style);
         place(&mut style, entry);
-        for (what, value, range) in [("width", entry.material.width, 0.1..=64.0), ("exponent", entry.material.exponent, 1.0..=10_000.0)] {
-            if let Some(v) = value {
-                if !range.contains(&v) {
-                    return Err(LoadError::new(path, format!("{}: material {what} must lie in [{}, {}]", entry.path, range.start(), range.end())));
-                }
-            }
+        let origin = DVec3::from(entry.translate);
+        let fail = |problem: String| {
+            LoadError::new(path, format!("{name}: {problem} ({})", transform(&entry.translate, entry.rotate_y, entry.scale)))
+        };
+        if drawable_before > 0 && style.segments() == hair::zero_length_segments(&style) {
+            return Err(fail("the scale shrinks every segment to zero length".into()));
         }
-        styles.push(SceneStyle { style, width: entry.material.width, exponent: entry.material.exponent });
+        let mut entry_report = LoadReport::default();
+        hair::check_placed(&style, origin, &mut entry_report).map_err(fail)?;
+        report.zero_length_segments += entry_report.zero_length_segments;
+        report.notes.extend(entry_report.notes.into_iter().map(|n| format!("{name}: {n}")));
+        report.warnings.extend(entry_report.warnings.into_iter().map(|w| format!("{name}: {w}")));
+        styles.push(SceneStyle { style, origin, width: entry.material.width, exponent: entry.material.exponent });
     }
     let mut meshes = Vec::new();
-    for entry in &file.meshes {
+    for (i, entry) in file.meshes.iter().enumerate() {
         let mesh_path = PathBuf::from(resolve(&dir, &entry.path));
         let mut mesh = crate::mesh::load(&mesh_path).map_err(|e| LoadError::new(path, e.to_string()))?;
-        mesh.place(Vec3::from(entry.translate), entry.rotate_y, entry.scale);
+        mesh.place(Vec3::ZERO, entry.rotate_y, entry.scale);
+        let origin = DVec3::from(entry.translate);
+        mesh.check_placed(origin).map_err(|problem| {
+            let placed = transform(&entry.translate, entry.rotate_y, entry.scale);
+            LoadError::new(path, format!("meshes[{i}] {}: {problem} ({placed})", entry.path))
+        })?;
         let srgb = entry.color.unwrap_or(crate::mesh::DEFAULT_ALBEDO_SRGB);
         mesh.albedo = Vec3::from(srgb).map(crate::render::uniforms::srgb_to_linear);
-        meshes.push(mesh);
+        meshes.push(SceneMesh { mesh, origin });
     }
     // The camera and the lights set settings too: each checked under the name the scene gives it.
     let check = |settings: &SettingsDraft, key: &str, what: &str| {
@@ -243,8 +338,8 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
         let (direction, intensity, what) = match light {
             Light::Directional { direction, intensity } => (*direction, *intensity, "direction"),
             Light::Point { position, intensity } => {
-                let centre = bounds_centre(styles.iter().flat_map(|s| &s.style.points));
-                ((Vec3::from(*position) - centre).to_array(), *intensity, "position")
+                let centre = styles_centre(&styles);
+                ((DVec3::from(*position) - centre).as_vec3().to_array(), *intensity, "position")
             }
         };
         settings.light_direction = direction;
@@ -258,17 +353,25 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
     Ok(Scene { styles, meshes, report, settings, camera_distance: file.camera.distance })
 }
 
-fn bounds_centre<'a>(points: impl Iterator<Item = &'a Vec3>) -> Vec3 {
-    let (lo, hi) = points.fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+/// The centre of the bounds of every style's points (absolute, in `f64`).
+fn styles_centre(styles: &[SceneStyle]) -> DVec3 {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for s in styles {
+        for p in &s.style.points {
+            let p = p.as_dvec3() + s.origin;
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
     (lo + hi) * 0.5
 }
 
-/// Scale, rotate about +Y, translate; the material's colour and alpha become per-point arrays.
+/// Scale and rotate about +Y (in `f32`; the translation is the style's `origin`); the
+/// material's colour and alpha become per-point arrays.
 fn place(style: &mut HairStyle, entry: &HairEntry) {
     let rotation = Quat::from_rotation_y(entry.rotate_y.to_radians());
-    let offset = Vec3::from(entry.translate);
     for p in &mut style.points {
-        *p = rotation * (*p * entry.scale) + offset;
+        *p = rotation * (*p * entry.scale);
     }
     if let Some(t) = &mut style.thickness {
         t.iter_mut().for_each(|x| *x *= entry.scale);

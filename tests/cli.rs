@@ -1,5 +1,7 @@
 //! The command line as a user meets it: flags, exit codes, one-line errors, outputs.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -191,5 +193,59 @@ fn the_order_of_set_does_not_matter() {
         let o = exports(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert_eq!(stderr(&o).trim(), "vkhr: error: setting lod_near: must be less than lod_far (5), got 10");
+    }
+}
+
+/// A `.hair` file of `style`, and the `--stats` of rendering it with `args`.
+fn stats_of(name: &str, style: &vkhr::hair::HairStyle, args: &[&str]) -> (serde_json::Value, String) {
+    let hair = scratch(&format!("{name}.hair"));
+    vkhr::hair::yuksel::write_file(style, &hair).unwrap();
+    let json = scratch(&format!("{name}-{}.json", args.join("").replace(|c: char| !c.is_alphanumeric(), "")));
+    let mut all = vec!["--headless", hair.to_str().unwrap(), "--width", "96", "--height", "64", "--stats", json.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let o = vkhr(&all);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stats = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    (stats, stderr(&o))
+}
+
+/// Every strand of `style` collapsed onto its root: all segments of zero length.
+fn collapsed(style: &vkhr::hair::HairStyle) -> vkhr::hair::HairStyle {
+    let mut out = style.clone();
+    for w in style.strand_offsets().windows(2) {
+        let root = style.points[w[0]];
+        out.points[w[0]..w[1]].iter_mut().for_each(|p| *p = root);
+    }
+    out
+}
+
+#[test]
+fn zero_length_strands_draw_nothing_on_either_path_and_say_so() {
+    let patch = common::patch_style(glam::Vec3::ZERO, 12, 0.6, 8.0, 6, glam::Vec3::new(0.6, 0.4, 0.2));
+    // All zero length: both renderers draw nothing, and the user is told (stderr and stats).
+    let zero = collapsed(&patch);
+    for renderer in ["raster", "raymarch"] {
+        let (stats, err) = stats_of("all-zero", &zero, &["--renderer", renderer]);
+        assert_eq!(stats["hair_pixels"], 0, "{renderer}");
+        assert_eq!(stats["segments"], 0, "{renderer}");
+        assert!(err.contains("warning") && err.contains("all 864 segments have zero length"), "{err}");
+        let notes = stats["load"]["notes"].as_array().unwrap();
+        assert!(notes.iter().any(|n| n.as_str().unwrap().contains("zero length")), "{notes:?}");
+    }
+    // Mixed: zero-length strands at the roots of real ones (inside the same bounds) change
+    // nothing on either path; the stats count the real segments only.
+    let mut mixed = patch.clone();
+    mixed.strand_segments.extend(&zero.strand_segments);
+    mixed.points.extend(&zero.points);
+    mixed.colors.as_mut().unwrap().extend(zero.colors.as_ref().unwrap());
+    for renderer in ["raster", "raymarch"] {
+        let (clean, _) = stats_of("patch", &patch, &["--renderer", renderer]);
+        let (with_zero, err) = stats_of("mixed", &mixed, &["--renderer", renderer]);
+        assert!(clean["hair_pixels"].as_u64().unwrap() > 100, "{renderer}: the patch is not on screen");
+        assert_eq!(with_zero["hair_pixels"], clean["hair_pixels"], "{renderer}");
+        assert_eq!(with_zero["segments"], clean["segments"], "{renderer}");
+        assert!(!err.contains("warning"), "{err}");
+        let notes = with_zero["load"]["notes"].as_array().unwrap();
+        assert!(notes.iter().any(|n| n.as_str().unwrap().contains("864 of 1728 segments have zero length")), "{notes:?}");
     }
 }

@@ -39,10 +39,13 @@ fn transforms_and_materials_apply_to_each_entry() {
     let s = scene::load(&scenes_dir().join("pair.ron")).unwrap();
     // Two entries, two styles: each keeps its own transform, colour, alpha and material.
     assert_eq!(s.styles.len(), 2);
-    let (a, b) = (&s.styles[0].style, &s.styles[1].style);
+    let (a, b) = (&s.styles[0].absolute(), &s.styles[1].absolute());
     assert_eq!((a.strands(), b.strands()), (50_000, 20_000));
     let mean_x = |pts: &[glam::Vec3]| pts.iter().map(|p| p.x).sum::<f32>() / pts.len() as f32;
     assert!(mean_x(&a.points) < -10.0 && mean_x(&b.points) > 10.0);
+    // The translation is each style's origin (f64); its points stay relative to it.
+    assert_eq!((s.styles[0].origin, s.styles[1].origin), (glam::DVec3::new(-14.0, 0.0, 0.0), glam::DVec3::new(14.0, 0.0, 0.0)));
+    assert!(mean_x(&s.styles[0].style.points).abs() < 5.0);
     assert_eq!(a.colors.as_ref().unwrap()[0], glam::Vec3::new(0.75, 0.6, 0.35));
     assert_eq!(b.colors.as_ref().unwrap()[0], glam::Vec3::new(0.25, 0.12, 0.06));
     assert!((b.transparency.as_ref().unwrap()[0] - 0.1).abs() < 1e-6);
@@ -136,6 +139,28 @@ fn bad_scenes_get_one_line_errors() {
 }
 
 #[test]
+fn bad_transforms_name_the_scene_the_entry_and_the_problem() {
+    let curly = "(path: \"builtin:curly\")";
+    assert_bad_scene(
+        &format!("(hair: [{curly}, (path: \"builtin:curly\", translate: (NaN, 0.0, 0.0))])"),
+        "hair[1] builtin:curly: translate must be finite and within ±1e15, got (NaN, 0, 0)",
+    );
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", translate: (0.0, 1e16, 0.0))])", "hair[0] builtin:curly: translate must be finite");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", rotate_y: NaN)])", "hair[0] builtin:curly: rotate_y must be a finite number");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: inf)])", "hair[0] builtin:curly: scale must be a positive number");
+    // Finite transforms whose result overflows, or is too small to draw.
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: 1e30)])", "hair[0] builtin:curly: points reach 2.26e31, beyond the limit of ±1e15 (translate (0, 0, 0), rotate_y 0, scale 1e30)");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", translate: (1e15, 0.0, 0.0), scale: 10.0)])", "beyond the limit of ±1e15");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: 1e-30)])", "hair[0] builtin:curly: the hair spans only 3.37e-29 units, less than 1e-5: too small to draw");
+    // Meshes: an absurd vertex in the file, or a transform that overflows.
+    std::fs::write(scratch("absurd.obj"), "v 0 0 0\nv 1e38 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    assert_bad_scene(&format!("(hair: [{curly}], meshes: [(path: \"absurd.obj\")])"), "absurd.obj: line 2: `1e38` is beyond the limit of ±1e15");
+    std::fs::write(scratch("triangle.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    assert_bad_scene(&format!("(hair: [{curly}], meshes: [(path: \"triangle.obj\", scale: 1e30)])"), "meshes[0] triangle.obj: positions reach 1e30");
+    assert_bad_scene(&format!("(hair: [{curly}], meshes: [(path: \"triangle.obj\", translate: (0.0, 0.0, NaN))])"), "meshes[0] triangle.obj: translate must be finite");
+}
+
+#[test]
 fn the_scene_camera_and_lights_are_named_as_the_scene_names_them() {
     let curly = "(path: \"builtin:curly\")";
     let path = scratch("camera-distance.ron");
@@ -177,6 +202,40 @@ fn scene_settings_and_the_command_line_are_checked_together() {
     assert!(err.contains("near-lod.ron: setting lod_near: must be less than lod_far (8), got 10"), "{err}");
     let o = vkhr(&[path.to_str().unwrap(), "--set", "lod_far=20", "--export", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The same hair at the origin, far from it and scaled down renders the same: the renderer
+/// works relative to the content's centre (kept in f64), so neither precision nor the volume
+/// depends on where the hair is. `--export` still writes absolute positions.
+#[test]
+fn hair_far_from_the_origin_renders_as_at_the_origin() {
+    let json = scratch("placed.json");
+    let render = |name: &str, translate: &str, scale: &str| {
+        let path = scratch(&format!("placed-{name}.ron"));
+        std::fs::write(&path, format!("(hair: [(path: \"builtin:curly\", translate: ({translate}), scale: {scale})])")).unwrap();
+        let o = vkhr(&[
+            path.to_str().unwrap(), "--headless", "--renderer", "raymarch", "--width", "96", "--height", "64", "--stats",
+            json.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        (stats["hair_pixels"].as_u64().unwrap(), stats["volume"]["bytes"].as_u64().unwrap(), stats["volume"]["resolution"].clone(), path)
+    };
+    let (pixels, bytes, resolution, _) = render("origin", "0.0, 0.0, 0.0", "1.0");
+    assert!(pixels > 200, "only {pixels} hair pixels at the origin");
+    for (name, translate, scale) in [("small", "0.0, 0.0, 0.0", "1e-3"), ("far", "1e7, 1e7, 1e7", "1e-3"), ("farther", "-3e12, 0.0, 5e11", "1.0")] {
+        let (p, b, r, path) = render(name, translate, scale);
+        assert!((p as f64 - pixels as f64).abs() <= pixels as f64 * 0.01, "{name}: {p} hair pixels, {pixels} at the origin");
+        assert_eq!((b, &r), (bytes, &resolution), "{name}: volume");
+        if name == "far" {
+            let out = scratch("placed-far.hair");
+            let o = vkhr(&[path.to_str().unwrap(), "--export", out.to_str().unwrap()]);
+            assert!(o.status.success());
+            let (back, _) = vkhr::hair::load(out.to_str().unwrap()).unwrap();
+            let mean = back.points.iter().map(|p| p.as_dvec3()).sum::<glam::DVec3>() / back.points.len() as f64;
+            assert!((mean - glam::DVec3::splat(1e7)).abs().max_element() < 1.0, "exported around {mean}");
+        }
+    }
 }
 
 /// The loader the command line and the viewer's drag and drop share: a scene and a plain

@@ -10,7 +10,7 @@ pub mod yuksel;
 mod bytes;
 mod rng;
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use std::path::Path;
 
 pub use prepare::PreparedHair;
@@ -65,6 +65,12 @@ pub struct LoadReport {
     pub dropped_strands: usize,
     /// One-line remarks (ignored sections, generated follow strands, ...).
     pub notes: Vec<String>,
+    /// Segments whose two points coincide: preparation leaves them out (neither the strands
+    /// nor the volume draw them).
+    pub zero_length_segments: usize,
+    /// Remarks the user should see on stderr, e.g. that nothing will be drawn (also in the
+    /// stats' `load.notes`).
+    pub warnings: Vec<String>,
 }
 
 /// Default thickness (world units) when a file gives none; the reference's 0.042.
@@ -101,6 +107,87 @@ mod tests;
 /// bounds how much a tiny `.tfxproj` can make us generate (134M points is ~1.6 GB of
 /// positions, far beyond any real asset: the paper's bear has 4.8M).
 pub const MAX_POINTS: u64 = 1 << 27;
+
+/// The largest coordinate magnitude a placed style or mesh may reach. Beyond it the renderer's
+/// `f32` products (squared distances, projections, volume sizes) lose all precision or overflow.
+pub const MAX_COORDINATE: f64 = 1e15;
+
+/// The smallest extent (the longest side of its bounds) a style with something to draw may
+/// have: near 1e-6 the renderer's smallest bounding radius takes over and the framing is
+/// wrong; far below, squared lengths underflow in `f32`.
+pub const MIN_EXTENT: f64 = 1e-5;
+
+/// A number for a message, to 3 significant digits: `2.26e31`, `0.001`, `1e-30`.
+pub fn short_number(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let rounded: f64 = format!("{x:.2e}").parse().unwrap_or(x);
+    if (1e-4..1e6).contains(&rounded.abs()) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
+    }
+}
+
+/// Segments of `style` whose two points are equal (what preparation leaves out).
+pub fn zero_length_segments(style: &HairStyle) -> usize {
+    let offsets = style.strand_offsets();
+    offsets
+        .windows(2)
+        .map(|w| style.points[w[0]..w[1]].windows(2).filter(|pair| pair[0] == pair[1]).count())
+        .sum()
+}
+
+/// The largest absolute coordinate of `points` placed at `origin` (infinite or NaN if one is not
+/// finite), and the longest side of their bounds, in `f64`.
+pub fn magnitude_and_extent<'a>(points: impl IntoIterator<Item = &'a Vec3>, origin: DVec3) -> (f64, f64) {
+    let mut largest = 0.0f64;
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in points {
+        let p = p.as_dvec3();
+        if !p.is_finite() {
+            return (f64::INFINITY, f64::INFINITY);
+        }
+        largest = largest.max((p + origin).abs().max_element());
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let extent = if lo.x <= hi.x { (hi - lo).max_element() } else { 0.0 };
+    (largest, extent)
+}
+
+/// Checks that a style placed at `origin` (its points relative to it) can be drawn, and says
+/// what will not be: coordinates must be finite and within `MAX_COORDINATE`; a style with
+/// drawable segments must span at least `MIN_EXTENT` (`Err` with the problem). Zero-length
+/// segments are counted in `report`; when nothing is left to draw that is a warning.
+pub fn check_placed(style: &HairStyle, origin: DVec3, report: &mut LoadReport) -> Result<(), String> {
+    let (largest, extent) = magnitude_and_extent(&style.points, origin);
+    if !largest.is_finite() {
+        return Err("points are not finite (the coordinates overflow)".into());
+    }
+    if largest > MAX_COORDINATE {
+        return Err(format!("points reach {}, beyond the limit of ±{MAX_COORDINATE:e}", short_number(largest)));
+    }
+    let zero = zero_length_segments(style);
+    let segments = style.segments();
+    report.zero_length_segments += zero;
+    if zero == segments {
+        report.warnings.push(if segments == 0 {
+            "no strand has a segment: nothing to draw".to_string()
+        } else {
+            format!("all {segments} segments have zero length: nothing to draw")
+        });
+        return Ok(());
+    }
+    if extent < MIN_EXTENT {
+        return Err(format!("the hair spans only {} units, less than {MIN_EXTENT:e}: too small to draw", short_number(extent)));
+    }
+    if zero > 0 {
+        report.notes.push(format!("{zero} of {segments} segments have zero length and are not drawn"));
+    }
+    Ok(())
+}
 
 /// The names accepted after `builtin:` (the first is the default style).
 pub fn builtin_names() -> &'static [&'static str] {
@@ -145,12 +232,12 @@ fn load_builtin(input: &str, name: &str) -> Result<(HairStyle, LoadReport), Load
         )
     })?;
     let report = LoadReport {
-        dropped_strands: 0,
         notes: vec![format!(
             "procedural style: {} strands, {} segments",
             style.strands(),
             style.segments()
         )],
+        ..LoadReport::default()
     };
     Ok((style, report))
 }

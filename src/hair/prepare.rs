@@ -2,7 +2,7 @@
 //! tip-faded thickness, unit tangents, packed colours, line-list indices and bounds.
 
 use super::HairStyle;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// GPU-ready hair: one entry per point in every per-point vector.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,7 +14,8 @@ pub struct PreparedHair {
     /// RGBA8 packed, r in the low byte: the colour as stored (sRGB-encoded 0..1 → 0..255
     /// rounded), alpha = 1 - transparency.
     pub colors: Vec<u32>,
-    /// Line list, 2 per segment (global point indices).
+    /// Line list, 2 per drawn segment (global point indices); zero-length segments are left
+    /// out, so the strands and the volume (which voxelizes this list) see the same segments.
     pub indices: Vec<u32>,
     pub bounds_min: Vec3,
     pub bounds_max: Vec3,
@@ -23,6 +24,7 @@ pub struct PreparedHair {
     /// Max distance from `center` to any point (a bounding sphere); always > 0.
     pub radius: f32,
     pub strands: usize,
+    /// Drawn segments: `indices.len() / 2`.
     pub segments: usize,
 }
 
@@ -41,7 +43,15 @@ const FALLBACK_TANGENT: Vec3 = Vec3::Y;
 /// * Thickness: the per-point array as is, or `default_thickness` with the strand's last
 ///   point set to 0 (the reference's tip fade).
 /// * Bounds: the true min/max of the points (unlike the reference, the origin is not forced in).
+/// * Indices: one line per segment, except zero-length ones (both points equal).
 pub fn prepare(style: &HairStyle) -> PreparedHair {
+    prepare_at(style, DVec3::ZERO)
+}
+
+/// `prepare` with every position moved by `offset`, added in `f64` (a style placed far from the
+/// origin comes near it without losing precision). Tangents and zero-length segments are
+/// judged on the style's own points.
+pub fn prepare_at(style: &HairStyle, offset: DVec3) -> PreparedHair {
     let n = style.points.len();
     let segments = style.segments();
     let mut out = PreparedHair {
@@ -62,8 +72,9 @@ pub fn prepare(style: &HairStyle) -> PreparedHair {
         let count = strand_segments as usize + 1;
         let points = &style.points[first..first + count];
         let mut previous_tangent = None;
-        for (k, &p) in points.iter().enumerate() {
+        for (k, &own) in points.iter().enumerate() {
             let global = first + k;
+            let p = if offset == DVec3::ZERO { own } else { (own.as_dvec3() + offset).as_vec3() };
             let tangent = tangent_at(points, k)
                 .or(previous_tangent)
                 .unwrap_or(FALLBACK_TANGENT);
@@ -76,7 +87,7 @@ pub fn prepare(style: &HairStyle) -> PreparedHair {
             out.positions.push([p.x, p.y, p.z, thickness]);
             out.tangents.push([tangent.x, tangent.y, tangent.z, 0.0]);
             out.colors.push(point_color(style, global, default_color));
-            if k > 0 {
+            if k > 0 && points[k - 1] != own {
                 out.indices.push(global as u32 - 1);
                 out.indices.push(global as u32);
             }
@@ -89,12 +100,13 @@ pub fn prepare(style: &HairStyle) -> PreparedHair {
         out.bounds_min = Vec3::ZERO;
         out.bounds_max = Vec3::ZERO;
     }
+    out.segments = out.indices.len() / 2;
     out.center = (out.bounds_min + out.bounds_max) * 0.5;
     // The sphere needs the centre, hence this second (cheap, read-only) pass.
-    let max_sq = style
-        .points
+    let max_sq = out
+        .positions
         .iter()
-        .map(|p| p.distance_squared(out.center))
+        .map(|p| Vec3::new(p[0], p[1], p[2]).distance_squared(out.center))
         .fold(0.0f32, f32::max);
     out.radius = max_sq.sqrt().max(MIN_RADIUS);
     out
@@ -216,6 +228,10 @@ mod tests {
             vec![v(0., 0., 0.), v(0., 0., 0.), v(0., 0., 3.), v(0., 0., 3.)],
         );
         let p = prepare(&s);
+        // Only the real segment is drawn.
+        assert_eq!(p.indices, vec![1, 2]);
+        assert_eq!(p.segments, 1);
+        assert_eq!(crate::hair::zero_length_segments(&s), 2);
         assert_eq!(p.tangents[0], [0.0, 1.0, 0.0, 0.0]);
         assert_eq!(p.tangents[1], [0.0, 0.0, 1.0, 0.0]);
         assert_eq!(p.tangents[2], [0.0, 0.0, 1.0, 0.0]);
@@ -224,6 +240,21 @@ mod tests {
         assert_eq!(single.tangents[0], [0.0, 1.0, 0.0, 0.0]);
         assert!(single.indices.is_empty());
         assert!(single.radius > 0.0);
+    }
+
+    #[test]
+    fn an_offset_moves_positions_in_double_precision() {
+        // The offset is added in f64, then the sum rounded to f32.
+        let s = style(vec![1], vec![v(0.0, 0.0, 0.0), v(0.5, 0.25, 0.0)]);
+        let near = prepare_at(&s, DVec3::new(-1e7 - 0.25, 0.0, 0.0) + DVec3::new(1e7, -0.125, 0.0));
+        assert_eq!(near.positions[1][..3], [0.25, 0.125, 0.0]);
+        let p = prepare_at(&s, DVec3::new(-0.25, -0.125, 0.0));
+        assert_eq!(p.positions[0][..3], [-0.25, -0.125, 0.0]);
+        assert_eq!(p.positions[1][..3], [0.25, 0.125, 0.0]);
+        assert_eq!(p.center, Vec3::ZERO);
+        assert_eq!(p.radius, v(0.25, 0.125, 0.0).length());
+        assert_eq!(p.tangents, prepare(&s).tangents);
+        assert_eq!(p.indices, prepare(&s).indices);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 pub mod obj;
 
 use crate::hair::LoadError;
-use glam::{Quat, Vec3};
+use glam::{DVec3, Quat, Vec3};
 use std::path::Path;
 
 /// An indexed triangle mesh with one normal per vertex and one colour.
@@ -37,6 +37,33 @@ impl Mesh {
         for n in &mut self.normals {
             *n = rotation * *n;
         }
+    }
+
+    /// A copy with every position moved by `offset`, added in `f64` before rounding to `f32`.
+    pub fn shifted(&self, offset: DVec3) -> Mesh {
+        let mut mesh = self.clone();
+        for p in &mut mesh.positions {
+            *p = (p.as_dvec3() + offset).as_vec3();
+        }
+        mesh
+    }
+
+    /// Checks that the mesh placed at `origin` (positions relative to it) can be drawn:
+    /// coordinates finite and within `hair::MAX_COORDINATE`, and an extent of at least
+    /// `hair::MIN_EXTENT`.
+    pub fn check_placed(&self, origin: DVec3) -> Result<(), String> {
+        use crate::hair::{short_number, MAX_COORDINATE, MIN_EXTENT};
+        let (largest, extent) = crate::hair::magnitude_and_extent(&self.positions, origin);
+        if !largest.is_finite() {
+            return Err("positions are not finite (the coordinates overflow)".into());
+        }
+        if largest > MAX_COORDINATE {
+            return Err(format!("positions reach {}, beyond the limit of ±{MAX_COORDINATE:e}", short_number(largest)));
+        }
+        if extent < MIN_EXTENT {
+            return Err(format!("the mesh spans only {} units, less than {MIN_EXTENT:e}: too small to draw", short_number(extent)));
+        }
+        Ok(())
     }
 
     /// Axis-aligned bounds (min, max).

@@ -31,6 +31,9 @@ pub fn read(path: &Path, bytes: &[u8]) -> Result<Mesh, LoadError> {
                     if !value.is_finite() {
                         return Err(fail(format!("`{word}` is not a finite number")));
                     }
+                    if f64::from(value.abs()) > crate::hair::MAX_COORDINATE {
+                        return Err(fail(format!("`{word}` is beyond the limit of ±{:e}", crate::hair::MAX_COORDINATE)));
+                    }
                 }
                 // `v x y z w` and vertex colours after xyz are allowed and ignored.
                 if keyword == "v" {
@@ -160,6 +163,7 @@ mod tests {
             ("v 0 0 0\nf 1 2 3\n", "position 2 does not exist"),
             ("v 0 0 0\nf 0 1 1\n", "position 0 does not exist"),
             ("v 0 0 nan\n", "not a finite number"),
+            ("v 0 1e38 0\n", "`1e38` is beyond the limit of ±1e15"),
             ("v 0 0 0\n", "no faces"),
             ("bogus 1\n", "unknown statement `bogus`"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//9 2 3\n", "normal 9 does not exist"),

@@ -336,12 +336,7 @@ impl Viewer {
             };
             distance = self.cli.camera_distance.or(extras.camera_distance);
         }
-        for note in &loaded.report.notes {
-            log::info!("{input}: {note}");
-        }
-        if loaded.report.dropped_strands > 0 {
-            eprintln!("vkhr: {input}: dropped {} strands with non-finite points", loaded.report.dropped_strands);
-        }
+        crate::input::report_to_stderr(&input, &loaded.report);
         let content = loaded.prepare();
         let Some(live) = self.live.as_mut() else { return };
         let (width, height) = (live.renderer.width, live.renderer.height);
