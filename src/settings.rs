@@ -664,7 +664,8 @@ impl SettingsDraft {
     /// The rules between settings, checked once on the final settings as a whole (so that the
     /// order in which the settings were given does not matter).
     pub fn check_whole(&self) -> Result<(), SettingError> {
-        if !(self.lod_near < self.lod_far) {
+        // NaN compares as unordered: refused too.
+        if self.lod_near.partial_cmp(&self.lod_far) != Some(std::cmp::Ordering::Less) {
             return Err(SettingError::new(
                 "lod_near",
                 format!("must be less than lod_far ({}), got {}", self.lod_far, self.lod_near),
