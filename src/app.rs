@@ -4,12 +4,11 @@
 use crate::cli::Cli;
 use crate::gpu::context::GpuChoiceError;
 use crate::gpu::{ContextOptions, GpuContext};
-use crate::hair::{self, HairStyle, LoadError, LoadReport};
+use crate::hair::{self, LoadError};
+use crate::input::{is_scene, load_input, settings_over};
 use crate::render::camera::Camera;
-use crate::mesh::Mesh;
-use crate::render::{PreparedStyle, Renderer, SceneContent, Submission};
-use crate::scene::SceneStyle;
-use crate::settings::{RenderSettings, SettingError};
+use crate::render::{Renderer, Submission};
+use crate::settings::{RenderSettings, SettingError, SettingsDraft};
 use crate::stats::{self, LoadStats, Stats};
 use anyhow::{Context as _, Result};
 use std::sync::Arc;
@@ -35,86 +34,6 @@ pub fn exit_code(error: &anyhow::Error) -> i32 {
     }
 }
 
-/// The settings the command line asks for: defaults, then `--renderer`, then each `--set`.
-pub fn settings_from(cli: &Cli) -> Result<RenderSettings> {
-    settings_over(RenderSettings::default(), cli)
-}
-
-/// `base` (e.g. a scene's settings), then `--renderer`, then each `--set`.
-pub fn settings_over(base: RenderSettings, cli: &Cli) -> Result<RenderSettings> {
-    let mut settings = base;
-    if let Some(kind) = cli.renderer {
-        settings.renderer = kind;
-    }
-    for assignment in &cli.set {
-        settings.apply(assignment)?;
-    }
-    Ok(settings)
-}
-
-/// What one INPUT brings: hair styles (one for a hair file), meshes, and for a `.ron` scene
-/// its settings and camera distance.
-#[derive(Clone, Debug)]
-pub struct LoadedInput {
-    pub styles: Vec<SceneStyle>,
-    pub meshes: Vec<Mesh>,
-    pub report: LoadReport,
-    /// Some for a scene file.
-    pub scene: Option<SceneExtras>,
-}
-
-impl LoadedInput {
-    /// Every style's strands as one style (for `--export`).
-    pub fn merged_style(&self, input: &str) -> HairStyle {
-        crate::scene::merge(std::path::Path::new(input), self.styles.iter().map(|s| s.style.clone()).collect())
-    }
-
-    /// What the renderer draws: each style prepared, with its material's width and exponent.
-    pub fn prepare(&self) -> SceneContent {
-        let styles = self
-            .styles
-            .iter()
-            .map(|s| {
-                let mut hints = s.style.shading.clone();
-                hints.specular_exponent = s.exponent.or(hints.specular_exponent);
-                PreparedStyle { hair: hair::prepare::prepare(&s.style), hints, width: s.width }
-            })
-            .collect();
-        SceneContent { styles, meshes: self.meshes.clone() }
-    }
-
-    pub fn strands(&self) -> usize {
-        self.styles.iter().map(|s| s.style.strands()).sum()
-    }
-}
-
-/// A scene's settings and camera distance (in radii).
-#[derive(Clone, Debug)]
-pub struct SceneExtras {
-    pub settings: RenderSettings,
-    pub camera_distance: Option<f32>,
-}
-
-/// Is `input` a scene file (`.ron`)?
-pub fn is_scene(input: &str) -> bool {
-    input.to_ascii_lowercase().ends_with(".ron")
-}
-
-/// Load an INPUT as the command line does (and the viewer, for a dropped file): a `.ron`
-/// scene through `scene::load`, anything else (`.hair`, `.tfx`, `.tfxproj`, `builtin:`)
-/// through `hair::load`. The error is one line, `path: problem`.
-pub fn load_input(input: &str) -> std::result::Result<LoadedInput, LoadError> {
-    if is_scene(input) {
-        let scene = crate::scene::load(std::path::Path::new(input))?;
-        let extras = SceneExtras { settings: scene.settings, camera_distance: scene.camera_distance };
-        Ok(LoadedInput { styles: scene.styles, meshes: scene.meshes, report: scene.report, scene: Some(extras) })
-    } else {
-        let (style, report) = hair::load(input)?;
-        let styles = vec![SceneStyle { style, width: None, exponent: None }];
-        Ok(LoadedInput { styles, meshes: Vec::new(), report, scene: None })
-    }
-}
-
 pub fn run(cli: &Cli) -> Result<()> {
     // A scene brings its hair, settings and camera; the command line still has the last word.
     // (Plain hair loads after the settings are checked, as before: usage errors come first.)
@@ -125,14 +44,22 @@ pub fn run(cli: &Cli) -> Result<()> {
         cli.camera_distance = cli.camera_distance.or(extras.camera_distance);
         (extras.settings, Some(loaded), cli)
     } else {
-        (RenderSettings::default(), None, cli.clone())
+        (SettingsDraft::default(), None, cli.clone())
     };
     let cli = &cli;
-    let settings = settings_over(scene_settings, cli)?;
-    if let Some(d) = cli.camera_distance {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(UsageError(format!("--camera-distance must be a positive number of radii, got {d}")).into());
+    let settings = settings_over(scene_settings, cli).map_err(|e| {
+        // A scene's settings were checked field by field when it loaded; what fails now is the
+        // whole, or a --set: name the scene, and the command line if it had a part.
+        let error = anyhow::Error::from(e);
+        match (is_scene(&cli.input), cli.set.is_empty() && cli.renderer.is_none()) {
+            (true, true) => error.context(cli.input.clone()),
+            (true, false) => error.context(format!("{} with --renderer/--set", cli.input)),
+            (false, _) => error,
         }
+    })?;
+    if let Some(d) = cli.camera_distance {
+        // clap checks the flag and `scene::parse` the scene's; this covers a `Cli` built in code.
+        crate::settings::check_camera_distance(d).map_err(|problem| UsageError(format!("--camera-distance: {problem}")))?;
     }
 
     let loaded = match scene_hair {
@@ -140,12 +67,7 @@ pub fn run(cli: &Cli) -> Result<()> {
         None => load_input(&cli.input)?,
     };
     let report = &loaded.report;
-    for note in &report.notes {
-        log::info!("{}: {note}", cli.input);
-    }
-    if report.dropped_strands > 0 {
-        eprintln!("vkhr: {}: dropped {} strands with non-finite points", cli.input, report.dropped_strands);
-    }
+    crate::input::report_to_stderr(&cli.input, report);
 
     if let Some(path) = &cli.export {
         let style = loaded.merged_style(&cli.input);
@@ -216,7 +138,10 @@ pub fn run(cli: &Cli) -> Result<()> {
             reference_ppll_bytes: crate::render::ppll::reference_bytes(width, height),
             validation_errors: errors,
             validation_warnings: validation.warnings(),
-            load: LoadStats { dropped_strands: report.dropped_strands, notes: report.notes.clone() },
+            load: LoadStats {
+                dropped_strands: report.dropped_strands,
+                notes: report.warnings.iter().chain(&report.notes).cloned().collect(),
+            },
             settings: settings_json(&settings),
         };
         let text = serde_json::to_string_pretty(&stats)?;

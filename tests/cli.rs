@@ -1,5 +1,7 @@
 //! The command line as a user meets it: flags, exit codes, one-line errors, outputs.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -41,9 +43,14 @@ fn help_lists_every_flag_and_setting_with_defaults() {
     ] {
         assert!(text.contains(flag), "--help lacks {flag}");
     }
-    for (name, _, default, _) in vkhr::settings::RenderSettings::table() {
+    for info in vkhr::settings::RenderSettings::table() {
+        let (name, default) = (info.name, &info.default);
         let line = text.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_else(|| panic!("--help lacks {name}"));
         assert!(line.contains(&format!("default {default}")), "{line:?} does not show the default {default}");
+        // The range is in the help too.
+        if let Some(b) = info.bounds {
+            assert!(line.contains(&b.short()), "{line:?} does not show the range {}", b.short());
+        }
     }
     assert!(text.contains("builtin:straight"));
 }
@@ -117,5 +124,128 @@ fn readme_documents_every_flag_and_setting() {
     }
     for name in vkhr::settings::RenderSettings::names() {
         assert!(readme.contains(&format!("| `{name}` |")), "README's settings table lacks {name}");
+    }
+}
+
+/// Exit code 2 and exactly one line on stderr, `vkhr: error: ...`, naming each of `what`.
+fn assert_one_line_usage_error(args: &[&str], what: &[&str]) {
+    let o = vkhr(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?} printed {err:?}");
+    assert!(err.starts_with("vkhr: error: "), "{err:?}");
+    for w in what {
+        assert!(err.contains(w), "{args:?}: {err:?} does not name {w:?}");
+    }
+    assert!(o.stdout.is_empty(), "{args:?} printed on stdout");
+}
+
+#[test]
+fn usage_errors_are_one_line_naming_the_flag() {
+    assert_one_line_usage_error(&["--width", "0"], &["--width", "1..=16384"]);
+    assert_one_line_usage_error(&["--frames", "0"], &["--frames", "1..=100000"]);
+    assert_one_line_usage_error(&["--height", "many"], &["--height", "many"]);
+    assert_one_line_usage_error(&["--bogus"], &["--bogus"]);
+    assert_one_line_usage_error(&["builtin:curly", "--width"], &["--width", "value is required"]);
+    // Negative numbers reach the range check instead of reading as an unknown flag.
+    assert_one_line_usage_error(&["--camera-distance", "-1"], &["--camera-distance", "between 0.001 and 100000"]);
+    assert_one_line_usage_error(&["--camera-distance", "1e-30"], &["--camera-distance", "between 0.001 and 100000"]);
+    assert_one_line_usage_error(&["--camera-distance", "1e6"], &["--camera-distance", "between 0.001 and 100000"]);
+    assert_one_line_usage_error(&["--camera-distance", "NaN"], &["--camera-distance", "finite"]);
+    // clap's own help and version, exit 0.
+    let help = vkhr(&["--help"]);
+    assert_eq!(help.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&help.stdout).contains("Usage: vkhr"));
+    let version = vkhr(&["--version"]);
+    assert_eq!(version.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&version.stdout).trim(), format!("vkhr {}", env!("CARGO_PKG_VERSION")));
+}
+
+#[test]
+fn each_setting_error_names_that_setting_and_its_range() {
+    for (assignment, message) in [
+        ("ao_exponent=300", "setting ao_exponent: must lie between 0 and 256, got 300"),
+        ("animation_amplitude=2", "setting animation_amplitude: must lie between 0 and 1, got 2"),
+        ("isosurface=1e6", "setting isosurface: must be greater than 0 and at most 1000, got 1000000"),
+        ("ao_clamp=2", "setting ao_clamp: must lie between 0 and 1, got 2"),
+        ("volume_shadow_density=-1", "setting volume_shadow_density: must lie between 0 and 1000, got -1"),
+    ] {
+        assert_one_line_usage_error(&["--headless", "--set", assignment], &[message]);
+    }
+}
+
+/// `--export` stops before any rendering: a cheap way to see that the settings were accepted.
+fn exports(args: &[&str]) -> Output {
+    let out = scratch("settings-order.hair");
+    let mut all = vec!["builtin:curly", "--export", out.to_str().unwrap()];
+    all.extend_from_slice(args);
+    vkhr(&all)
+}
+
+#[test]
+fn the_order_of_set_does_not_matter() {
+    for args in [["--set", "lod_near=10", "--set", "lod_far=20"], ["--set", "lod_far=20", "--set", "lod_near=10"]] {
+        let o = exports(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    // The rule between the two still holds on the result, whichever came first.
+    for args in [["--set", "lod_near=10", "--set", "lod_far=5"], ["--set", "lod_far=5", "--set", "lod_near=10"]] {
+        let o = exports(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert_eq!(stderr(&o).trim(), "vkhr: error: setting lod_near: must be less than lod_far (5), got 10");
+    }
+}
+
+/// A `.hair` file of `style`, and the `--stats` of rendering it with `args`.
+fn stats_of(name: &str, style: &vkhr::hair::HairStyle, args: &[&str]) -> (serde_json::Value, String) {
+    let hair = scratch(&format!("{name}.hair"));
+    vkhr::hair::yuksel::write_file(style, &hair).unwrap();
+    let json = scratch(&format!("{name}-{}.json", args.join("").replace(|c: char| !c.is_alphanumeric(), "")));
+    let mut all = vec!["--headless", hair.to_str().unwrap(), "--width", "96", "--height", "64", "--stats", json.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let o = vkhr(&all);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stats = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    (stats, stderr(&o))
+}
+
+/// Every strand of `style` collapsed onto its root: all segments of zero length.
+fn collapsed(style: &vkhr::hair::HairStyle) -> vkhr::hair::HairStyle {
+    let mut out = style.clone();
+    for w in style.strand_offsets().windows(2) {
+        let root = style.points[w[0]];
+        out.points[w[0]..w[1]].iter_mut().for_each(|p| *p = root);
+    }
+    out
+}
+
+#[test]
+fn zero_length_strands_draw_nothing_on_either_path_and_say_so() {
+    let patch = common::patch_style(glam::Vec3::ZERO, 12, 0.6, 8.0, 6, glam::Vec3::new(0.6, 0.4, 0.2));
+    // All zero length: both renderers draw nothing, and the user is told (stderr and stats).
+    let zero = collapsed(&patch);
+    for renderer in ["raster", "raymarch"] {
+        let (stats, err) = stats_of("all-zero", &zero, &["--renderer", renderer]);
+        assert_eq!(stats["hair_pixels"], 0, "{renderer}");
+        assert_eq!(stats["segments"], 0, "{renderer}");
+        assert!(err.contains("warning") && err.contains("all 864 segments have zero length"), "{err}");
+        let notes = stats["load"]["notes"].as_array().unwrap();
+        assert!(notes.iter().any(|n| n.as_str().unwrap().contains("zero length")), "{notes:?}");
+    }
+    // Mixed: zero-length strands at the roots of real ones (inside the same bounds) change
+    // nothing on either path; the stats count the real segments only.
+    let mut mixed = patch.clone();
+    mixed.strand_segments.extend(&zero.strand_segments);
+    mixed.points.extend(&zero.points);
+    mixed.colors.as_mut().unwrap().extend(zero.colors.as_ref().unwrap());
+    for renderer in ["raster", "raymarch"] {
+        let (clean, _) = stats_of("patch", &patch, &["--renderer", renderer]);
+        let (with_zero, err) = stats_of("mixed", &mixed, &["--renderer", renderer]);
+        assert!(clean["hair_pixels"].as_u64().unwrap() > 100, "{renderer}: the patch is not on screen");
+        assert_eq!(with_zero["hair_pixels"], clean["hair_pixels"], "{renderer}");
+        assert_eq!(with_zero["segments"], clean["segments"], "{renderer}");
+        assert!(!err.contains("warning"), "{err}");
+        let notes = with_zero["load"]["notes"].as_array().unwrap();
+        assert!(notes.iter().any(|n| n.as_str().unwrap().contains("864 of 1728 segments have zero length")), "{notes:?}");
     }
 }

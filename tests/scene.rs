@@ -39,10 +39,13 @@ fn transforms_and_materials_apply_to_each_entry() {
     let s = scene::load(&scenes_dir().join("pair.ron")).unwrap();
     // Two entries, two styles: each keeps its own transform, colour, alpha and material.
     assert_eq!(s.styles.len(), 2);
-    let (a, b) = (&s.styles[0].style, &s.styles[1].style);
+    let (a, b) = (&s.styles[0].absolute(), &s.styles[1].absolute());
     assert_eq!((a.strands(), b.strands()), (50_000, 20_000));
     let mean_x = |pts: &[glam::Vec3]| pts.iter().map(|p| p.x).sum::<f32>() / pts.len() as f32;
     assert!(mean_x(&a.points) < -10.0 && mean_x(&b.points) > 10.0);
+    // The translation is each style's origin (f64); its points stay relative to it.
+    assert_eq!((s.styles[0].origin, s.styles[1].origin), (glam::DVec3::new(-14.0, 0.0, 0.0), glam::DVec3::new(14.0, 0.0, 0.0)));
+    assert!(mean_x(&s.styles[0].style.points).abs() < 5.0);
     assert_eq!(a.colors.as_ref().unwrap()[0], glam::Vec3::new(0.75, 0.6, 0.35));
     assert_eq!(b.colors.as_ref().unwrap()[0], glam::Vec3::new(0.25, 0.12, 0.06));
     assert!((b.transparency.as_ref().unwrap()[0] - 0.1).abs() < 1e-6);
@@ -135,30 +138,130 @@ fn bad_scenes_get_one_line_errors() {
     assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: -1.0)])", "scale");
 }
 
+#[test]
+fn bad_transforms_name_the_scene_the_entry_and_the_problem() {
+    let curly = "(path: \"builtin:curly\")";
+    assert_bad_scene(
+        &format!("(hair: [{curly}, (path: \"builtin:curly\", translate: (NaN, 0.0, 0.0))])"),
+        "hair[1] builtin:curly: translate must be finite and within ±1e15, got (NaN, 0, 0)",
+    );
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", translate: (0.0, 1e16, 0.0))])", "hair[0] builtin:curly: translate must be finite");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", rotate_y: NaN)])", "hair[0] builtin:curly: rotate_y must be a finite number");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: inf)])", "hair[0] builtin:curly: scale must be a positive number");
+    // Finite transforms whose result overflows, or is too small to draw.
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: 1e30)])", "hair[0] builtin:curly: points reach 2.26e31, beyond the limit of ±1e15 (translate (0, 0, 0), rotate_y 0, scale 1e30)");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", translate: (1e15, 0.0, 0.0), scale: 10.0)])", "beyond the limit of ±1e15");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: 1e-30)])", "hair[0] builtin:curly: the hair spans only 3.37e-29 units, less than 1e-5: too small to draw");
+    // Meshes: an absurd vertex in the file, or a transform that overflows.
+    std::fs::write(scratch("absurd.obj"), "v 0 0 0\nv 1e38 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    assert_bad_scene(&format!("(hair: [{curly}], meshes: [(path: \"absurd.obj\")])"), "absurd.obj: line 2: `1e38` is beyond the limit of ±1e15");
+    std::fs::write(scratch("triangle.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    assert_bad_scene(&format!("(hair: [{curly}], meshes: [(path: \"triangle.obj\", scale: 1e30)])"), "meshes[0] triangle.obj: positions reach 1e30");
+    assert_bad_scene(&format!("(hair: [{curly}], meshes: [(path: \"triangle.obj\", translate: (0.0, 0.0, NaN))])"), "meshes[0] triangle.obj: translate must be finite");
+}
+
+#[test]
+fn the_scene_camera_and_lights_are_named_as_the_scene_names_them() {
+    let curly = "(path: \"builtin:curly\")";
+    let path = scratch("camera-distance.ron");
+    std::fs::write(&path, format!("(hair: [{curly}], camera: (distance: Some(0.0)))")).unwrap();
+    let o = vkhr(&["--headless", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(!err.contains("--camera-distance"), "{err}");
+    assert_bad_scene(&format!("(hair: [{curly}], camera: (distance: Some(0.0)))"), "camera.distance: must lie between 0.001 and 100000 radii, got 0");
+    assert_bad_scene(&format!("(hair: [{curly}], camera: (fov: Some(0.0)))"), "camera.fov: must lie between 1 and 179, got 0");
+    assert_bad_scene(&format!("(hair: [{curly}], camera: (pitch: Some(90.0)))"), "camera.pitch: must lie between -89 and 89, got 90");
+    assert_bad_scene(
+        &format!("(hair: [{curly}], lights: [Directional(direction: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0))])"),
+        "lights[0].direction: must not be the zero vector",
+    );
+    assert_bad_scene(&format!("(hair: [{curly}], settings: (ao_exponent: 300.0))"), "setting ao_exponent: must lie between 0 and 256, got 300");
+}
+
+/// A scene's settings and the command line are checked as a whole once: a scene whose
+/// `lod_near` only fits with the command line's `lod_far` loads.
+#[test]
+fn scene_settings_and_the_command_line_are_checked_together() {
+    use clap::Parser;
+    let path = scratch("near-lod.ron");
+    std::fs::write(&path, "(hair: [(path: \"builtin:curly\")], settings: (lod_near: 10.0))").unwrap();
+    let loaded = vkhr::input::load_input(path.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    let draft = loaded.scene.unwrap().settings;
+    assert_eq!(draft.lod_near, 10.0);
+    let cli = |args: &[&str]| vkhr::cli::Cli::try_parse_from(std::iter::once("vkhr").chain(args.iter().copied())).unwrap();
+    let settings = vkhr::input::settings_over(draft.clone(), &cli(&["--set", "lod_far=20"])).unwrap();
+    assert_eq!((settings.lod_near, settings.lod_far), (10.0, 20.0));
+    let e = vkhr::input::settings_over(draft, &cli(&[])).unwrap_err();
+    assert_eq!(e.to_string(), "setting lod_near: must be less than lod_far (8), got 10");
+    // The program names the scene when the scene alone is at fault.
+    let out = scratch("near-lod.hair");
+    let o = vkhr(&[path.to_str().unwrap(), "--export", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("near-lod.ron: setting lod_near: must be less than lod_far (8), got 10"), "{err}");
+    let o = vkhr(&[path.to_str().unwrap(), "--set", "lod_far=20", "--export", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The same hair at the origin, far from it and scaled down renders the same: the renderer
+/// works relative to the content's centre (kept in f64), so neither precision nor the volume
+/// depends on where the hair is. `--export` still writes absolute positions.
+#[test]
+fn hair_far_from_the_origin_renders_as_at_the_origin() {
+    let json = scratch("placed.json");
+    let render = |name: &str, translate: &str, scale: &str| {
+        let path = scratch(&format!("placed-{name}.ron"));
+        std::fs::write(&path, format!("(hair: [(path: \"builtin:curly\", translate: ({translate}), scale: {scale})])")).unwrap();
+        let o = vkhr(&[
+            path.to_str().unwrap(), "--headless", "--renderer", "raymarch", "--width", "96", "--height", "64", "--stats",
+            json.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        (stats["hair_pixels"].as_u64().unwrap(), stats["volume"]["bytes"].as_u64().unwrap(), stats["volume"]["resolution"].clone(), path)
+    };
+    let (pixels, bytes, resolution, _) = render("origin", "0.0, 0.0, 0.0", "1.0");
+    assert!(pixels > 200, "only {pixels} hair pixels at the origin");
+    for (name, translate, scale) in [("small", "0.0, 0.0, 0.0", "1e-3"), ("far", "1e7, 1e7, 1e7", "1e-3"), ("farther", "-3e12, 0.0, 5e11", "1.0")] {
+        let (p, b, r, path) = render(name, translate, scale);
+        assert!((p as f64 - pixels as f64).abs() <= pixels as f64 * 0.01, "{name}: {p} hair pixels, {pixels} at the origin");
+        assert_eq!((b, &r), (bytes, &resolution), "{name}: volume");
+        if name == "far" {
+            let out = scratch("placed-far.hair");
+            let o = vkhr(&[path.to_str().unwrap(), "--export", out.to_str().unwrap()]);
+            assert!(o.status.success());
+            let (back, _) = vkhr::hair::load(out.to_str().unwrap()).unwrap();
+            let mean = back.points.iter().map(|p| p.as_dvec3()).sum::<glam::DVec3>() / back.points.len() as f64;
+            assert!((mean - glam::DVec3::splat(1e7)).abs().max_element() < 1.0, "exported around {mean}");
+        }
+    }
+}
+
 /// The loader the command line and the viewer's drag and drop share: a scene and a plain
 /// hair file both load through it, a bad file gives a one-line error naming it.
 #[test]
 fn load_input_takes_scenes_hair_files_and_reports_bad_ones() {
     let ron = scenes_dir().join("curly.ron");
-    let loaded = vkhr::app::load_input(ron.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = vkhr::input::load_input(ron.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
     assert!(loaded.strands() > 0);
     assert!(loaded.scene.is_some(), "a .ron input brings scene settings");
 
     let (style, _) = vkhr::hair::load("builtin:curly").unwrap();
     let hair = scratch("dropped.hair");
     vkhr::hair::yuksel::write_file(&style, &hair).unwrap();
-    let loaded = vkhr::app::load_input(hair.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = vkhr::input::load_input(hair.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(loaded.strands(), style.strands());
     assert_eq!(loaded.styles.len(), 1);
     assert!(loaded.scene.is_none());
 
     let bad = scratch("garbage.hair");
     std::fs::write(&bad, b"not a hair file at all").unwrap();
-    let error = vkhr::app::load_input(bad.to_str().unwrap()).unwrap_err().to_string();
+    let error = vkhr::input::load_input(bad.to_str().unwrap()).unwrap_err().to_string();
     assert!(error.contains("garbage.hair"), "{error}");
     assert_eq!(error.lines().count(), 1, "{error}");
 
     let missing = scratch("missing.tfx");
-    let error = vkhr::app::load_input(missing.to_str().unwrap()).unwrap_err().to_string();
+    let error = vkhr::input::load_input(missing.to_str().unwrap()).unwrap_err().to_string();
     assert!(error.contains("missing.tfx") && error.lines().count() == 1, "{error}");
 }
