@@ -105,6 +105,7 @@ unsafe extern "system" fn on_validation_message(
     // SAFETY: `user` is the `ValidationCounts` the instance owner keeps alive for as long as
     // the messenger exists; `data` and its message are valid for this call (the layer's rules).
     let counts = unsafe { &*(user as *const ValidationCounts) };
+    // SAFETY: as above: `data` is null or points to the layer's callback data for this call.
     let message = unsafe {
         if data.is_null() || (*data).p_message.is_null() {
             String::from("(no message)")
