@@ -1,13 +1,13 @@
 //! Speed against accuracy: sweeps of the knobs that trade one for the other, each point a
 //! median GPU frame time and the mean image error against the sweep's most accurate setting,
-//! charted as SVG (time on x, error on y).
+//! charted with plotters as SVG and PNG (time on x, error on y).
 //!
 //! - `k_buffer` 1..32 against 64 (sorted fragments per pixel, strands);
 //! - `volume_resolution` 32..192 against 256 (raymarcher);
 //! - `raymarch_steps` 32..512 against 1024 (raymarcher, early exit and skipping on).
 //!
 //! `cargo bench --bench tradeoffs` (VKHR_BENCH_SIZE=WxH, default 640x360;
-//! VKHR_BENCH_FRAMES=N, default 2). Writes `target/bench-tradeoffs.csv` and `.svg`.
+//! VKHR_BENCH_FRAMES=N, default 2). Writes `target/bench-tradeoffs.csv`, `.svg` and `.png`.
 
 use std::sync::Arc;
 use vkhr::bench;
@@ -47,8 +47,8 @@ fn main() -> anyhow::Result<()> {
     std::fs::write("target/bench-tradeoffs.csv", bench::tradeoff_csv(&points))?;
     let device = ctx.device_name.split(" (").next().unwrap_or(&ctx.device_name);
     let title = format!("vkhr speed vs accuracy: builtin:straight, 3 radii, {width}x{height}, {device}");
-    std::fs::write("target/bench-tradeoffs.svg", bench::tradeoff_svg(&points, &title))?;
+    bench::chart::write(&bench::tradeoff_chart(&points, &title), std::path::Path::new("target/bench-tradeoffs"), (900, 560))?;
     print!("{}", bench::tradeoff_csv(&points));
-    eprintln!("wrote target/bench-tradeoffs.csv and target/bench-tradeoffs.svg");
+    eprintln!("wrote target/bench-tradeoffs.csv, .svg and .png");
     Ok(())
 }

@@ -2,12 +2,14 @@
 # Installs what vkhr needs on Debian/Ubuntu when it is missing: a C/C++ toolchain,
 # libshaderc (static glslang pieces), the Vulkan loader, Mesa's lavapipe, the Khronos
 # validation layers, the X11 libraries the viewer loads, Xvfb, xdotool and imagemagick (the
-# viewer's tests), and a Rust toolchain. Safe to run repeatedly.
+# viewer's tests), fontconfig, freetype and a font (the benchmark's PNG charts), and a Rust
+# toolchain. Safe to run repeatedly.
 set -euo pipefail
 
 packages=(gcc g++ libc6-dev pkg-config libshaderc-dev glslang-dev spirv-tools
           libvulkan1 mesa-vulkan-drivers vulkan-validationlayers
-          libxkbcommon-x11-0 libxcursor1 libxi6 libxrandr2 xvfb xdotool imagemagick)
+          libxkbcommon-x11-0 libxcursor1 libxi6 libxrandr2 xvfb xdotool imagemagick
+          libfontconfig1-dev libfreetype-dev fonts-dejavu-core)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

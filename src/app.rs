@@ -101,8 +101,9 @@ pub fn run(cli: &Cli) -> Result<()> {
 
     let mut renderer = Renderer::for_scene(ctx, &content.refs(), &content.meshes, &settings, &camera, width, height)?;
     let mut output = None;
-    for frame in 0..cli.frames {
-        let last = frame + 1 == cli.frames;
+    let frames = cli.frames.unwrap_or(1);
+    for frame in 0..frames {
+        let last = frame + 1 == frames;
         output = Some(renderer.render(&settings, &camera, submission, last && cli.screenshot.is_some())?);
     }
     let output = output.expect("at least one frame");
@@ -125,7 +126,7 @@ pub fn run(cli: &Cli) -> Result<()> {
             meshes: content.meshes.len(),
             width,
             height,
-            frames: cli.frames,
+            frames,
             camera_distance: (camera.eye - camera.target).length() / radius,
             frame_ms: output.frame_ms,
             passes: stats::ordered_ms(&output.passes),

@@ -58,9 +58,10 @@ pub struct Cli {
     #[arg(long, value_name = "PATH.png")]
     pub screenshot: Option<PathBuf>,
 
-    /// Frames to render.
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100_000))]
-    pub frames: u32,
+    /// Frames to render [headless default: 1]. The viewer quits after this many presented frames
+    /// and prints its frame times and resident memory (default: it runs until Q).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub frames: Option<u32>,
 
     /// View width in pixels.
     #[arg(long, value_name = "W", default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..=16384))]

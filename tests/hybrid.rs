@@ -83,7 +83,7 @@ fn a_crowd_mixes_both_paths_in_one_frame() {
     let r = render_many(&style, &[s], 200, 120, Some(1.1)).pop().unwrap();
     let lod = &r.output.lod;
     assert_eq!(lod.levels.len(), 9);
-    assert!(lod.levels.iter().any(|&l| l == 0.0) && lod.levels.iter().any(|&l| l == 1.0), "{lod:?}");
+    assert!(lod.levels.contains(&0.0) && lod.levels.contains(&1.0), "{lod:?}");
     assert!(ran(&r, "strands") && ran(&r, "raymarch"));
     assert!(r.output.hair_pixels > 0);
 }

@@ -385,3 +385,66 @@ fn without_a_display_vkhr_says_so_and_renders_headless() {
     assert!(line.ends_with("); rendering headless") && !line.contains(".rs:"), "{line}");
     assert!(String::from_utf8_lossy(&out.stdout).contains("64x48"), "no headless report");
 }
+
+/// The viewer's memory stays flat: 300 frames of a small style under Xvfb (`--frames` ends
+/// it), resident memory at frame 100 and at the end from the viewer's own summary line.
+#[test]
+fn viewer_memory_stays_flat_over_three_hundred_frames() {
+    let mut reaper = Reaper(Vec::new());
+    let display = start_xvfb(&mut reaper);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("viewer-soak-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // A small patch, so that 300 frames take seconds on a CPU driver.
+    let mut points = Vec::new();
+    for i in 0..12 {
+        for j in 0..12 {
+            points.extend((0..=6).map(|k| glam::Vec3::new(i as f32 * 0.4, 3.0 - k as f32, j as f32 * 0.4)));
+        }
+    }
+    let style = vkhr::hair::HairStyle {
+        name: "patch".into(),
+        strand_segments: vec![6; 144],
+        points,
+        thickness: None,
+        transparency: None,
+        colors: None,
+        default_thickness: vkhr::hair::DEFAULT_THICKNESS,
+        default_transparency: 0.0,
+        default_color: vkhr::hair::DEFAULT_COLOR,
+        info: String::new(),
+        shading: Default::default(),
+    };
+    let hair = dir.join("patch.hair");
+    vkhr::hair::yuksel::write_file(&style, &hair).unwrap();
+    let mut vkhr = Command::new(env!("CARGO_BIN_EXE_vkhr"))
+        .arg(&hair)
+        .args(["--width", "160", "--height", "120", "--frames", "300", "--validate", "--set", "animate=on", "--renderer", "hybrid"])
+        .args(["--set", "lod_near=0.5", "--set", "lod_far=100"])
+        .env("DISPLAY", &display)
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start vkhr");
+    let deadline = Instant::now() + Duration::from_secs(300);
+    while vkhr.try_wait().unwrap().is_none() {
+        assert!(Instant::now() < deadline, "the viewer did not finish 300 frames within 300 s");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = vkhr.wait_with_output().unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(0), "stdout:\n{stdout}\nstderr:\n{stderr}");
+    let summary = stdout.lines().find(|l| l.starts_with("vkhr: viewer presented")).unwrap_or_else(|| panic!("no summary line:\n{stdout}"));
+    eprintln!("{summary}");
+    assert!(summary.contains("presented 300 frames"), "{summary}");
+    let mib = |after: &str| -> f64 {
+        let rest = summary.split(after).nth(1).unwrap_or_else(|| panic!("{summary}"));
+        rest.trim_start().split(' ').next().unwrap().parse().unwrap_or_else(|_| panic!("{summary}"))
+    };
+    let (at_100, at_end) = (mib("resident memory"), mib("MiB at frame 100,"));
+    assert!(at_end - at_100 < 8.0, "the viewer's resident memory grew {:.1} MiB from frame 100 to 300: {summary}", at_end - at_100);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

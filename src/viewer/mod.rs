@@ -112,6 +112,11 @@ struct Live {
     left: bool,
     middle: bool,
     frames: u64,
+    /// Wall time between presented frames (ms), and when the last one was shown.
+    frame_times: Vec<f32>,
+    last_present: Option<std::time::Instant>,
+    /// Resident host memory (KiB) when the 100th frame was shown.
+    resident_at_100: Option<u64>,
     /// The settings panel is shown (U).
     panel: bool,
     /// Submit each pass on its own (the panel's checkbox): exact per-pass times on lavapipe.
@@ -222,6 +227,9 @@ impl Viewer {
             left: false,
             middle: false,
             frames: 0,
+            frame_times: Vec::new(),
+            last_present: None,
+            resident_at_100: None,
             panel: false,
             profile_passes: false,
             stats: PanelStats::default(),
@@ -474,9 +482,8 @@ impl Viewer {
         }
         let renderer = &mut live.renderer;
         let Some(mut ui) = ui_output else {
-            match live.swapchain.present(size, |cmd| renderer.output_for_transfer(cmd), None)? {
-                Presented::Shown => live.frames += 1,
-                Presented::Recreated | Presented::Skipped => {}
+            if live.swapchain.present(size, |cmd| renderer.output_for_transfer(cmd), None)? == Presented::Shown {
+                live.presented();
             }
             return Ok(());
         };
@@ -500,12 +507,42 @@ impl Viewer {
         };
         let presented = live.swapchain.present(size, |cmd| renderer.output_for_transfer(cmd), Some(&mut draw))?;
         if presented == Presented::Shown {
-            live.frames += 1;
+            live.presented();
         }
         for id in &free {
             live.gui.painter.free_texture(*id).context("freeing a panel texture")?;
         }
         Ok(())
+    }
+}
+
+impl Live {
+    /// Count a presented frame: its time since the last one, memory at frame 100.
+    fn presented(&mut self) {
+        self.frames += 1;
+        let now = std::time::Instant::now();
+        if let Some(last) = self.last_present.replace(now) {
+            self.frame_times.push((now - last).as_secs_f32() * 1000.0);
+        }
+        if self.frames == 100 {
+            self.resident_at_100 = crate::soak::resident_kib().ok();
+        }
+    }
+
+    /// The line printed when `--frames` ends the viewer: frame times and memory.
+    fn summary(&self) -> String {
+        let mut times = self.frame_times.clone();
+        times.sort_by(f32::total_cmp);
+        let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
+        // The first frames compile shaders on a CPU driver: the worst counts from frame 10.
+        let worst = self.frame_times.iter().skip(9).copied().fold(0.0f32, f32::max);
+        let resident = |kib: Option<u64>| kib.map_or("?".to_string(), |k| format!("{:.1}", k as f64 / 1024.0));
+        format!(
+            "vkhr: viewer presented {} frames: median {median:.1} ms, worst {worst:.1} ms (from frame 10); resident memory {} MiB at frame 100, {} MiB at the end",
+            self.frames,
+            resident(self.resident_at_100),
+            resident(crate::soak::resident_kib().ok())
+        )
     }
 }
 
@@ -540,13 +577,12 @@ impl ApplicationHandler for Viewer {
                     live.resized = true;
                 }
             }
-            WindowEvent::KeyboardInput { event, .. } => {
-                if event.state == ElementState::Pressed && !event.repeat && !egui_keys {
+            WindowEvent::KeyboardInput { event, .. }
+                if event.state == ElementState::Pressed && !event.repeat && !egui_keys => {
                     if let PhysicalKey::Code(code) = event.physical_key {
                         self.key(event_loop, code);
                     }
                 }
-            }
             WindowEvent::MouseInput { state, button, .. } => {
                 let live = self.live.as_mut().unwrap();
                 let down = state == ElementState::Pressed;
@@ -597,6 +633,11 @@ impl ApplicationHandler for Viewer {
                     return;
                 }
                 if let Some(live) = &self.live {
+                    if self.cli.frames.is_some_and(|n| live.frames >= n as u64) {
+                        println!("{}", live.summary());
+                        event_loop.exit();
+                        return;
+                    }
                     live.window.request_redraw();
                 }
             }

@@ -1,6 +1,8 @@
 //! GPU benchmarks: per-pass timestamps (one submission per pass, so the figures are right
 //! on every driver), median over frames after warm-up, several methods in one run so that
-//! their ratios are comparable. Used by `benches/`.
+//! their ratios are comparable. Used by `benches/`; charts are drawn by `chart` (plotters).
+
+pub mod chart;
 
 use crate::gpu::GpuContext;
 use crate::hair::{self, prepare::prepare};
@@ -267,57 +269,24 @@ pub fn tradeoff_csv(points: &[TradeoffPoint]) -> String {
     out
 }
 
-/// A self-contained SVG chart: GPU frame time (x) against image error (y), one polyline per
-/// sweep, each point labelled with its value.
-pub fn tradeoff_svg(points: &[TradeoffPoint], title: &str) -> String {
-    let (w, h, m) = (720.0, 480.0, 60.0);
-    let max_x = points.iter().map(|p| p.frame_ms).fold(1e-9, f64::max) * 1.08;
-    let max_y = points.iter().map(|p| p.error).fold(1e-9, f64::max) * 1.15;
-    let x = |v: f64| m + v / max_x * (w - 2.0 * m);
-    let y = |v: f64| h - m - v / max_y * (h - 2.0 * m);
-    let colors = ["#d1495b", "#2e86ab", "#3b8b5a", "#e59f2b", "#6c4f9c"];
-    let mut svg = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n\
-         <rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n\
-         <text x=\"{m}\" y=\"24\" font-size=\"14\">{title}</text>\n\
-         <line x1=\"{m}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/>\n\
-         <line x1=\"{m}\" y1=\"{m}\" x2=\"{m}\" y2=\"{}\" stroke=\"black\"/>\n\
-         <text x=\"{}\" y=\"{}\" text-anchor=\"middle\">GPU frame time (ms)</text>\n\
-         <text x=\"16\" y=\"{}\" transform=\"rotate(-90 16 {})\" text-anchor=\"middle\">mean abs. error (8-bit)</text>\n",
-        h - m,
-        w - m,
-        h - m,
-        h - m,
-        w / 2.0,
-        h - 20.0,
-        h / 2.0,
-        h / 2.0
-    );
-    for i in 0..=4 {
-        let (vx, vy) = (max_x * i as f64 / 4.0, max_y * i as f64 / 4.0);
-        let _ = writeln!(svg, "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">{vx:.0}</text>", x(vx), h - m + 16.0);
-        let _ = writeln!(svg, "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{vy:.2}</text>", m - 6.0, y(vy) + 4.0);
-    }
-    let mut sweeps: Vec<&str> = Vec::new();
+/// The speed-against-accuracy chart: GPU frame time (x, log) against image error (y), one
+/// line per sweep, each point labelled with its value.
+pub fn tradeoff_chart(points: &[TradeoffPoint], title: &str) -> chart::Chart {
+    let mut series: Vec<chart::Series> = Vec::new();
     for p in points {
-        if !sweeps.contains(&p.sweep.as_str()) {
-            sweeps.push(&p.sweep);
+        let point = chart::Point { x: p.frame_ms, y: p.error, label: Some(p.value.clone()) };
+        match series.iter_mut().find(|s| s.name == p.sweep) {
+            Some(s) => s.points.push(point),
+            None => series.push(chart::Series { name: p.sweep.clone(), points: vec![point], line: true }),
         }
     }
-    for (i, sweep) in sweeps.iter().enumerate() {
-        let color = colors[i % colors.len()];
-        let series: Vec<&TradeoffPoint> = points.iter().filter(|p| p.sweep == *sweep).collect();
-        let path: Vec<String> = series.iter().map(|p| format!("{:.1},{:.1}", x(p.frame_ms), y(p.error))).collect();
-        let _ = writeln!(svg, "<polyline fill=\"none\" stroke=\"{color}\" stroke-width=\"2\" points=\"{}\"/>", path.join(" "));
-        for p in &series {
-            let (px, py) = (x(p.frame_ms), y(p.error));
-            let _ = writeln!(svg, "<circle cx=\"{px:.1}\" cy=\"{py:.1}\" r=\"4\" fill=\"{color}\"/>");
-            let _ = writeln!(svg, "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{color}\">{}</text>", px + 6.0, py - 6.0, p.value);
-        }
-        let _ = writeln!(svg, "<text x=\"{}\" y=\"{}\" fill=\"{color}\">{sweep}</text>", w - m - 160.0, m + 16.0 * i as f64);
+    chart::Chart {
+        title: title.to_string(),
+        x: chart::Axis { label: "GPU frame time (ms)".into(), log: true },
+        y: chart::Axis { label: "mean abs. error (8-bit)".into(), log: false },
+        series,
+        front: None,
     }
-    svg.push_str("</svg>\n");
-    svg
 }
 
 #[cfg(test)]
@@ -335,13 +304,13 @@ mod tests {
     }
 
     #[test]
-    fn the_chart_has_one_line_per_sweep_and_a_point_per_value() {
+    fn the_chart_has_one_series_per_sweep_and_a_point_per_value() {
         let p = |sweep: &str, value: &str, ms, error| TradeoffPoint { sweep: sweep.into(), value: value.into(), frame_ms: ms, error };
         let points = [p("k_buffer", "1", 10.0, 1.0), p("k_buffer", "16", 20.0, 0.1), p("steps", "64", 5.0, 0.5)];
-        let svg = tradeoff_svg(&points, "t");
-        assert_eq!(svg.matches("<polyline").count(), 2);
-        assert_eq!(svg.matches("<circle").count(), 3);
-        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        let chart = tradeoff_chart(&points, "t");
+        assert_eq!(chart.series.len(), 2);
+        assert_eq!(chart.series[0].points.len(), 2);
+        assert_eq!(chart.series[0].points[1].label.as_deref(), Some("16"));
         assert_eq!(tradeoff_csv(&points).lines().count(), 4);
     }
 }
