@@ -43,7 +43,7 @@ impl Budget<'_> {
         let limit = self.ctx.max_allocation_size;
         if bytes > limit {
             return refuse(format!(
-                "{why}: the {what} needs {} in one allocation; {} allows at most {}",
+                "{why}: the {what} would take {} in one allocation; {} allows at most {}",
                 show_bytes(bytes),
                 self.ctx.device_name,
                 show_bytes(limit)
