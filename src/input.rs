@@ -85,10 +85,13 @@ impl LoadedInput {
         let styles = self
             .styles
             .iter()
-            .map(|s| {
+            .enumerate()
+            .map(|(i, s)| {
                 let mut hints = s.style.shading.clone();
                 hints.specular_exponent = s.exponent.or(hints.specular_exponent);
-                let hair = hair::prepare::prepare_at(&s.style, s.origin - centre);
+                // Shuffled once, so that a prefix of the strands is a random subset of them.
+                let shuffled = hair::shuffle::shuffle_strands(&s.style, STRAND_ORDER_SEED + i as u64);
+                let hair = hair::prepare::prepare_at(&shuffled, s.origin - centre);
                 PreparedStyle { hair, hints, width: s.width }
             })
             .collect();
@@ -100,6 +103,10 @@ impl LoadedInput {
         self.styles.iter().map(|s| s.style.strands()).sum()
     }
 }
+
+/// Seed of the load-time strand shuffle (style i uses this + i): fixed, so the same file always
+/// gives the same strand order.
+pub const STRAND_ORDER_SEED: u64 = 0x5742_414e_445f_4f52;
 
 /// Is `input` a scene file (`.ron`)?
 pub fn is_scene(input: &str) -> bool {

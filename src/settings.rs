@@ -550,6 +550,9 @@ render_settings! {
     transparency: bool = true,
     /// Opacity of one strand (multiplied by coverage and the tip fade).
     hair_alpha: f32 = 0.5 => Bounds::between(0.0, 1.0),
+    /// Fraction of each style's strands drawn (and voxelized): a random subset, the same one
+    /// every frame (the strands are shuffled once at load).
+    strand_ratio: f32 = 1.0 => Bounds::above(0.0, 1.0),
     /// Fragments per pixel kept and sorted exactly; the rest are merged order-independently.
     k_buffer: u32 = 16 => Bounds::between(1.0, 64.0),
     /// Initial linked-list pool in fragments; 0 estimates it from the projected strands.

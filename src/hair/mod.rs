@@ -3,6 +3,7 @@
 //! renderer draws (tangents, bounds, tip-faded thickness, line-list indices).
 
 pub mod prepare;
+pub mod shuffle;
 pub mod procedural;
 pub mod tfx;
 pub mod tfxproj;

@@ -26,6 +26,9 @@ pub struct PreparedHair {
     pub strands: usize,
     /// Drawn segments: `indices.len() / 2`.
     pub segments: usize,
+    /// Per strand, where it ends: (points before the next strand, indices before it). A
+    /// prefix of the strands is a prefix of every array (`strand_ratio`).
+    pub strand_ends: Vec<[u32; 2]>,
 }
 
 /// The bounding radius of a degenerate style (one point, or all points equal), so that
@@ -65,6 +68,7 @@ pub fn prepare_at(style: &HairStyle, offset: DVec3) -> PreparedHair {
         radius: MIN_RADIUS,
         strands: style.strands(),
         segments,
+        strand_ends: Vec::with_capacity(style.strands()),
     };
     let default_color = pack_color(style.default_color, 1.0 - style.default_transparency);
     let mut first = 0usize;
@@ -95,6 +99,7 @@ pub fn prepare_at(style: &HairStyle, offset: DVec3) -> PreparedHair {
             out.bounds_max = out.bounds_max.max(p);
         }
         first += count;
+        out.strand_ends.push([first as u32, out.indices.len() as u32]);
     }
     if n == 0 {
         out.bounds_min = Vec3::ZERO;
@@ -141,6 +146,19 @@ fn point_color(style: &HairStyle, i: usize, default: u32) -> u32 {
 pub fn pack_color(rgb: Vec3, alpha: f32) -> u32 {
     let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u32;
     byte(rgb.x) | byte(rgb.y) << 8 | byte(rgb.z) << 16 | byte(alpha) << 24
+}
+
+/// The first round(ratio · N) of the N strands whose ends are `strand_ends` (at least one
+/// when there is any): (strands, points, indices) they take. Rounded, not ceiled: an f32
+/// ratio of 0.3 is 0.30000001, and 100 strands at 0.3 are 30.
+pub fn strand_prefix(strand_ends: &[[u32; 2]], ratio: f32) -> (u32, u32, u32) {
+    let n = strand_ends.len();
+    if n == 0 {
+        return (0, 0, 0);
+    }
+    let strands = ((ratio.clamp(0.0, 1.0) as f64 * n as f64).round() as usize).clamp(1, n);
+    let [points, indices] = strand_ends[strands - 1];
+    (strands as u32, points, indices)
 }
 
 impl PreparedHair {

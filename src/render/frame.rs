@@ -60,7 +60,8 @@ impl Renderer {
             for (slot, style) in self.slots.iter().zip(&plan.styles) {
                 if style.shadow_map {
                     let n = style.raster_instances + style.volume_instances;
-                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, n), shadow_line, first)?;
+                    let indices = slot.geometry.counts(settings.strand_ratio).indices;
+                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, n), indices, shadow_line, first)?;
                     first = false;
                 }
             }
@@ -73,7 +74,8 @@ impl Renderer {
             frame.begin_pass("voxelize")?;
             for (slot, style) in self.slots.iter().zip(&plan.styles) {
                 if style.voxelize {
-                    slot.voxelize.add(&mut frame, &slot.geometry, &slot.uniforms, &slot.volume, settings.voxelization)?;
+                    let counts = slot.geometry.counts(settings.strand_ratio);
+                    slot.voxelize.add(&mut frame, &slot.geometry, counts, &slot.uniforms, &slot.volume, settings.voxelization)?;
                 }
             }
             frame.end_pass()?;
@@ -108,6 +110,7 @@ impl Renderer {
                     volume: &slot.volume,
                     transparent: settings.transparency,
                     line_width,
+                    indices: slot.geometry.counts(settings.strand_ratio).indices,
                 };
                 slot.strands.add(&mut frame, &self.targets, &self.pool, &draw)?;
             }

@@ -10,9 +10,24 @@ pub struct HairGeometry {
     pub tangents: Buffer,
     pub colors: Buffer,
     pub indices: Buffer,
-    pub index_count: u32,
     pub strands: usize,
     pub segments: usize,
+    /// Per strand: (points, indices) before the next one (`PreparedHair::strand_ends`).
+    strand_ends: Vec<[u32; 2]>,
+}
+
+/// What a frame draws of a style: the first `strands` strands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DrawCounts {
+    pub strands: u32,
+    pub points: u32,
+    pub indices: u32,
+}
+
+impl DrawCounts {
+    pub fn segments(&self) -> u32 {
+        self.indices / 2
+    }
 }
 
 impl HairGeometry {
@@ -41,10 +56,16 @@ impl HairGeometry {
             tangents,
             colors,
             indices,
-            index_count: hair.indices.len() as u32,
             strands: hair.strands,
             segments: hair.segments,
+            strand_ends: hair.strand_ends.clone(),
         })
+    }
+
+    /// The first round(ratio · strands) strands (at least one).
+    pub fn counts(&self, ratio: f32) -> DrawCounts {
+        let (strands, points, indices) = crate::hair::prepare::strand_prefix(&self.strand_ends, ratio);
+        DrawCounts { strands, points, indices }
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {

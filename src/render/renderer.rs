@@ -80,7 +80,9 @@ pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, came
             .iter()
             .map(|s| {
                 let w = s.width.unwrap_or(settings.strand_width);
-                ppll::estimate_fragments(&s.hair.positions, &s.hair.indices, camera.view_projection(), width, height, w + 1.0)
+                let (_, _, indices) = crate::hair::prepare::strand_prefix(&s.hair.strand_ends, settings.strand_ratio);
+                let drawn = &s.hair.indices[..indices as usize];
+                ppll::estimate_fragments(&s.hair.positions, drawn, camera.view_projection(), width, height, w + 1.0)
             })
             .sum(),
         n => n as u64,

@@ -125,6 +125,7 @@ impl ShadowMapPass {
         geometry: &HairGeometry,
         uniforms: &Buffer,
         instances: (&Buffer, u32),
+        indices: u32,
         line_width: f32,
         clear: bool,
     ) -> Result<()> {
@@ -141,11 +142,11 @@ impl ShadowMapPass {
             self.pipeline.bind(ctx, cmd, &self.descriptors);
             let device = &ctx.device;
             // SAFETY: recording inside the map's rendering scope with this pass's pipeline bound;
-            // the index buffer holds `index_count` indices into the bound positions.
+            // `indices` (a prefix of whole strands) index the bound positions.
             unsafe {
                 device.cmd_set_line_width(cmd, line_width);
                 device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-                device.cmd_draw_indexed(cmd, geometry.index_count, instance_count, 0, 0, 0);
+                device.cmd_draw_indexed(cmd, indices, instance_count, 0, 0, 0);
                 device.cmd_end_rendering(cmd);
             }
         })

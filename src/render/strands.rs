@@ -37,6 +37,8 @@ pub struct StrandDraw<'a> {
     pub volume: &'a VolumeResources,
     pub transparent: bool,
     pub line_width: f32,
+    /// Indices drawn (the strands `strand_ratio` keeps).
+    pub indices: u32,
 }
 
 impl StrandPass {
@@ -153,11 +155,11 @@ impl StrandPass {
             let pipeline = if transparent { &self.transparent } else { &self.opaque };
             pipeline.bind(ctx, cmd, &self.descriptors);
             // SAFETY: inside the rendering scope with the pipeline bound; the index buffer holds
-            // `index_count` indices into the bound vertex buffers.
+            // `draw.indices` (a prefix of whole strands) into the bound vertex buffers.
             unsafe {
                 device.cmd_set_line_width(cmd, draw.line_width);
                 device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-                device.cmd_draw_indexed(cmd, geometry.index_count, instance_count, 0, 0, 0);
+                device.cmd_draw_indexed(cmd, draw.indices, instance_count, 0, 0, 0);
                 device.cmd_end_rendering(cmd);
             }
         })

@@ -7,7 +7,7 @@
 use super::VolumeResources;
 use crate::gpu::pipeline;
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
-use crate::render::geometry::HairGeometry;
+use crate::render::geometry::{DrawCounts, HairGeometry};
 use crate::render::graph::{buffer, image, FrameRecorder, Stage, Use};
 use crate::settings::Voxelization;
 use crate::shader_interface::binding;
@@ -53,10 +53,19 @@ impl VoxelizePass {
         s.bind_storage_image(binding::OCCUPANCY_OUT, &volume.occupancy)
     }
 
-    pub fn add(&self, frame: &mut FrameRecorder, geometry: &HairGeometry, uniforms: &Buffer, volume: &VolumeResources, mode: Voxelization) -> Result<()> {
+    /// Voxelize what `counts` draws of the style (its first strands).
+    pub fn add(
+        &self,
+        frame: &mut FrameRecorder,
+        geometry: &HairGeometry,
+        counts: DrawCounts,
+        uniforms: &Buffer,
+        volume: &VolumeResources,
+        mode: Voxelization,
+    ) -> Result<()> {
         let elements = match mode {
-            Voxelization::Segments => geometry.segments as u32,
-            Voxelization::Vertices => (geometry.positions.size / 16) as u32,
+            Voxelization::Segments => counts.segments(),
+            Voxelization::Vertices => counts.points,
         };
         frame.begin_pass("voxelize")?;
         // The clear is part of the pass: every frame starts from an empty volume.
