@@ -35,6 +35,16 @@ pub fn exit_code(error: &anyhow::Error) -> i32 {
 }
 
 pub fn run(cli: &Cli) -> Result<()> {
+    if let Some(crate::cli::Command::Bench(args)) = &cli.command {
+        let outcome = crate::bench::command::run(args)?;
+        println!(
+            "vkhr bench: {} scenarios, {} charts -> {}",
+            outcome.rows.len(),
+            outcome.charts.len(),
+            outcome.out.join("index.html").display()
+        );
+        return Ok(());
+    }
     // A scene brings its hair, settings and camera; the command line still has the last word.
     // (Plain hair loads after the settings are checked, as before: usage errors come first.)
     let (scene_settings, scene_hair, cli) = if is_scene(&cli.input) {
@@ -82,6 +92,16 @@ pub fn run(cli: &Cli) -> Result<()> {
     }
 
     let content = loaded.prepare();
+    let reference = settings.renderer == crate::settings::RendererKind::Reference;
+    if reference && (cli.headless || cli.screenshot.is_some() || cli.stats.is_some()) {
+        // The CPU path tracer needs no GPU.
+        let aspect = cli.width as f32 / cli.height as f32;
+        let (center, radius) = content.framing_sphere(&settings);
+        let camera = Camera::framing(center, radius, cli.camera_distance, &settings, aspect);
+        let target = crate::reference::headless::HeadlessTarget { input: &cli.input, screenshot: cli.screenshot.as_deref(), stats: cli.stats.as_deref() };
+        crate::reference::headless::run(&content, &settings, &camera, cli.width, cli.height, &target)?;
+        return Ok(());
+    }
     if !cli.headless && cli.screenshot.is_none() && cli.stats.is_none() {
         match crate::viewer::event_loop() {
             Ok(event_loop) => return crate::viewer::run(event_loop, cli, settings, content),

@@ -37,10 +37,22 @@ fn after_help() -> String {
     )
 }
 
+/// Commands besides rendering INPUT.
+#[derive(clap::Subcommand, Debug, Clone)]
+pub enum Command {
+    /// Speed against accuracy: run a preset of scenarios on the GPU, compare each with the
+    /// reference renderer (mean FLIP), write results.csv, charts and index.html.
+    Bench(crate::bench::command::BenchArgs),
+}
+
 #[derive(Parser, Debug, Clone)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 #[command(name = "vkhr", version, about = "Real-time hybrid hair rendering on Vulkan: strands close up, volumes far away.")]
 #[command(after_help = after_help(), term_width = 0)]
 pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+
     /// Hair to render: .hair | .tfx | .tfxproj | .ron | builtin:NAME
     #[arg(value_name = "INPUT", default_value = "builtin:straight")]
     pub input: String,
@@ -71,7 +83,7 @@ pub struct Cli {
     #[arg(long, value_name = "H", default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub height: u32,
 
-    /// raster | raymarch | hybrid (the same as --set renderer=...).
+    /// raster | raymarch | hybrid | reference (the CPU path tracer; the same as --set renderer=...).
     #[arg(long, value_name = "KIND", value_parser = parse_renderer)]
     pub renderer: Option<RendererKind>,
 

@@ -18,6 +18,8 @@ pub enum RendererKind {
     Raster,
     Raymarch,
     Hybrid,
+    /// The CPU path tracer (`crate::reference`), the ground truth the others are measured by.
+    Reference,
 }
 
 /// How strands are shadowed.
@@ -127,6 +129,68 @@ impl SettingValue for Voxelization {
     }
     fn kind() -> &'static str {
         "segments|vertices"
+    }
+}
+
+/// How wide a strand is: a fixed width on screen, or its own thickness in world units.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WidthMode {
+    /// `strand_width` pixels (or the style's own width) at any distance; the tip fade scales
+    /// the opacity.
+    Pixels,
+    /// The per-point thickness (world units, the full diameter) × `thickness_scale`; a faded
+    /// tip tapers to nothing.
+    World,
+}
+
+impl SettingValue for WidthMode {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "pixels" => Ok(WidthMode::Pixels),
+            "world" => Ok(WidthMode::World),
+            _ => Err(format!("expected pixels or world, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            WidthMode::Pixels => "pixels",
+            WidthMode::World => "world",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "pixels|world"
+    }
+}
+
+/// How the raymarcher shades a voxel's strands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VolumeShading {
+    /// Kajiya-Kay along the three axes of the strands' direction moments, by their weights.
+    Lobes,
+    /// Kajiya-Kay along the main axis only.
+    Axis,
+}
+
+impl SettingValue for VolumeShading {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "lobes" => Ok(VolumeShading::Lobes),
+            "axis" => Ok(VolumeShading::Axis),
+            _ => Err(format!("expected lobes or axis, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            VolumeShading::Lobes => "lobes",
+            VolumeShading::Axis => "axis",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "lobes|axis"
     }
 }
 
@@ -272,7 +336,8 @@ impl SettingValue for RendererKind {
             "raster" => Ok(RendererKind::Raster),
             "raymarch" => Ok(RendererKind::Raymarch),
             "hybrid" => Ok(RendererKind::Hybrid),
-            _ => Err(format!("expected raster, raymarch or hybrid, got {text:?}")),
+            "reference" => Ok(RendererKind::Reference),
+            _ => Err(format!("expected raster, raymarch, hybrid or reference, got {text:?}")),
         }
     }
     fn show_setting(&self) -> String {
@@ -280,6 +345,7 @@ impl SettingValue for RendererKind {
             RendererKind::Raster => "raster",
             RendererKind::Raymarch => "raymarch",
             RendererKind::Hybrid => "hybrid",
+            RendererKind::Reference => "reference",
         }
         .into()
     }
@@ -544,6 +610,11 @@ render_settings! {
     light_intensity: [f32; 3] = [0.43, 0.38, 0.28] => Bounds::between(0.0, 1000.0),
     /// Strand width on screen, in pixels.
     strand_width: f32 = 1.0 => Bounds::between(0.1, 64.0),
+    /// Strand width: strand_width pixels on screen, or the strands' own thickness in world units
+    /// (× thickness_scale).
+    width_mode: WidthMode = WidthMode::Pixels,
+    /// World width mode: the per-point thickness is multiplied by this.
+    thickness_scale: f32 = 1.0 => Bounds::above(0.0, 1000.0),
     /// Line-coverage anti-aliasing: coverage from the pixel's distance to the strand's centre.
     antialiasing: bool = true,
     /// Sorted transparency through a per-pixel linked list; off draws opaque depth-tested lines.
@@ -569,29 +640,25 @@ render_settings! {
     shadow_kernel: u32 = 3 => Bounds::between(1.0, 15.0).odd(),
     /// ADSM texels between filter taps.
     shadow_stride: f32 = 4.0 => Bounds::above(0.0, 64.0),
-    /// How strands are voxelized into the density and tangent volumes, every frame.
+    /// How strands are voxelized into the density and tangent-moment volumes.
     voxelization: Voxelization = Voxelization::Segments,
     /// Voxels along the volume's longest side; 0 picks it from the hair's size on screen.
     volume_resolution: u32 = 0 => Bounds::between(4.0, 1024.0).or_zero(),
     /// Raymarch samples across the volume's diagonal; 0 takes one per voxel.
     raymarch_steps: u32 = 0 => Bounds::between(0.0, 16384.0),
-    /// Accumulated normalized density at which the raymarcher finds the hair's surface.
-    isosurface: f32 = 0.115 => Bounds::above(0.0, 1000.0),
-    /// Local ambient occlusion from the density volume (raster and raymarch).
+    /// Raymarch shading: Kajiya-Kay averaged over the voxel's strand directions (lobes: the
+    /// three axes of their second moments), or along their main axis alone.
+    volume_shading: VolumeShading = VolumeShading::Lobes,
+    /// Ambient occlusion from the volume (raster and raymarch): the light that reaches a point
+    /// through the strands within ao_radius.
     ambient_occlusion: bool = true,
-    /// AO: half-edge of the sampling cube, in voxels.
-    ao_radius: f32 = 2.5 => Bounds::above(0.0, 64.0),
-    /// AO: each tap's density is clamped to this.
-    ao_clamp: f32 = 0.16 => Bounds::between(0.0, 1.0),
-    /// AO: exponent of (1 - mean clamped density).
-    ao_exponent: f32 = 10.0 => Bounds::between(0.0, 256.0),
-    /// Volume shadows: strands per voxel of full (normalized) density.
-    volume_shadow_density: f32 = 3.0 => Bounds::between(0.0, 1000.0),
+    /// AO: how far the occlusion reaches, in bounding radii of the style.
+    ao_radius: f32 = 0.05 => Bounds::above(0.0, 10.0),
     /// Raymarch: skip empty space with the coarse occupancy grid.
     empty_space_skipping: bool = true,
-    /// Volume shadows: light transmittance once per voxel per frame instead of per pixel.
+    /// Volume shadows and AO: once per cell of the volume per frame instead of per shaded point.
     transmittance_cache: bool = true,
-    /// Raymarch: stop at the surface instead of marching through the whole volume.
+    /// Raymarch: stop once less than 1/512 of the light gets through.
     early_termination: bool = true,
     /// Sway the strands in a compute pass every frame (exercises per-frame voxelization).
     animate: bool = false,
@@ -604,6 +671,8 @@ render_settings! {
     camera_pitch: f32 = 10.0 => Bounds::between(-89.0, 89.0),
     /// Vertical field of view, in degrees.
     fov: f32 = 45.0 => Bounds::between(1.0, 179.0),
+    /// Reference path tracer: samples per pixel.
+    reference_samples: u32 = 256 => Bounds::between(1.0, 65536.0),
 }
 
 /// The range of `--camera-distance` and a scene's `camera.distance`, in bounding radii: the
@@ -808,9 +877,9 @@ mod tests {
     #[test]
     fn each_message_names_its_own_setting_and_range() {
         let message = |assignment: &str| RenderSettings::default().apply(assignment).unwrap_err().to_string();
-        assert_eq!(message("ao_exponent=300"), "setting ao_exponent: must lie between 0 and 256, got 300");
+        assert_eq!(message("shadow_kernel=300"), "setting shadow_kernel: must be odd and lie between 1 and 15, got 300");
         assert_eq!(message("animation_amplitude=2"), "setting animation_amplitude: must lie between 0 and 1, got 2");
-        assert_eq!(message("isosurface=1e6"), "setting isosurface: must be greater than 0 and at most 1000, got 1000000");
+        assert_eq!(message("ao_radius=1e6"), "setting ao_radius: must be greater than 0 and at most 10, got 1000000");
         assert_eq!(message("shadow_kernel=4"), "setting shadow_kernel: must be odd and lie between 1 and 15, got 4");
         assert_eq!(message("volume_resolution=2"), "setting volume_resolution: must be 0 (automatic) or lie between 4 and 1024, got 2");
         assert_eq!(message("light_direction=0,0,0"), "setting light_direction: must not be the zero vector, got 0,0,0");
@@ -899,8 +968,8 @@ mod tests {
         s.edit(|d| d.lod_near = 3.0).unwrap();
         assert_eq!(s.lod_near, 3.0);
         let before = s.clone();
-        let e = s.edit(|d| d.ao_exponent = 300.0).unwrap_err();
-        assert_eq!(e.to_string(), "setting ao_exponent: must lie between 0 and 256, got 300");
+        let e = s.edit(|d| d.hair_alpha = 3.0).unwrap_err();
+        assert_eq!(e.to_string(), "setting hair_alpha: must lie between 0 and 1, got 3");
         let e = s.edit(|d| d.fov = f32::NAN).unwrap_err();
         assert_eq!(e.key, "fov");
         // Whole rule: lod_near must stay below lod_far.
@@ -935,8 +1004,8 @@ mod tests {
         let back: RenderSettings = ron::from_str(&text).unwrap();
         assert_eq!(back, s);
         // Serde refuses what the checks refuse, with their message.
-        let e = ron::from_str::<RenderSettings>("(ao_exponent: 300.0)").unwrap_err();
-        assert!(e.to_string().contains("setting ao_exponent: must lie between 0 and 256"), "{e}");
+        let e = ron::from_str::<RenderSettings>("(hair_alpha: 3.0)").unwrap_err();
+        assert!(e.to_string().contains("setting hair_alpha: must lie between 0 and 1"), "{e}");
         assert!(ron::from_str::<RenderSettings>("(lod_near: 9.0)").is_err());
         // A draft takes anything of the right type.
         let draft: SettingsDraft = ron::from_str("(lod_near: 9.0)").unwrap();

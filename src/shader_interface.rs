@@ -20,16 +20,17 @@ pub mod binding {
     pub const PPLL_CHUNK0: u32 = 7;
     pub const HAIR_INDICES: u32 = 15;
     pub const DENSITY: u32 = 16;
-    pub const TANGENT_VOLUME: u32 = 17;
+    /// Tangent second moments xx, yy, zz, xy (`MOMENTS_B`: xz, yz), at half resolution.
+    pub const MOMENTS_A: u32 = 17;
     pub const TRANSMITTANCE: u32 = 18;
     pub const OCCUPANCY: u32 = 19;
     pub const SCENE_DEPTH: u32 = 20;
     pub const INSTANCES: u32 = 21;
-    pub const VOXEL_COUNTS: u32 = 22;
-    pub const VOXEL_TANGENT_SUMS: u32 = 23;
+    pub const VOXEL_LENGTH: u32 = 22;
+    pub const VOXEL_MOMENTS: u32 = 23;
     pub const VOLUME_INFO: u32 = 24;
     pub const DENSITY_OUT: u32 = 25;
-    pub const TANGENT_OUT: u32 = 26;
+    pub const MOMENTS_A_OUT: u32 = 26;
     pub const OCCUPANCY_OUT: u32 = 27;
     pub const TRANSMITTANCE_OUT: u32 = 28;
     pub const REST_POSITIONS: u32 = 29;
@@ -41,6 +42,10 @@ pub mod binding {
     pub const MESH_POSITIONS: u32 = 35;
     pub const MESH_NORMALS: u32 = 36;
     pub const MESH_ALBEDO: u32 = 37;
+    pub const MOMENTS_B: u32 = 38;
+    pub const MOMENTS_B_OUT: u32 = 39;
+    pub const AO_VOLUME: u32 = 40;
+    pub const AO_OUT: u32 = 41;
 
     /// (GLSL name, value) of every binding, for the header.
     pub const ALL: &[(&str, u32)] = &[
@@ -54,16 +59,16 @@ pub mod binding {
         ("PPLL_CHUNK0", PPLL_CHUNK0),
         ("HAIR_INDICES", HAIR_INDICES),
         ("DENSITY", DENSITY),
-        ("TANGENT_VOLUME", TANGENT_VOLUME),
+        ("MOMENTS_A", MOMENTS_A),
         ("TRANSMITTANCE", TRANSMITTANCE),
         ("OCCUPANCY", OCCUPANCY),
         ("SCENE_DEPTH", SCENE_DEPTH),
         ("INSTANCES", INSTANCES),
-        ("VOXEL_COUNTS", VOXEL_COUNTS),
-        ("VOXEL_TANGENT_SUMS", VOXEL_TANGENT_SUMS),
+        ("VOXEL_LENGTH", VOXEL_LENGTH),
+        ("VOXEL_MOMENTS", VOXEL_MOMENTS),
         ("VOLUME_INFO", VOLUME_INFO),
         ("DENSITY_OUT", DENSITY_OUT),
-        ("TANGENT_OUT", TANGENT_OUT),
+        ("MOMENTS_A_OUT", MOMENTS_A_OUT),
         ("OCCUPANCY_OUT", OCCUPANCY_OUT),
         ("TRANSMITTANCE_OUT", TRANSMITTANCE_OUT),
         ("REST_POSITIONS", REST_POSITIONS),
@@ -75,6 +80,10 @@ pub mod binding {
         ("MESH_POSITIONS", MESH_POSITIONS),
         ("MESH_NORMALS", MESH_NORMALS),
         ("MESH_ALBEDO", MESH_ALBEDO),
+        ("MOMENTS_B", MOMENTS_B),
+        ("MOMENTS_B_OUT", MOMENTS_B_OUT),
+        ("AO_VOLUME", AO_VOLUME),
+        ("AO_OUT", AO_OUT),
     ];
 }
 
@@ -86,10 +95,16 @@ pub const PPLL_NODE_WORDS: u32 = 3;
 pub const MAX_K_BUFFER: u32 = 64;
 /// Voxel coordinates in fixed point: this many steps per voxel.
 pub const VOXEL_FIXED_ONE: u32 = 64;
+/// Strand length accumulated per voxel in fixed point: this many units per voxel of length
+/// (times the segment's opacity weight in [0, 1]).
+pub const LENGTH_FIXED_ONE: u32 = 4096;
+/// Tangent second moments accumulated in fixed point: units per voxel of weighted length.
+pub const MOMENT_FIXED_ONE: u32 = 4096;
+/// Ambient-occlusion directions (and steps along each) per volume cell.
+pub const AO_DIRECTIONS: u32 = 14;
+pub const AO_STEPS: u32 = 4;
 /// Voxels per side of an occupancy cell (empty-space skipping).
 pub const OCCUPANCY_CELL: u32 = 8;
-/// The voxelizer's quantization of a unit tangent component.
-pub const TANGENT_QUANTUM: u32 = 127;
 
 /// Slots of the linked list's counter buffer.
 pub mod ppll_counter {
@@ -171,10 +186,16 @@ frame_block! {
     volume_origin: vec4,
     /// xyz voxels, w occupancy cell size (voxels).
     volume_size: uvec4,
-    /// x isosurface, y step (voxels), z max steps, w shadow strands per voxel of full density.
+    /// x step (voxels), y max steps, z volume shading (0 mean axis, 1 tangent lobes), w unused.
     raymarch: vec4,
-    /// x radius (voxels), y clamp, z exponent, w enabled (1).
+    /// x radius (world), y enabled (1), zw unused.
     ao: vec4,
+    /// x width mode (0 pixels, 1 world), y world width per pixel per unit of view depth
+    /// (2 tan(fov / 2) / height), z world width of the style's thickest strand (world mode:
+    /// its thickness × thickness_scale), w strand width in pixels.
+    widths: vec4,
+    /// xyz the camera's forward axis (view depth = dot(p - eye, forward)).
+    view_forward: vec4,
     /// x skip empty space, y transmittance cache, z stop at the surface, w voxelize vertices (1) or segments (0).
     volume_flags: uvec4,
     /// rgb linear colour of the volume's surface.
@@ -199,7 +220,10 @@ pub fn glsl_header() -> String {
         ("MAX_K_BUFFER", MAX_K_BUFFER),
         ("VOXEL_FIXED_ONE", VOXEL_FIXED_ONE),
         ("OCCUPANCY_CELL", OCCUPANCY_CELL),
-        ("TANGENT_QUANTUM", TANGENT_QUANTUM),
+        ("LENGTH_FIXED_ONE", LENGTH_FIXED_ONE),
+        ("MOMENT_FIXED_ONE", MOMENT_FIXED_ONE),
+        ("AO_DIRECTIONS", AO_DIRECTIONS),
+        ("AO_STEPS", AO_STEPS),
         ("PPLL_COUNTER_FRAGMENTS", ppll_counter::FRAGMENTS),
         ("PPLL_COUNTER_RAYMARCH_RAYS", ppll_counter::RAYMARCH_RAYS),
         ("PPLL_COUNTER_RAYMARCH_SAMPLES", ppll_counter::RAYMARCH_SAMPLES),

@@ -164,11 +164,11 @@ fn usage_errors_are_one_line_naming_the_flag() {
 #[test]
 fn each_setting_error_names_that_setting_and_its_range() {
     for (assignment, message) in [
-        ("ao_exponent=300", "setting ao_exponent: must lie between 0 and 256, got 300"),
+        ("ao_radius=300", "setting ao_radius: must be greater than 0 and at most 10, got 300"),
         ("animation_amplitude=2", "setting animation_amplitude: must lie between 0 and 1, got 2"),
-        ("isosurface=1e6", "setting isosurface: must be greater than 0 and at most 1000, got 1000000"),
-        ("ao_clamp=2", "setting ao_clamp: must lie between 0 and 1, got 2"),
-        ("volume_shadow_density=-1", "setting volume_shadow_density: must lie between 0 and 1000, got -1"),
+        ("thickness_scale=0", "setting thickness_scale: must be greater than 0 and at most 1000, got 0"),
+        ("hair_alpha=2", "setting hair_alpha: must lie between 0 and 1, got 2"),
+        ("shadow_density=-1", "setting shadow_density: must lie between 0 and 1000, got -1"),
     ] {
         assert_one_line_usage_error(&["--headless", "--set", assignment], &[message]);
     }

@@ -30,12 +30,39 @@ fn a_view_beyond_the_device_memory_is_refused_before_rendering() {
 }
 
 #[test]
-fn a_view_whose_linked_list_cannot_fit_is_refused_before_rendering() {
-    // Before: exit 1 after 33 s at 1.7 GB (102M fragments against lavapipe's 89.5M).
-    assert_refused(
-        &["builtin:curly", "--headless", "--width", "256", "--height", "256", "--set", "strand_width=64"],
-        &["--width 256 --height 256", "strand_width", "fragments"],
-    );
+fn a_view_whose_linked_list_exceeds_the_device_renders_in_tiles_and_matches_one_pass() {
+    // Before: refused (and before that, exit 1 after 33 s). Now the frame is cut into bands of
+    // rows that each fit the largest pool. The device's pool is capped with the test hook so
+    // that a small view needs several tiles.
+    use vkhr::render::{camera::Camera, Renderer, Submission};
+    let (style, _) = vkhr::hair::load("builtin:curly").unwrap();
+    let prepared = vkhr::hair::prepare::prepare(&style);
+    let settings = vkhr::settings::RenderSettings::default();
+    let (w, h) = (160, 120);
+    let (center, radius) = vkhr::render::framing_sphere(&prepared, &settings);
+    let camera = Camera::framing(center, radius, None, &settings, w as f32 / h as f32);
+    let frame = |cap: Option<u64>| {
+        let ctx = vkhr::gpu::GpuContext::new(&vkhr::gpu::ContextOptions { validate: true, ..Default::default() }).unwrap();
+        let ctx = std::sync::Arc::new(ctx);
+        ctx.shared.cap_pool_bytes(cap);
+        let mut renderer = Renderer::new(ctx.clone(), &prepared, &style.shading, &settings, &camera, w, h).unwrap();
+        let out = renderer.render(&settings, &camera, Submission::PerPass, true).unwrap();
+        drop(renderer);
+        assert_eq!(ctx.validation_errors(), 0);
+        out
+    };
+    let whole = frame(None);
+    let one = whole.ppll.unwrap();
+    assert_eq!(one.tiles, 1);
+    // A pool a quarter of the view's need: at least four bands.
+    let cap_nodes = (one.fragments / 4).max(1 << 16);
+    assert!(cap_nodes * 3 < one.fragments, "the view is too small to need tiles: {one:?}");
+    let tiled = frame(Some(cap_nodes * vkhr::render::ppll::NODE_BYTES));
+    let t = tiled.ppll.unwrap();
+    assert!(t.tiles >= 4, "{t:?}");
+    assert!(t.capacity <= cap_nodes, "{t:?}");
+    assert_eq!(t.dropped, 0);
+    assert!(tiled.pixels == whole.pixels, "the tiled frame differs from the one-pass frame");
 }
 
 #[test]

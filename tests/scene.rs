@@ -176,7 +176,7 @@ fn the_scene_camera_and_lights_are_named_as_the_scene_names_them() {
         &format!("(hair: [{curly}], lights: [Directional(direction: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0))])"),
         "lights[0].direction: must not be the zero vector",
     );
-    assert_bad_scene(&format!("(hair: [{curly}], settings: (ao_exponent: 300.0))"), "setting ao_exponent: must lie between 0 and 256, got 300");
+    assert_bad_scene(&format!("(hair: [{curly}], settings: (ao_radius: 300.0))"), "setting ao_radius: must be greater than 0 and at most 10, got 300");
 }
 
 /// A scene's settings and the command line are checked as a whole once: a scene whose

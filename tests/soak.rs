@@ -6,6 +6,7 @@
 mod common;
 
 use common::*;
+use std::io::Write as _;
 use glam::Vec3;
 use vkhr::hair::prepare::prepare;
 use vkhr::render::camera::Camera;
@@ -24,6 +25,9 @@ fn memory_stays_flat_over_two_thousand_frames_on_every_path() {
     let prepared = prepare(&hair);
     let camera = Camera { eye: Vec3::new(0.0, 1.0, 12.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.8, aspect: 1.0, near: 0.5, far: 40.0 };
     for renderer_kind in ["raster", "raymarch", "hybrid"] {
+        // Straight to the process's stderr (not the test harness's capture), so a log shows
+        // which path was running if the process dies.
+        let _ = writeln!(std::io::stderr(), "soak: {renderer_kind} starts");
         let mut settings = RenderSettings::default();
         for a in [format!("renderer={renderer_kind}"), "animate=on".into(), "lod_near=0.5".into(), "lod_far=100".into()] {
             settings.apply(&a).unwrap();

@@ -386,16 +386,8 @@ fn without_a_display_vkhr_says_so_and_renders_headless() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("64x48"), "no headless report");
 }
 
-/// The viewer's memory stays flat: 300 frames of a small style under Xvfb (`--frames` ends
-/// it), resident memory at frame 100 and at the end from the viewer's own summary line.
-#[test]
-fn viewer_memory_stays_flat_over_three_hundred_frames() {
-    let mut reaper = Reaper(Vec::new());
-    let display = start_xvfb(&mut reaper);
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("viewer-soak-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    // A small patch, so that 300 frames take seconds on a CPU driver.
+/// A 12 x 12 patch of straight strands written as `patch.hair` in `dir`.
+fn write_patch(dir: &Path) -> PathBuf {
     let mut points = Vec::new();
     for i in 0..12 {
         for j in 0..12 {
@@ -417,6 +409,53 @@ fn viewer_memory_stays_flat_over_three_hundred_frames() {
     };
     let hair = dir.join("patch.hair");
     vkhr::hair::yuksel::write_file(&style, &hair).unwrap();
+    hair
+}
+
+/// The reference renderer in the viewer: samples accumulate frame after frame up to
+/// `reference_samples`, shown through the GPU's output image (validation on).
+#[test]
+fn the_viewer_accumulates_the_reference_renderer() {
+    let mut reaper = Reaper(Vec::new());
+    let display = start_xvfb(&mut reaper);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("viewer-reference-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let hair = write_patch(&dir);
+    let out = Command::new("timeout")
+        .arg("120")
+        .arg(env!("CARGO_BIN_EXE_vkhr"))
+        .arg(&hair)
+        .args(["--width", "96", "--height", "72", "--frames", "6", "--validate", "--renderer", "reference", "--set", "reference_samples=4"])
+        .env("DISPLAY", &display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("RUST_LOG", "info")
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("run vkhr");
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(0), "stdout:\n{stdout}\nstderr:\n{stderr}");
+    assert!(stdout.contains("presented 6 frames"), "{stdout}");
+    assert!(!stderr.contains("panicked") && !stderr.contains("VUID"), "{stderr}");
+    // One sample per pixel a frame, then no more once converged.
+    for k in 1..=4 {
+        assert!(stderr.contains(&format!("reference: {k} samples per pixel")), "no frame reached {k} samples:\n{stderr}");
+    }
+    assert!(!stderr.contains("reference: 5 samples per pixel"), "{stderr}");
+}
+
+/// The viewer's memory stays flat: 300 frames of a small style under Xvfb (`--frames` ends
+/// it), resident memory at frame 100 and at the end from the viewer's own summary line.
+#[test]
+fn viewer_memory_stays_flat_over_three_hundred_frames() {
+    let mut reaper = Reaper(Vec::new());
+    let display = start_xvfb(&mut reaper);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("viewer-soak-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // A small patch, so that 300 frames take seconds on a CPU driver.
+    let hair = write_patch(&dir);
     let mut vkhr = Command::new(env!("CARGO_BIN_EXE_vkhr"))
         .arg(&hair)
         .args(["--width", "160", "--height", "120", "--frames", "300", "--validate", "--set", "animate=on", "--renderer", "hybrid"])

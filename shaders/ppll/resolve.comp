@@ -10,6 +10,8 @@ layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(set = 0, binding = BINDING_HAIR_COLOR_TARGET, rgba16f) uniform image2D color_target;  // premultiplied
 layout(set = 0, binding = BINDING_COUNTERS, std430) buffer Counters { uint frame_counters[FRAME_COUNTER_SLOTS]; };
+// The tile's corner (the whole view is one tile unless the list is rendered in tiles).
+layout(push_constant) uniform Tile { uvec2 origin; } tile;
 
 // Fixed-point scale of the summed -ln(1 - alpha): integer sums are associative.
 const float LOG_SCALE = 4096.0;
@@ -20,11 +22,12 @@ bool nearer(float da, uint ca, float db, uint cb) {
 }
 
 void main() {
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (pixel == ivec2(0)) {
-        frame_counters[FRAME_COUNTER_FRAGMENTS] = ppll_fragments;
-        frame_counters[FRAME_COUNTER_RAYMARCH_RAYS] = raymarch_rays;
-        frame_counters[FRAME_COUNTER_RAYMARCH_SAMPLES] = raymarch_samples;
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy + tile.origin);
+    if (gl_GlobalInvocationID.xy == uvec2(0)) {
+        // Per tile: the largest tile's fragments (what the pool must hold), the raymarch sums.
+        atomicMax(frame_counters[FRAME_COUNTER_FRAGMENTS], ppll_fragments);
+        atomicAdd(frame_counters[FRAME_COUNTER_RAYMARCH_RAYS], raymarch_rays);
+        atomicAdd(frame_counters[FRAME_COUNTER_RAYMARCH_SAMPLES], raymarch_samples);
     }
     if (any(greaterThanEqual(gl_GlobalInvocationID.xy, uvec2(frame.viewport.xy)))) return;
     uint node = imageLoad(ppll_heads, pixel).r;

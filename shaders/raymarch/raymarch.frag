@@ -1,14 +1,16 @@
 #version 460
-// Raymarch the density volume from the eye: accumulate normalized density until it reaches
-// the isosurface, shade that point with the strands' Kajiya-Kay using the voxel tangent, and
-// append it to the linked list (so it sorts with strands and later meshes). Thin regions that
-// never reach the isosurface get the reference's "fake transparency": alpha = sum / threshold.
+// Raymarch the hair volume from the eye as a participating medium: at each sample the strands'
+// optical depth (sample_volume.glsl) gives the light the step stops, shaded with Kajiya-Kay
+// averaged over the strands' directions there, times the volume's shadow and AO; front to
+// back until nothing gets through. The result (premultiplied colour, 1 - transmittance) goes
+// into the linked list at the depth where half the light is stopped, so it sorts with strands.
 layout(early_fragment_tests) in;
 
 #include "common/frame.glsl"
 #include "common/kajiya_kay.glsl"
 #include "ppll/ppll.glsl"
 #include "volume/sample_volume.glsl"
+#include "volume/hair_lobes.glsl"
 #include "common/instances.glsl"
 layout(set = 0, binding = BINDING_OCCUPANCY) uniform usampler3D occupancy;
 layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
@@ -48,19 +50,20 @@ void main() {
 
     // Samples sit on one lattice t_k = t_start + k * step whatever is skipped, so skipping
     // empty space and stopping early leave the result unchanged.
-    float step_world = frame.raymarch.y * voxel;
-    int max_steps = int(frame.raymarch.z);
+    float step_voxels = frame.raymarch.x;
+    float step_world = step_voxels * voxel;
+    int max_steps = int(frame.raymarch.y);
+    bool lobes = frame.raymarch.z > 0.5;
     float opaque_depth = texelFetch(scene_depth, ivec2(gl_FragCoord.xy), 0).r;
     int cell = int(frame.volume_size.w);
     ivec3 cells = (ivec3(frame.volume_size.xyz) + cell - 1) / cell;
+    bool shadows = frame.flags.y != SHADOWS_NONE;
+    bool ao_on = frame.ao.y > 0.5;
 
-    float threshold = frame.raymarch.x;
-    float accumulated = 0.0;
-    float previous = 0.0;
-    bool found = false;
-    bool entered = false;
-    vec3 surface = vec3(0.0);
-    vec3 entry = vec3(0.0);
+    float transmittance = 1.0;
+    vec3 color = vec3(0.0);
+    float surface_depth = -1.0;
+    float last_depth = -1.0;
     int samples = 0;
     for (int k = 0; k < max_steps; ++k) {
         float t = t_start + (float(k) + 0.5) * step_world;
@@ -78,42 +81,29 @@ void main() {
                 continue;
             }
         }
-        if (projected_depth(p) > opaque_depth) break;
-        float d = density_at(pv / size);
+        float depth = projected_depth(p);
+        if (depth > opaque_depth) break;
         samples++;
-        if (d > 0.0 && !entered) {
-            entered = true;
-            entry = p;
-        }
-        if (!found) {
-            float next = accumulated + d;
-            if (next >= threshold) {
-                // Place the surface between the last two samples where the sum crosses.
-                float f = d > 0.0 ? (threshold - accumulated) / d : 1.0;
-                surface = p - dir * step_world * (1.0 - f);
-                found = true;
-            }
-            accumulated = next;
-        }
-        if (found && frame.volume_flags.z != 0u) break;
+        vec3 uvw = pv / size;
+        float density = density_at(uvw);
+        if (density <= 0.0) continue;
+        mat3 m = moments_at(uvw);
+        float tau = density * width_voxels(p + offset) * frame.shading.z * crossing_factor(m, dir) * step_voxels;
+        float stopped = 1.0 - exp(-tau);
+        if (stopped <= 0.0) continue;
+        vec3 shade = kajiya_kay_moments(m, frame.volume_color.rgb, frame.light_intensity.rgb, frame.shading.x, frame.light_direction.xyz, dir, lobes);
+        float shadow = shadows ? volume_visibility(p, offset) : 1.0;
+        float ao = ao_on ? volume_ambient_occlusion(p, offset) : 1.0;
+        color += transmittance * stopped * apply_shading_mode(shade, shadow, ao);
+        transmittance *= 1.0 - stopped;
+        last_depth = depth;
+        if (surface_depth < 0.0 && transmittance <= 0.5) surface_depth = depth;
+        if (frame.volume_flags.z != 0u && transmittance < 1.0 / 512.0) break;
     }
     atomicAdd(raymarch_rays, 1u);
     atomicAdd(raymarch_samples, uint(samples));
-    if (!entered) discard;
-    float alpha = clamp(accumulated / threshold, 0.0, 1.0);
-    vec3 point = found ? surface : entry;
-
-    vec3 uvw = volume_uvw(point);
-    vec3 tangent = textureLod(tangent_volume, uvw, 0.0).xyz;
-    tangent = dot(tangent, tangent) > 1e-8 ? normalize(tangent) : vec3(0.0, 1.0, 0.0);
-    vec3 color = kajiya_kay(frame.volume_color.rgb, frame.light_intensity.rgb, frame.shading.x,
-                            tangent, frame.light_direction.xyz, dir);
-    // The volume shadows itself whatever the strands use (as the reference's raymarcher):
-    // raymarching needs no shadow map.
-    float shadow = frame.flags.y != SHADOWS_NONE ? volume_visibility(point, frame.shading.z) : 1.0;
-    float ao = frame.ao.w > 0.5 ? local_ambient_occlusion(point) : 1.0;
-    color = apply_shading_mode(color, shadow, ao);
+    float alpha = 1.0 - transmittance;
     float coverage = dithered ? alpha : alpha * level;
     if (coverage < 0.5 / 255.0) discard;
-    ppll_insert(ivec2(gl_FragCoord.xy), vec4(color, coverage), projected_depth(point));
+    ppll_insert(ivec2(gl_FragCoord.xy), vec4(color / alpha, coverage), surface_depth >= 0.0 ? surface_depth : last_depth);
 }

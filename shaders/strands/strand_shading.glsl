@@ -28,10 +28,21 @@ float line_coverage(float width) {
     return clamp(min(d + 0.5, h) - max(d - 0.5, -h), 0.0, 1.0);
 }
 
+// Width on screen in pixels, and the opacity the tip fade leaves. In world mode the strand
+// tapers instead of fading: its width is its thickness projected at this fragment's depth.
+vec2 width_and_fade() {
+    if (frame.widths.x > 0.5) {
+        float depth = max(dot(world_position - frame.eye.xyz, frame.view_forward.xyz), 1e-6);
+        return vec2(thickness / (depth * frame.widths.y), 1.0);
+    }
+    return vec2(frame.shading.y, thickness);
+}
+
 // Linear colour (rgb) and alpha (a, not premultiplied) of this strand fragment, for a strand
 // of opacity `strand_alpha` before coverage and tip fade.
 vec4 strand_fragment(float strand_alpha) {
-    float alpha = base_color.a * strand_alpha * thickness;
+    vec2 width_fade = width_and_fade();
+    float alpha = base_color.a * strand_alpha * width_fade.y;
     // Hybrid: the strands fade out as the volume fades in (or give it the dithered pixels).
     if (frame.pool.y != 0u) {
         if (lod_dither_threshold(ivec2(gl_FragCoord.xy)) < strand_level) return vec4(0.0);
@@ -39,7 +50,7 @@ vec4 strand_fragment(float strand_alpha) {
         alpha *= 1.0 - strand_level;
     }
     if (frame.flags.x != 0u) {
-        alpha *= line_coverage(frame.shading.y);
+        alpha *= line_coverage(width_fade.x);
     }
     // Fragments too faint to change an 8-bit pixel skip the shading.
     if (alpha < 0.5 / 255.0) return vec4(0.0);

@@ -1,56 +1,125 @@
-// Sampling the hair volumes: normalized density, mean tangent, light transmittance.
+// The hair volume as a far-field model of the strands (the volume path, volume shadows and
+// AO of both paths read it through these functions).
+//
+// A voxel holds D, the strand length inside it (in voxels of length) weighted by each
+// strand's opacity weight (colour alpha × relative thickness), and the second moments M of
+// the strands' tangents (trace 1). Strands of width w and opacity alpha (`hair_alpha`) met by
+// a ray of direction d: the expected number of crossings per unit of path is the length per
+// volume times w times the mean |t × d| over the strands, and each stops the ray with
+// probability alpha. Independent crossings give Beer-Lambert: transmittance exp(-tau), with
+// tau per voxel of path = D × (w / voxel) × alpha × |t × d| (the stochastic transparency of
+// the strands, in expectation). Everything is per unit of length, so the image converges as
+// the steps and the grid get finer. w is `strand_width` pixels at the point's view depth in
+// pixel mode, the style's thickest thickness × `thickness_scale` in world mode (the weight
+// carries each strand's own thickness).
 layout(set = 0, binding = BINDING_DENSITY) uniform sampler3D density_volume;
-layout(set = 0, binding = BINDING_TANGENT_VOLUME) uniform sampler3D tangent_volume;
+layout(set = 0, binding = BINDING_MOMENTS_A) uniform sampler3D moments_a;
+layout(set = 0, binding = BINDING_MOMENTS_B) uniform sampler3D moments_b;
 layout(set = 0, binding = BINDING_TRANSMITTANCE) uniform sampler3D transmittance_volume;
+layout(set = 0, binding = BINDING_AO_VOLUME) uniform sampler3D ao_volume;
 
-// World position -> normalized volume coordinates.
-vec3 volume_uvw(vec3 world) {
-    return (world - frame.volume_origin.xyz) / (frame.volume_origin.w * vec3(frame.volume_size.xyz));
+// Style-space position -> normalized volume coordinates.
+vec3 volume_uvw(vec3 p) {
+    return (p - frame.volume_origin.xyz) / (frame.volume_origin.w * vec3(frame.volume_size.xyz));
 }
 
 float density_at(vec3 uvw) {
     return textureLod(density_volume, uvw, 0.0).r;
 }
 
-// Light transmittance (1 - alpha)^strands by marching the density towards the light, with
-// steps of `step` voxels (the integral is scaled to match).
-float march_transmittance(vec3 world, float alpha, float step) {
+// The normalized tangent second moments at uvw (trilinear, so sign-free and smooth).
+mat3 moments_at(vec3 uvw) {
+    vec4 a = textureLod(moments_a, uvw, 0.0);
+    vec2 b = textureLod(moments_b, uvw, 0.0).xy;
+    return mat3(a.x, a.w, b.x, a.w, a.y, b.y, b.x, b.y, a.z);
+}
+
+// Mean |t × d| of the strands (|sin| of their angle to d), from the moments: sqrt(1 - dᵀMd)
+// is the root mean square (exact when the strands are parallel).
+float crossing_factor(mat3 m, vec3 d) {
+    return sqrt(clamp(1.0 - dot(d, m * d), 0.0, 1.0));
+}
+
+// Strand width in voxels at `world` (a point as drawn: with its instance offset).
+float width_voxels(vec3 world) {
+    float w = frame.widths.x > 0.5 ? frame.widths.z
+                                   : frame.widths.w * frame.widths.y * max(dot(world - frame.eye.xyz, frame.view_forward.xyz), 0.0);
+    return w / frame.volume_origin.w;
+}
+
+// Optical depth per voxel of path at style-space `p` (drawn at `world`) along `d`.
+float extinction(vec3 p, vec3 world, vec3 d) {
+    vec3 uvw = volume_uvw(p);
+    float density = density_at(uvw);
+    if (density <= 0.0) return 0.0;
+    return density * width_voxels(world) * frame.shading.z * crossing_factor(moments_at(uvw), d);
+}
+
+// Distance (voxels) from p (voxels) along d to where it leaves the box.
+float exit_distance(vec3 p, vec3 d) {
     vec3 size = vec3(frame.volume_size.xyz);
-    vec3 p = (world - frame.volume_origin.xyz) / frame.volume_origin.w;  // voxels
-    vec3 dir = frame.light_direction.xyz;
-    // Distance to leave the box along the light direction, in voxels: per axis, to the face
-    // the direction points at (an axis the light runs parallel to never ends the march).
     vec3 t_exit;
     for (int i = 0; i < 3; ++i) {
-        t_exit[i] = dir[i] > 1e-6 ? (size[i] - p[i]) / dir[i] : dir[i] < -1e-6 ? -p[i] / dir[i] : 1e30;
+        t_exit[i] = d[i] > 1e-6 ? (size[i] - p[i]) / d[i] : d[i] < -1e-6 ? -p[i] / d[i] : 1e30;
     }
-    float length_voxels = min(min(t_exit.x, t_exit.y), t_exit.z);
-    int steps = int(ceil(max(length_voxels, 0.0) / step));
-    float integral = 0.0;
-    // Start a step out so a point does not shadow itself.
-    for (int i = 1; i <= steps; ++i) {
-        integral += textureLod(density_volume, (p + dir * (float(i) * step)) / size, 0.0).r;
-    }
-    return pow(1.0 - alpha, integral * step * frame.raymarch.w);
+    return max(min(min(t_exit.x, t_exit.y), t_exit.z), 0.0);
 }
 
-// Local ambient occlusion (reference: 8 taps at the corners of a cube of half-edge `radius`
-// voxels, each clamped, AO = (1 - sum / 8)^exponent).
-float local_ambient_occlusion(vec3 world) {
-    vec3 uvw = volume_uvw(world);
-    vec3 texel = frame.ao.x / vec3(frame.volume_size.xyz);
+// Transmittance from style-space `p` along `d` for `reach` voxels (or to the box), in steps
+// of `step` voxels; `offset` places the style in the world. The march starts past the point's
+// own strand (half its width, plus the voxel of trilinear support its density is spread
+// over), as the reference's secondary rays skip the segment they leave from: otherwise a lone
+// strand wider than a voxel would shadow and occlude itself.
+float march_transmittance(vec3 p, vec3 offset, vec3 d, float reach, float step) {
+    vec3 pv = (p - frame.volume_origin.xyz) / frame.volume_origin.w;
+    float length_voxels = min(exit_distance(pv, d), reach);
+    float start = min(1.0 + 0.5 * width_voxels(p + offset), length_voxels);
+    float span = length_voxels - start;
+    int steps = int(ceil(span / step));
+    float tau = 0.0;
+    for (int i = 0; i < steps; ++i) {
+        float s = start + min((float(i) + 0.5) * step, span);
+        vec3 q = p + d * (s * frame.volume_origin.w);
+        tau += extinction(q, q + offset, d);
+    }
+    return exp(-tau * span / max(float(steps), 1.0));
+}
+
+// A fixed set of directions spread over the sphere (the face and corner directions of a cube).
+vec3 ao_direction(int i) {
+    if (i < 6) {
+        vec3 axis = vec3(0.0);
+        axis[i % 3] = i < 3 ? 1.0 : -1.0;
+        return axis;
+    }
+    int c = i - 6;
+    return normalize(vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1) * 2.0 - 1.0);
+}
+
+// Ambient occlusion at `p`: the mean over AO_DIRECTIONS directions of the transmittance within
+// the AO radius (world), what the reference's AO rays measure for a strand point.
+float march_ambient_occlusion(vec3 p, vec3 offset) {
+    float reach = frame.ao.x / frame.volume_origin.w;
     float sum = 0.0;
-    for (int i = 0; i < 8; ++i) {
-        vec3 corner = vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1) * 2.0 - 1.0;
-        sum += min(density_at(uvw + corner * texel), frame.ao.y);
+    for (int i = 0; i < AO_DIRECTIONS; ++i) {
+        sum += march_transmittance(p, offset, ao_direction(i), reach, max(reach / float(AO_STEPS), 0.5));
     }
-    return pow(max(1.0 - sum / 8.0, 0.0), frame.ao.z);
+    return sum / float(AO_DIRECTIONS);
 }
 
-// Self-shadowing from the volume: the cached per-voxel transmittance or a march per call.
-float volume_visibility(vec3 world, float alpha) {
+// Self-shadowing from the volume at style-space `p`: the cached light transmittance, or a
+// march per call.
+float volume_visibility(vec3 p, vec3 offset) {
     if (frame.volume_flags.y != 0u) {
-        return textureLod(transmittance_volume, volume_uvw(world), 0.0).r;
+        return textureLod(transmittance_volume, volume_uvw(p), 0.0).r;
     }
-    return march_transmittance(world, alpha, 1.0);
+    return march_transmittance(p, offset, frame.light_direction.xyz, 1e30, 1.0);
+}
+
+// Ambient occlusion at style-space `p`: cached per cell with the transmittance, or a march.
+float volume_ambient_occlusion(vec3 p, vec3 offset) {
+    if (frame.volume_flags.y != 0u) {
+        return textureLod(ao_volume, volume_uvw(p), 0.0).r;
+    }
+    return march_ambient_occlusion(p, offset);
 }

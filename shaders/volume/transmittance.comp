@@ -1,18 +1,26 @@
 #version 460
-// Light transmittance once per cell of a small volume per frame, instead of once per
-// shaded pixel: a march from each cell towards the light through the density, in steps of
-// the cell size (shadows are smooth; the density is sampled trilinearly).
+// Volume lighting once per cell of a small volume per frame, instead of once per shaded
+// point: the light's transmittance (a march towards the light through the strands' optical
+// depth) and the ambient occlusion (the mean transmittance within the AO radius over a fixed
+// set of directions). Both vary slowly; the density is sampled trilinearly.
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #include "common/frame.glsl"
 #include "volume/sample_volume.glsl"
 
 layout(set = 0, binding = BINDING_TRANSMITTANCE_OUT, r8) uniform writeonly image3D transmittance_out;
+layout(set = 0, binding = BINDING_AO_OUT, r8) uniform writeonly image3D ao_out;
 
 void main() {
     ivec3 size = imageSize(transmittance_out);
     if (any(greaterThanEqual(ivec3(gl_GlobalInvocationID), size))) return;
     vec3 uvw = (vec3(gl_GlobalInvocationID) + 0.5) / vec3(size);
-    vec3 world = frame.volume_origin.xyz + uvw * frame.volume_origin.w * vec3(frame.volume_size.xyz);
+    vec3 p = frame.volume_origin.xyz + uvw * frame.volume_origin.w * vec3(frame.volume_size.xyz);
     float cell = float(frame.volume_size.x) / float(size.x);
-    imageStore(transmittance_out, ivec3(gl_GlobalInvocationID), vec4(march_transmittance(world, frame.shading.z, cell)));
+    // The style as drawn without an instance offset (pixel-mode widths use its view depth).
+    vec3 offset = vec3(0.0);
+    // The light's march only where something reads it (volume shadows or the raymarcher).
+    float light = frame.flags.y != SHADOWS_NONE ? march_transmittance(p, offset, frame.light_direction.xyz, 1e30, cell) : 1.0;
+    imageStore(transmittance_out, ivec3(gl_GlobalInvocationID), vec4(light));
+    float ao = frame.ao.y > 0.5 ? march_ambient_occlusion(p, offset) : 1.0;
+    imageStore(ao_out, ivec3(gl_GlobalInvocationID), vec4(ao));
 }

@@ -1,12 +1,17 @@
-// Voxelization helpers shared by both modes: fixed-point voxel coordinates (1/VOXEL_FIXED_ONE voxel)
-// so that the GPU walk and its CPU reference agree exactly.
+// Voxelization helpers shared by both modes. Coordinates are fixed point (1/VOXEL_FIXED_ONE
+// voxel) so that the walk and its CPU reference visit the same voxels. Each visit adds the
+// strand length inside the voxel times the segment's opacity weight (its colour alpha × its
+// relative thickness: the tip fade in pixel mode, the taper in world mode) to the voxel's
+// length, and that length times the tangent's outer product t tᵀ to the tangent moments of
+// its half-resolution cell: the far-field model of the strands (see sample_volume.glsl).
 layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) readonly buffer Positions { vec4 positions[]; };
 layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
+layout(set = 0, binding = BINDING_HAIR_COLORS, std430) readonly buffer Colors { uint colors[]; };
 layout(set = 0, binding = BINDING_HAIR_INDICES, std430) readonly buffer Indices { uint indices[]; };
-layout(set = 0, binding = BINDING_VOXEL_COUNTS, r32ui) uniform coherent uimage3D voxel_counts;
-// Tangent sums as three ints per voxel side by side along x (an image: no binding-size limit).
-layout(set = 0, binding = BINDING_VOXEL_TANGENT_SUMS, r32i) uniform coherent iimage3D tangent_sums;
-layout(set = 0, binding = BINDING_VOLUME_INFO, std430) coherent buffer VolumeInfo { uint max_count; uint elements; } info;
+layout(set = 0, binding = BINDING_VOXEL_LENGTH, r32ui) uniform coherent uimage3D voxel_length;
+// Six moments per half-resolution cell side by side along x (an image: no binding-size limit).
+layout(set = 0, binding = BINDING_VOXEL_MOMENTS, r32i) uniform coherent iimage3D voxel_moments;
+layout(set = 0, binding = BINDING_VOLUME_INFO, std430) coherent buffer VolumeInfo { uint max_length; uint elements; } info;
 
 ivec3 to_fixed(vec3 world) {
     vec3 q = floor((world - frame.volume_origin.xyz) * frame.voxel_scale.xyz);
@@ -14,16 +19,26 @@ ivec3 to_fixed(vec3 world) {
     return clamp(ivec3(q), ivec3(0), limit);
 }
 
-shared uint group_max;
-
-void add_to_voxel(ivec3 v, ivec3 tangent_q, inout uint local_max) {
-    uint before = imageAtomicAdd(voxel_counts, v, 1u);
-    local_max = max(local_max, before + 1u);
-    imageAtomicAdd(tangent_sums, ivec3(3 * v.x + 0, v.y, v.z), tangent_q.x);
-    imageAtomicAdd(tangent_sums, ivec3(3 * v.x + 1, v.y, v.z), tangent_q.y);
-    imageAtomicAdd(tangent_sums, ivec3(3 * v.x + 2, v.y, v.z), tangent_q.z);
+// A point's opacity weight: colour alpha × thickness relative to the style's thickest.
+float point_weight(uint i) {
+    return unpackUnorm4x8(colors[i]).a * min(positions[i].w * frame.shading.w, 1.0);
 }
 
-ivec3 quantize_tangent(vec3 t) {
-    return ivec3(round(clamp(t, -1.0, 1.0) * float(TANGENT_QUANTUM)));
+shared uint group_max;
+
+// Add `length_voxels` (already times the weight) of a strand with unit tangent `t` to voxel v.
+void add_to_voxel(ivec3 v, float length_voxels, vec3 t, inout uint local_max) {
+    uint units = uint(round(length_voxels * float(LENGTH_FIXED_ONE)));
+    if (units == 0u) return;
+    uint before = imageAtomicAdd(voxel_length, v, units);
+    local_max = max(local_max, before + units);
+    ivec3 cell = v / 2;
+    float m = length_voxels * float(MOMENT_FIXED_ONE);
+    int x = 6 * cell.x;
+    imageAtomicAdd(voxel_moments, ivec3(x + 0, cell.yz), int(round(m * t.x * t.x)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 1, cell.yz), int(round(m * t.y * t.y)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 2, cell.yz), int(round(m * t.z * t.z)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 3, cell.yz), int(round(m * t.x * t.y)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 4, cell.yz), int(round(m * t.x * t.z)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 5, cell.yz), int(round(m * t.y * t.z)));
 }

@@ -1,7 +1,8 @@
 #version 460
 // Segment voxelization: every segment walks every voxel it crosses (an exact 3D DDA in
-// fixed point), so long segments leave no gaps; each visit adds 1 to the voxel's count and
-// the segment's quantized tangent to the voxel's tangent sum.
+// fixed point) and adds to each the length it runs inside it (between the faces it enters
+// and leaves by), times its opacity weight; so the volume holds the strands' length per voxel
+// whatever the segment length or the grid.
 layout(local_size_x = 64) in;
 #include "common/frame.glsl"
 #include "volume/voxel.glsl"
@@ -13,9 +14,13 @@ void main() {
     uint segment = linear_invocation();
     uint local_max = 0u;
     if (segment < info.elements) {
-        vec3 a = positions[indices[2u * segment]].xyz;
-        vec3 b = positions[indices[2u * segment + 1u]].xyz;
-        ivec3 tq = quantize_tangent(normalize(b - a + vec3(0.0, 1e-20, 0.0)));
+        uint ia = indices[2u * segment];
+        uint ib = indices[2u * segment + 1u];
+        vec3 a = positions[ia].xyz;
+        vec3 b = positions[ib].xyz;
+        float weight = 0.5 * (point_weight(ia) + point_weight(ib));
+        vec3 t = normalize(b - a + vec3(0.0, 1e-20, 0.0));
+        float length_voxels = length(b - a) / frame.volume_origin.w * weight;
         ivec3 p0 = to_fixed(a);
         ivec3 p1 = to_fixed(b);
         ivec3 v = p0 / VOXEL_FIXED_ONE;
@@ -30,7 +35,8 @@ void main() {
             num[i] = abs(face - p0[i]);
         }
         int remaining = abs(last.x - v.x) + abs(last.y - v.y) + abs(last.z - v.z);
-        add_to_voxel(v, tq, local_max);
+        // The fraction of the segment walked so far (the last face crossed).
+        float walked = 0.0;
         for (int n = 0; n < remaining; ++n) {
             // The axis whose face comes first: compare num_i / den_i without dividing.
             int axis = -1;
@@ -39,12 +45,15 @@ void main() {
                 if (axis < 0 || num[i] * den[axis] < num[axis] * den[i]) axis = i;
             }
             if (axis < 0) break;
+            float crossing = clamp(float(num[axis]) / float(den[axis]), walked, 1.0);
+            add_to_voxel(v, (crossing - walked) * length_voxels, t, local_max);
+            walked = crossing;
             v[axis] += step_dir[axis];
             num[axis] += VOXEL_FIXED_ONE;
-            add_to_voxel(v, tq, local_max);
         }
+        add_to_voxel(v, (1.0 - walked) * length_voxels, t, local_max);
     }
     atomicMax(group_max, local_max);
     barrier();
-    if (gl_LocalInvocationIndex == 0u) atomicMax(info.max_count, group_max);
+    if (gl_LocalInvocationIndex == 0u) atomicMax(info.max_length, group_max);
 }

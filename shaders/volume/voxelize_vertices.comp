@@ -1,6 +1,7 @@
 #version 460
-// Vertex voxelization (the paper's method): each vertex adds 1 to its voxel's count and
-// its tangent to the voxel's tangent sum. Long segments leave gaps between their vertices.
+// Vertex voxelization (the paper's method): each segment leaves half its length (times its
+// weight) in the voxel of each of its two vertices, with its tangent. A strand's length is all
+// in the volume, but long segments leave gaps between their vertices' voxels.
 layout(local_size_x = 64) in;
 #include "common/frame.glsl"
 #include "volume/voxel.glsl"
@@ -9,13 +10,19 @@ layout(local_size_x = 64) in;
 void main() {
     if (gl_LocalInvocationIndex == 0u) group_max = 0u;
     barrier();
-    uint vertex = linear_invocation();
+    uint segment = linear_invocation();
     uint local_max = 0u;
-    if (vertex < info.elements) {
-        ivec3 v = to_fixed(positions[vertex].xyz) / VOXEL_FIXED_ONE;
-        add_to_voxel(v, quantize_tangent(tangents[vertex].xyz), local_max);
+    if (segment < info.elements) {
+        uint ia = indices[2u * segment];
+        uint ib = indices[2u * segment + 1u];
+        vec3 a = positions[ia].xyz;
+        vec3 b = positions[ib].xyz;
+        vec3 t = normalize(b - a + vec3(0.0, 1e-20, 0.0));
+        float half_length = 0.5 * length(b - a) / frame.volume_origin.w * 0.5 * (point_weight(ia) + point_weight(ib));
+        add_to_voxel(to_fixed(a) / VOXEL_FIXED_ONE, half_length, t, local_max);
+        add_to_voxel(to_fixed(b) / VOXEL_FIXED_ONE, half_length, t, local_max);
     }
     atomicMax(group_max, local_max);
     barrier();
-    if (gl_LocalInvocationIndex == 0u) atomicMax(info.max_count, group_max);
+    if (gl_LocalInvocationIndex == 0u) atomicMax(info.max_length, group_max);
 }

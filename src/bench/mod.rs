@@ -3,6 +3,12 @@
 //! their ratios are comparable. Used by `benches/`; charts are drawn by `chart` (plotters).
 
 pub mod chart;
+pub mod command;
+pub mod figures;
+pub mod measure;
+pub mod references;
+pub mod report;
+pub mod scenarios;
 
 use crate::gpu::GpuContext;
 use crate::hair::{self, prepare::prepare};
@@ -202,115 +208,13 @@ pub fn table(rows: &[Row]) -> String {
     out
 }
 
-/// Mean absolute difference of two RGBA8 images, in 8-bit steps (RGB only).
-pub fn image_error(a: &[u8], b: &[u8]) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
-        for c in 0..3 {
-            sum += (pa[c] as f64 - pb[c] as f64).abs();
-            n += 1;
-        }
-    }
-    if n == 0 { 0.0 } else { sum / n as f64 }
-}
-
-/// One point of a speed-against-accuracy sweep.
-#[derive(Clone, Debug)]
-pub struct TradeoffPoint {
-    pub sweep: String,
-    pub value: String,
-    pub frame_ms: f64,
-    /// Mean absolute error against the sweep's reference image (8-bit steps).
-    pub error: f64,
-}
-
-/// Render `input` with each settings variant (median GPU time after warm-up) and measure its
-/// image error against `reference` (rendered the same way).
-pub fn tradeoff(
-    ctx: &Arc<GpuContext>,
-    input: &str,
-    distance: f32,
-    width: u32,
-    height: u32,
-    frames: usize,
-    sweep: &str,
-    reference: &RenderSettings,
-    variants: &[(String, RenderSettings)],
-) -> Result<Vec<TradeoffPoint>> {
-    let (style, _) = hair::load(input)?;
-    let prepared = prepare(&style);
-    let render = |settings: &RenderSettings| -> Result<(f64, Vec<u8>)> {
-        let (center, radius) = crate::render::framing_sphere(&prepared, settings);
-        let camera = Camera::framing(center, radius, Some(distance), settings, width as f32 / height as f32);
-        let mut renderer = Renderer::new(ctx.clone(), &prepared, &style.shading, settings, &camera, width, height)?;
-        let mut times = Vec::new();
-        for _ in 0..1 + frames {
-            times.push(renderer.render(settings, &camera, Submission::PerPass, false)?.frame_ms);
-        }
-        let image = renderer.render(settings, &camera, Submission::Single, true)?.pixels.unwrap_or_default();
-        Ok((median(&mut times[1..].to_vec()), image))
-    };
-    let (_, truth) = render(reference)?;
-    let mut points = Vec::new();
-    for (value, settings) in variants {
-        let (ms, image) = render(settings)?;
-        let error = image_error(&image, &truth);
-        eprintln!("  {sweep} = {value}: {ms:.1} ms, error {error:.3}");
-        points.push(TradeoffPoint { sweep: sweep.into(), value: value.clone(), frame_ms: ms, error });
-    }
-    Ok(points)
-}
-
-pub fn tradeoff_csv(points: &[TradeoffPoint]) -> String {
-    let mut out = String::from("sweep,value,frame_ms,error\n");
-    for p in points {
-        let _ = writeln!(out, "{},{},{:.3},{:.4}", p.sweep, p.value, p.frame_ms, p.error);
-    }
-    out
-}
-
-/// The speed-against-accuracy chart: GPU frame time (x, log) against image error (y), one
-/// line per sweep, each point labelled with its value.
-pub fn tradeoff_chart(points: &[TradeoffPoint], title: &str) -> chart::Chart {
-    let mut series: Vec<chart::Series> = Vec::new();
-    for p in points {
-        let point = chart::Point { x: p.frame_ms, y: p.error, label: Some(p.value.clone()) };
-        match series.iter_mut().find(|s| s.name == p.sweep) {
-            Some(s) => s.points.push(point),
-            None => series.push(chart::Series { name: p.sweep.clone(), points: vec![point], line: true }),
-        }
-    }
-    chart::Chart {
-        title: title.to_string(),
-        x: chart::Axis { label: "GPU frame time (ms)".into(), log: true },
-        y: chart::Axis { label: "mean abs. error (8-bit)".into(), log: false },
-        series,
-        front: None,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn medians_and_image_errors() {
+    fn medians() {
         assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
-        let a = [10u8, 20, 30, 255, 0, 0, 0, 255];
-        let b = [13u8, 20, 27, 0, 0, 6, 0, 0];
-        // |3| + |0| + |3| + |0| + |6| + |0| over 6 colour channels; alpha is ignored.
-        assert!((image_error(&a, &b) - 2.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn the_chart_has_one_series_per_sweep_and_a_point_per_value() {
-        let p = |sweep: &str, value: &str, ms, error| TradeoffPoint { sweep: sweep.into(), value: value.into(), frame_ms: ms, error };
-        let points = [p("k_buffer", "1", 10.0, 1.0), p("k_buffer", "16", 20.0, 0.1), p("steps", "64", 5.0, 0.5)];
-        let chart = tradeoff_chart(&points, "t");
-        assert_eq!(chart.series.len(), 2);
-        assert_eq!(chart.series[0].points.len(), 2);
-        assert_eq!(chart.series[0].points[1].label.as_deref(), Some("16"));
-        assert_eq!(tradeoff_csv(&points).lines().count(), 4);
     }
 }

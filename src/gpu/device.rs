@@ -64,6 +64,8 @@ pub struct DeviceShared {
     /// Bytes of memory the live allocations asked for.
     bytes: AtomicU64,
     faults: Faults,
+    /// Test hook: the most bytes one pool of nodes may take (u64::MAX: the device's limits).
+    pool_cap_bytes: AtomicU64,
     /// Dropped after the device.
     pub instance: Arc<InstanceOwner>,
 }
@@ -72,7 +74,7 @@ impl DeviceShared {
     pub fn new(raw: ash::Device, allocator: Allocator, instance: Arc<InstanceOwner>) -> DeviceShared {
         let faults = Faults::default();
         faults.countdown.store(-1, Ordering::Relaxed);
-        DeviceShared { raw, allocator: ManuallyDrop::new(Mutex::new(allocator)), live: AtomicI64::new(0), bytes: AtomicU64::new(0), faults, instance }
+        DeviceShared { raw, allocator: ManuallyDrop::new(Mutex::new(allocator)), live: AtomicI64::new(0), bytes: AtomicU64::new(0), faults, pool_cap_bytes: AtomicU64::new(u64::MAX), instance }
     }
 
     /// Count one creation; fails if the injection hook says this one must.
@@ -91,6 +93,16 @@ impl DeviceShared {
     /// Arm the hook: the `n`-th creation from now (0 = the next one) fails. None disarms it.
     pub fn fail_at(&self, n: Option<u64>) {
         self.faults.countdown.store(n.map_or(-1, |n| n as i64), Ordering::Relaxed);
+    }
+
+    /// Test hook: pretend the device holds at most `bytes` of linked-list nodes (None: its own
+    /// limits), so that tests reach the tiled path on a small view.
+    pub fn cap_pool_bytes(&self, bytes: Option<u64>) {
+        self.pool_cap_bytes.store(bytes.unwrap_or(u64::MAX), Ordering::Relaxed);
+    }
+
+    pub fn pool_cap_bytes(&self) -> u64 {
+        self.pool_cap_bytes.load(Ordering::Relaxed)
     }
 
     /// Creations (objects and allocations) since the context was made.

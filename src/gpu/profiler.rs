@@ -24,6 +24,11 @@ impl Profiler {
         Ok(Profiler { pool, capacity, names: Vec::new(), open: None })
     }
 
+    /// Passes a frame may time.
+    pub fn max_passes(&self) -> u32 {
+        self.capacity / 2
+    }
+
     /// Forget the last frame's passes (host reset, so no command buffer is needed).
     pub fn begin_frame(&mut self, ctx: &GpuContext) {
         // SAFETY: the previous frame's submissions were waited on, so no query is pending.
@@ -63,11 +68,15 @@ impl Profiler {
             )?;
         }
         let ms_per_tick = ctx.timestamp_period as f64 / 1e6;
-        Ok(self
-            .names
-            .iter()
-            .enumerate()
-            .map(|(i, &name)| (name, ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * ms_per_tick))
-            .collect())
+        // A pass recorded several times (once per screen tile) is reported once, summed.
+        let mut out: Vec<(&'static str, f64)> = Vec::with_capacity(self.names.len());
+        for (i, &name) in self.names.iter().enumerate() {
+            let ms = ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * ms_per_tick;
+            match out.iter_mut().find(|(n, _)| *n == name) {
+                Some(entry) => entry.1 += ms,
+                None => out.push((name, ms)),
+            }
+        }
+        Ok(out)
     }
 }

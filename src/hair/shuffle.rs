@@ -70,7 +70,7 @@ mod tests {
         let shuffled = shuffle_strands(&original, 7);
         assert_eq!(shuffled.points.len(), original.points.len());
         let offsets = shuffled.strand_offsets();
-        let mut seen = vec![false; 200];
+        let mut seen = [false; 200];
         for (i, &segments) in shuffled.strand_segments.iter().enumerate() {
             let points = &shuffled.points[offsets[i]..offsets[i + 1]];
             let s = points[0].x as usize;
@@ -98,6 +98,6 @@ mod tests {
         for i in 0..1000 {
             halves[(shuffled.points[offsets[i]].x >= 2000.0) as usize] += 1;
         }
-        assert!((halves[0] as i32 - 500).abs() < 80, "{halves:?}");
+        assert!((halves[0] - 500).abs() < 80, "{halves:?}");
     }
 }

@@ -6,10 +6,11 @@ use super::camera::Camera;
 use super::graph::{self, FrameRecorder, Submission};
 use super::lod;
 use super::plan::FramePlan;
-use super::renderer::{line_width_for, Renderer};
+use super::renderer::{line_width_for, strand_pixels, Renderer};
 use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use super::strands::StrandDraw;
 use super::uniforms::{self, FrameUniforms};
+use super::draw::tile_rect;
 use super::{clear, readback};
 use crate::settings::RenderSettings;
 use crate::shader_interface::frame_counter;
@@ -29,11 +30,13 @@ impl Renderer {
             let width = slot.width.unwrap_or(settings.strand_width);
             let mut frame_uniforms = FrameUniforms::new(camera, settings, &slot.hints, &slot.scene, self.width, self.height);
             frame_uniforms.shading[1] = width;
+            frame_uniforms.widths[3] = width;
             slot.uniforms.mapped_mut()?[..std::mem::size_of::<FrameUniforms>()].copy_from_slice(bytemuck::bytes_of(&frame_uniforms));
             let list = lod::instance_lists(settings, camera.eye, slot.hair_center, slot.hair_radius, camera.fov_y, &self.offsets);
             let n = list.entries.len();
             slot.instances.mapped_mut()?[..n * 16].copy_from_slice(bytemuck::cast_slice(&list.entries));
-            line_widths.push(line_width_for(&ctx, settings, width));
+            let widest = strand_pixels(settings, slot.width, slot.scene.base_thickness, (slot.hair_center, slot.hair_radius), camera, self.height, true);
+            line_widths.push(line_width_for(&ctx, settings, widest));
             lists.push(list);
         }
         self.targets.counters.mapped_mut()?.fill(0);
@@ -96,38 +99,48 @@ impl Renderer {
         if let Some(m) = &self.meshes {
             m.add(&mut frame, &self.targets, &self.slots[0].uniforms, mesh_instances, &self.shadow_map)?;
         }
-        if plan.strands {
-            frame.begin_pass("strands")?;
-            for ((slot, style), &line_width) in self.slots.iter().zip(&plan.styles).zip(&line_widths) {
-                if style.raster_instances == 0 {
-                    continue;
-                }
-                let draw = StrandDraw {
-                    geometry: &slot.geometry,
-                    uniforms: &slot.uniforms,
-                    instances: (&slot.instances, style.raster_instances),
-                    shadow: &self.shadow_map,
-                    volume: &slot.volume,
-                    transparent: settings.transparency,
-                    line_width,
-                    indices: slot.geometry.counts(settings.strand_ratio).indices,
-                };
-                slot.strands.add(&mut frame, &self.targets, &self.pool, &draw)?;
+        // With the linked list in screen tiles (its fragments beyond the largest pool), each
+        // tile draws, raymarches and resolves its own rows with the pool to itself.
+        let tiles = if plan.linked_list { self.pool.tiles } else { 1 };
+        for tile_index in 0..tiles {
+            let tile = tile_rect(tile_index, tiles, self.width, self.height);
+            if tile_index > 0 {
+                self.pool.add_counter_reset(&mut frame)?;
             }
-            frame.end_pass()?;
-        }
-        if plan.raymarch {
-            frame.begin_pass("raymarch")?;
-            for (slot, style) in self.slots.iter().zip(&plan.styles) {
-                if style.volume_instances > 0 {
-                    let instances = (&slot.instances, style.raster_instances, style.volume_instances);
-                    slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &slot.volume)?;
+            if plan.strands {
+                frame.begin_pass("strands")?;
+                for ((slot, style), &line_width) in self.slots.iter().zip(&plan.styles).zip(&line_widths) {
+                    if style.raster_instances == 0 {
+                        continue;
+                    }
+                    let draw = StrandDraw {
+                        geometry: &slot.geometry,
+                        uniforms: &slot.uniforms,
+                        instances: (&slot.instances, style.raster_instances),
+                        shadow: &self.shadow_map,
+                        volume: &slot.volume,
+                        transparent: settings.transparency,
+                        line_width,
+                        indices: slot.geometry.counts(settings.strand_ratio).indices,
+                        tile,
+                    };
+                    slot.strands.add(&mut frame, &self.targets, &self.pool, &draw)?;
                 }
+                frame.end_pass()?;
             }
-            frame.end_pass()?;
-        }
-        if plan.linked_list {
-            self.resolve.add(&mut frame, &self.targets, &self.slots[0].uniforms, &self.pool)?;
+            if plan.raymarch {
+                frame.begin_pass("raymarch")?;
+                for (slot, style) in self.slots.iter().zip(&plan.styles) {
+                    if style.volume_instances > 0 {
+                        let instances = (&slot.instances, style.raster_instances, style.volume_instances);
+                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &slot.volume, tile)?;
+                    }
+                }
+                frame.end_pass()?;
+            }
+            if plan.linked_list {
+                self.resolve.add(&mut frame, &self.targets, &self.slots[0].uniforms, &self.pool, tile)?;
+            }
         }
         self.composite.add(&mut frame, &self.targets, background, plan.meshes)?;
         if plan.readback {
@@ -162,6 +175,7 @@ impl Renderer {
                 dropped: fragments.saturating_sub(self.pool.capacity),
                 grows: self.pool.grows,
                 shrinks: self.pool.shrinks,
+                tiles,
             }
         });
         let pixels = if plan.readback {

@@ -140,17 +140,8 @@ pub fn check_scene(
         }
     }
 
+    // Beyond the largest pool the list is rendered in screen tiles: no refusal, only the pool.
     let nodes = initial_nodes(styles, settings, camera, width, height);
-    let max_nodes = PpllPool::max_nodes(ctx);
-    if nodes > max_nodes {
-        return refuse(format!(
-            "{view}, strand_width {}: the linked list would need about {:.1}M fragments (estimated from the projected strands); {} holds at most {:.1}M: lower the resolution or strand_width",
-            settings.strand_width,
-            nodes as f64 / 1e6,
-            ctx.device_name,
-            max_nodes as f64 / 1e6
-        ));
-    }
     let (chunks, per_chunk) = PpllPool::layout_for(ctx, nodes);
     for _ in 0..chunks {
         budget.allocation("linked-list node chunk", per_chunk * NODE_BYTES, &view)?;

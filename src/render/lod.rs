@@ -34,7 +34,8 @@ fn smoothstep(edge0: f32, edge1: f32, x: f32) -> f32 {
 /// The level of one instance seen from `eye`: 0 = strands only, 1 = volume only.
 pub fn level(settings: &RenderSettings, eye: Vec3, instance_center: Vec3, radius: f32, fov_y: f32) -> f32 {
     match settings.renderer {
-        RendererKind::Raster => 0.0,
+        // The GPU draws the reference renderer's scene (its preview) as strands.
+        RendererKind::Raster | RendererKind::Reference => 0.0,
         RendererKind::Raymarch => 1.0,
         RendererKind::Hybrid => {
             let distance = (eye - instance_center).length() / radius.max(1e-12);

@@ -37,6 +37,7 @@ pub mod strands;
 pub mod style;
 pub mod targets;
 pub mod uniforms;
+mod upload;
 pub mod volume;
 
 pub use content::{framing_sphere, PreparedStyle, SceneContent, StyleRef};

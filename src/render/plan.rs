@@ -48,7 +48,8 @@ impl FramePlan {
                     volume_instances: volume,
                     shadow_map: raster > 0 && settings.shadows == ShadowMode::Adsm,
                     voxelize,
-                    transmittance: voxelize && volume_shadows && settings.transmittance_cache,
+                    // The cache holds both the light's transmittance and the AO.
+                    transmittance: voxelize && (volume_shadows || settings.ambient_occlusion) && settings.transmittance_cache,
                 }
             })
             .collect();
@@ -113,9 +114,11 @@ mod tests {
     #[test]
     fn default_raster_frame() {
         let plan = FramePlan::new(&settings(&[]), &[(1, 0)], false, false);
-        assert_eq!(plan.passes(), ["shadow_map", "voxelize", "clear", "ppll_clear", "strands", "ppll_resolve", "composite"]);
-        // ADSM shadows: no transmittance volume; AO needs the density volume.
-        assert!(plan.styles[0].voxelize && !plan.styles[0].transmittance);
+        assert_eq!(plan.passes(), ["shadow_map", "voxelize", "transmittance", "clear", "ppll_clear", "strands", "ppll_resolve", "composite"]);
+        // ADSM shadows: AO alone needs the density volume and the cache it lives in.
+        assert!(plan.styles[0].voxelize && plan.styles[0].transmittance);
+        let no_ao = FramePlan::new(&settings(&["ambient_occlusion=off"]), &[(1, 0)], false, false);
+        assert!(!no_ao.styles[0].voxelize && !no_ao.styles[0].transmittance);
     }
 
     #[test]
@@ -132,7 +135,7 @@ mod tests {
         assert_eq!(plan.passes(), ["voxelize", "transmittance", "clear", "ppll_clear", "raymarch", "ppll_resolve", "composite"]);
         let uncached = FramePlan::new(&settings(&["renderer=raymarch", "transmittance_cache=off"]), &[(0, 1)], false, false);
         assert!(!uncached.transmittance());
-        let unshadowed = FramePlan::new(&settings(&["renderer=raymarch", "shadows=none"]), &[(0, 1)], false, false);
+        let unshadowed = FramePlan::new(&settings(&["renderer=raymarch", "shadows=none", "ambient_occlusion=off"]), &[(0, 1)], false, false);
         assert!(!unshadowed.transmittance() && !unshadowed.shadow_map);
     }
 

@@ -38,6 +38,8 @@ pub struct PpllPool {
     pub shrinks: u32,
     /// Bumped on every reallocation, so owners know to rebind and forget old handles.
     pub generation: u32,
+    /// Horizontal screen tiles a frame is rendered in (1 unless the largest pool is too small).
+    pub tiles: u32,
     low_frames: u32,
 }
 
@@ -78,9 +80,12 @@ impl PpllPool {
             grows: 0,
             shrinks: 0,
             generation: 0,
+            tiles: 1,
             low_frames: 0,
         };
         pool.allocate(ctx, nodes)?;
+        // A first estimate beyond the largest pool: start in tiles.
+        pool.tiles = nodes.div_ceil(pool.capacity).clamp(1, height.max(1) as u64) as u32;
         Ok(pool)
     }
 
@@ -88,12 +93,12 @@ impl PpllPool {
     pub fn max_nodes(ctx: &GpuContext) -> u64 {
         let per_chunk = ctx.properties.limits.max_storage_buffer_range as u64 / NODE_BYTES;
         // Node indices are 32-bit and 0xffffffff marks the end of a list.
-        (per_chunk * MAX_CHUNKS as u64).min(u32::MAX as u64 - 1)
+        (per_chunk * MAX_CHUNKS as u64).min(u32::MAX as u64 - 1).min(ctx.shared.pool_cap_bytes() / NODE_BYTES)
     }
 
     /// Nodes the pool would hold when asked for `nodes` (rounded, capped): (chunks, per chunk).
     pub fn layout_for(ctx: &GpuContext, nodes: u64) -> (u64, u64) {
-        let nodes = round_up(nodes.max(MIN_NODES), MIN_NODES).min(Self::max_nodes(ctx));
+        let nodes = round_up(nodes.max(MIN_NODES), MIN_NODES).min(Self::max_nodes(ctx)).max(1);
         let per_chunk_limit = ctx.properties.limits.max_storage_buffer_range as u64 / NODE_BYTES;
         let count = nodes.div_ceil(per_chunk_limit);
         (count, nodes.div_ceil(count))
@@ -133,22 +138,39 @@ impl PpllPool {
         uses
     }
 
-    /// After a frame that needed `fragments`: grow (returns true: render the frame again)
-    /// or, after a run of frames far below capacity, shrink.
-    pub fn adapt(&mut self, ctx: &GpuContext, fragments: u64) -> Result<bool> {
+    /// After a frame whose largest tile needed `fragments`: grow the pool, or once it is as
+    /// large as the device allows, split the view into more tiles (returns true: render the
+    /// frame again); after a run of frames far below capacity, fewer tiles or a smaller pool.
+    pub fn adapt(&mut self, ctx: &GpuContext, fragments: u64, height: u32) -> Result<bool> {
         if fragments > self.capacity {
-            if self.capacity >= Self::max_nodes(ctx) {
-                bail!(
-                    "the linked list needs {fragments} fragments, more than {} can hold ({}); lower the resolution or strand_width",
-                    ctx.device_name,
-                    self.capacity
-                );
+            let max = Self::max_nodes(ctx);
+            if self.capacity < max {
+                let wanted = (fragments + fragments / 4).min(max);
+                self.allocate(ctx, wanted)?;
+                self.grows += 1;
+            } else {
+                // Bands of rows: a tile's fragments shrink with its share of the view.
+                let tiles = (self.tiles as u64 * fragments).div_ceil(self.capacity) + 1;
+                if tiles > height as u64 {
+                    bail!(
+                        "the linked list needs {fragments} fragments for one row of pixels, more than {} can hold ({}); lower strand_width",
+                        ctx.device_name,
+                        self.capacity
+                    );
+                }
+                self.tiles = tiles as u32;
+                log::info!("ppll: {fragments} fragments overflowed the largest pool; rendering in {} tiles", self.tiles);
             }
-            let wanted = fragments + fragments / 4;
-            self.allocate(ctx, wanted)?;
-            self.grows += 1;
             self.low_frames = 0;
             return Ok(true);
+        }
+        if self.tiles > 1 {
+            // Fewer tiles when the whole view would fit in them with room to spare.
+            let fewer = (self.tiles as u64 * fragments * 5 / 4).div_ceil(self.capacity).max(1) as u32;
+            if fewer < self.tiles {
+                self.tiles = fewer;
+            }
+            return Ok(false);
         }
         let (count, per_chunk) = Self::layout_for(ctx, fragments + fragments / 2);
         if fragments < self.capacity / 4 && count * per_chunk < self.capacity {
@@ -162,6 +184,15 @@ impl PpllPool {
             self.low_frames = 0;
         }
         Ok(false)
+    }
+
+    /// Between screen tiles: the counter back to zero (the next tile's pixels' heads are still
+    /// "end of list": each tile only touches its own pixels).
+    pub fn add_counter_reset(&self, frame: &mut FrameRecorder) -> Result<()> {
+        frame.pass("ppll_clear", &[buffer(&self.counter, Use::TransferDst)], |ctx, cmd| {
+            // SAFETY: `cmd` is recording; the counter is a transfer destination here.
+            unsafe { ctx.device.cmd_fill_buffer(cmd, self.counter.raw, 0, vk::WHOLE_SIZE, 0) };
+        })
     }
 
     /// Clear the heads to "end of list" and the counter to zero.

@@ -5,11 +5,11 @@
 //! Reads: frame uniforms, instances, density / tangent / transmittance / occupancy volumes,
 //! scene depth. Writes: the PPLL.
 
-use super::draw::set_viewport;
+use super::draw::set_viewport_scissor;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
 use super::targets::Targets;
-use super::volume::VolumeResources;
+use super::volume::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
 use crate::shader_interface::binding;
@@ -29,7 +29,7 @@ impl RaymarchPass {
         instances: &Buffer,
         pool: &PpllPool,
         volume: &VolumeResources,
-        sampler: vk::Sampler,
+        samplers: &VolumeSamplers,
     ) -> Result<RaymarchPass> {
         let vertex = Shader::load("raymarch/proxy_box.vert")?;
         let fragment = Shader::load("raymarch/raymarch.frag")?;
@@ -52,7 +52,7 @@ impl RaymarchPass {
         let pipeline = pipeline::graphics(ctx, &desc, &layout)?;
         let pass = RaymarchPass { pipeline, descriptors };
         pass.bind_pool(pool)?;
-        pass.bind_volume(ctx, volume, sampler)?;
+        pass.bind_volume(ctx, volume, samplers)?;
         pass.descriptors.check_complete("raymarch")?;
         Ok(pass)
     }
@@ -65,8 +65,8 @@ impl RaymarchPass {
         pool.bind(&self.descriptors)
     }
 
-    pub fn bind_volume(&self, ctx: &GpuContext, volume: &VolumeResources, sampler: vk::Sampler) -> Result<()> {
-        volume.bind_sampled(&self.descriptors, sampler)?;
+    pub fn bind_volume(&self, ctx: &GpuContext, volume: &VolumeResources, samplers: &VolumeSamplers) -> Result<()> {
+        volume.bind_sampled(&self.descriptors, samplers)?;
         self.descriptors.bind_sampled(binding::OCCUPANCY, &volume.occupancy, ctx.nearest_sampler())
     }
 
@@ -79,6 +79,7 @@ impl RaymarchPass {
         instances: (&Buffer, u32, u32),
         pool: &PpllPool,
         volume: &VolumeResources,
+        tile: vk::Rect2D,
     ) -> Result<()> {
         let (instance_buffer, first, count) = instances;
         let mut uses = vec![
@@ -99,7 +100,7 @@ impl RaymarchPass {
             let device = &ctx.device;
             // SAFETY: `cmd` is recording; a rendering scope without attachments.
             unsafe { device.cmd_begin_rendering(cmd, &rendering) };
-            set_viewport(device, cmd, extent);
+            set_viewport_scissor(device, cmd, extent, tile);
             self.pipeline.bind(ctx, cmd, &self.descriptors);
             // SAFETY: inside the scope with the pipeline bound; 36 vertices make the box.
             unsafe {

@@ -54,9 +54,8 @@ impl Renderer {
             volume.keep_counts(&self.ctx, self.slots[index].volume.counts_readback.is_some())?;
             volumes.push((index, volume));
         }
-        let sampler = self.volume_sampler.raw();
         for (index, volume) in volumes {
-            self.slots[index].replace_volume(&self.ctx, volume, sampler)?;
+            self.slots[index].replace_volume(&self.ctx, volume, &self.volume_samplers)?;
         }
         Ok(())
     }

@@ -16,9 +16,10 @@ use super::resolve::ResolvePass;
 use super::shadow_map::ShadowMap;
 use super::style::{self, Shared, StyleSlot};
 use super::targets::Targets;
-use super::volume::{self, VolumeGrid};
-use crate::gpu::{Buffer, GpuContext, Owned, Profiler, Submitter};
-use crate::settings::{RenderSettings, RendererKind};
+use super::volume::{self, VolumeGrid, VolumeSamplers};
+use crate::gpu::{Buffer, GpuContext, Profiler, Submitter};
+use crate::settings::{RenderSettings, RendererKind, WidthMode};
+use glam::Vec3;
 use anyhow::Result;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -32,7 +33,7 @@ pub struct Renderer {
     pub(super) pool: PpllPool,
     pub(super) resolve: ResolvePass,
     pub(super) composite: CompositePass,
-    pub(super) volume_sampler: Owned<vk::Sampler>,
+    pub(super) volume_samplers: VolumeSamplers,
     pub(super) slots: Vec<StyleSlot>,
     pub(super) meshes: Option<MeshPass>,
     /// Every copy's offset, for the meshes (w unused).
@@ -58,6 +59,11 @@ pub(super) fn mesh_instance_buffer(ctx: &GpuContext, offsets: &[glam::Vec3]) -> 
     Ok(buffer)
 }
 
+/// Passes a frame may time: the fixed ones and three per screen tile.
+fn timed_passes(tiles: u32) -> u32 {
+    16 + 3 * tiles
+}
+
 /// Pixels a line is drawn wide: with anti-aliasing, wide enough for the coverage to fall off.
 pub fn drawn_line_width(ctx: &GpuContext, settings: &RenderSettings) -> f32 {
     line_width_for(ctx, settings, settings.strand_width)
@@ -71,6 +77,28 @@ pub(super) fn line_width_for(ctx: &GpuContext, settings: &RenderSettings, strand
     width.clamp(ctx.line_width_range[0], ctx.line_width_range[1])
 }
 
+/// Pixels a strand `thickness` world units wide spans on screen at `depth` along the view.
+pub fn projected_pixels(camera: &Camera, height: u32, thickness: f32, depth: f32) -> f32 {
+    thickness * height as f32 / (2.0 * (camera.fov_y * 0.5).tan() * depth.max(camera.near))
+}
+
+/// A style's strand width on screen in pixels: the widest it gets (`widest`, the line width to
+/// rasterize) or at its centre (for estimates). Pixel mode: the style's width or
+/// `strand_width`; world mode: its thickest point × `thickness_scale`, projected at the
+/// nearest depth of its bounding sphere (or at its centre's).
+/// `thickest` is the style's largest per-point thickness, `sphere` its bounding sphere.
+pub fn strand_pixels(settings: &RenderSettings, style_width: Option<f32>, thickest: f32, sphere: (Vec3, f32), camera: &Camera, height: u32, widest: bool) -> f32 {
+    match settings.width_mode {
+        WidthMode::Pixels => style_width.unwrap_or(settings.strand_width),
+        WidthMode::World => {
+            let forward = (camera.target - camera.eye).normalize_or(Vec3::NEG_Z);
+            let centre_depth = (sphere.0 - camera.eye).dot(forward);
+            let depth = if widest { centre_depth - sphere.1 } else { centre_depth };
+            projected_pixels(camera, height, thickest * settings.thickness_scale, depth)
+        }
+    }
+}
+
 /// Fragments the first linked-list pool is sized for (later frames adapt it).
 pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, camera: &Camera, width: u32, height: u32) -> u64 {
     match settings.ppll_nodes {
@@ -79,7 +107,8 @@ pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, came
         0 => styles
             .iter()
             .map(|s| {
-                let w = s.width.unwrap_or(settings.strand_width);
+                let thickest = s.hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
+                let w = strand_pixels(settings, s.width, thickest, (s.hair.center, s.hair.radius), camera, height, false);
                 let (_, _, indices) = crate::hair::prepare::strand_prefix(&s.hair.strand_ends, settings.strand_ratio);
                 let drawn = &s.hair.indices[..indices as usize];
                 ppll::estimate_fragments(&s.hair.positions, drawn, camera.view_projection(), width, height, w + 1.0)
@@ -122,10 +151,10 @@ impl Renderer {
         let (scene_center, scene_radius) = scene_sphere(styles, mesh_list);
         let offsets = lod::instance_offsets(settings.instances, scene_radius);
         let shadow_map = ShadowMap::new(&ctx, settings.shadow_map_size)?;
-        let volume_sampler = volume::create_sampler(&ctx)?;
+        let volume_samplers = volume::create_samplers(&ctx)?;
         let mut slots = Vec::with_capacity(styles.len());
         {
-            let shared = Shared { shadow_map: &shadow_map, pool: &pool, targets: &targets, sampler: volume_sampler.raw(), instances: offsets.len() };
+            let shared = Shared { shadow_map: &shadow_map, pool: &pool, targets: &targets, samplers: &volume_samplers, instances: offsets.len() };
             for style in styles {
                 slots.push(StyleSlot::new(&ctx, style, settings, camera, height, &shared)?);
             }
@@ -138,7 +167,7 @@ impl Renderer {
         } else {
             Some(MeshPass::new(&ctx, mesh_list, &slots[0].uniforms, &mesh_instances, &shadow_map)?)
         };
-        let profiler = Profiler::new(&ctx, 24)?;
+        let profiler = Profiler::new(&ctx, timed_passes(pool.tiles))?;
         let submitter = ctx.submitter()?;
         let mut renderer = Renderer {
             width,
@@ -148,7 +177,7 @@ impl Renderer {
             pool,
             resolve,
             composite,
-            volume_sampler,
+            volume_samplers,
             slots,
             meshes,
             mesh_instances,
@@ -195,7 +224,7 @@ impl Renderer {
             let output = self.render_once(settings, camera, submission, readback)?;
             let Some(ppll) = output.ppll else { return Ok(output) };
             let generation = self.pool.generation;
-            let again = self.pool.adapt(&self.ctx, ppll.fragments)?;
+            let again = self.pool.adapt(&self.ctx, ppll.fragments, self.height)?;
             if self.pool.generation != generation {
                 for slot in &self.slots {
                     slot.strands.bind_pool(&self.pool)?;
@@ -203,11 +232,28 @@ impl Renderer {
                 }
                 self.resolve.bind_pool(&self.pool)?;
             }
+            if self.profiler.max_passes() < timed_passes(self.pool.tiles) {
+                // More tiles time more passes (three per tile).
+                self.ctx.wait_idle()?;
+                self.profiler = Profiler::new(&self.ctx, timed_passes(self.pool.tiles))?;
+            }
             if !again {
                 return Ok(output);
             }
             log::info!("ppll: {} fragments overflowed the pool; grew to {} and rendering again", ppll.fragments, self.pool.capacity);
         }
+    }
+
+    /// Show `pixels` (RGBA8 sRGB, the view's size, top row first) as the output image, for
+    /// images made on the host (the viewer's reference renderer).
+    pub fn show_pixels(&mut self, pixels: &[u8]) -> Result<()> {
+        let bytes = self.width as usize * self.height as usize * 4;
+        anyhow::ensure!(pixels.len() == bytes, "an image of {} bytes for a {}x{} view", pixels.len(), self.width, self.height);
+        self.targets.readback.mapped_mut()?[..bytes].copy_from_slice(pixels);
+        let mut frame = super::graph::FrameRecorder::new(&self.ctx, &mut self.submitter, &mut self.profiler, &mut self.states, Submission::Single);
+        super::upload::add(&mut frame, &self.targets)?;
+        frame.finish()?;
+        Ok(())
     }
 
     /// Keep a host-visible copy of the first style's voxel counts after every voxelization

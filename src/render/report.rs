@@ -15,6 +15,9 @@ pub struct PpllStats {
     /// Times the pool grew (since the renderer was made).
     pub grows: u32,
     pub shrinks: u32,
+    /// Screen tiles the frame was rendered in (more than 1 when the device's largest pool
+    /// cannot hold the whole view's fragments).
+    pub tiles: u32,
 }
 
 /// Volume figures of a frame that used the volume.

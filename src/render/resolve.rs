@@ -2,7 +2,8 @@
 //! target (k nearest sorted, the rest merged order-independently).
 //!
 //! Reads: frame uniforms, PPLL heads, nodes, counter. Writes: colour target, frame counters
-//! (the linked list's figures, for the host).
+//! (the linked list's figures, for the host). One screen tile at a time when the list is
+//! rendered in tiles (the whole view otherwise).
 
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
@@ -27,7 +28,7 @@ impl ResolvePass {
         descriptors.bind_buffer(binding::COUNTERS, &targets.counters)?;
         pool.bind(&descriptors)?;
         descriptors.check_complete("ppll_resolve")?;
-        let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
+        let layout = PipelineLayout::new(ctx, &descriptors, 8, vk::ShaderStageFlags::COMPUTE)?;
         let pipeline = pipeline::compute(ctx, &shader, &layout)?;
         Ok(ResolvePass { pipeline, descriptors })
     }
@@ -37,7 +38,7 @@ impl ResolvePass {
         pool.bind(&self.descriptors)
     }
 
-    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, uniforms: &Buffer, pool: &PpllPool) -> Result<()> {
+    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, uniforms: &Buffer, pool: &PpllPool, tile: vk::Rect2D) -> Result<()> {
         let mut uses = vec![
             buffer(uniforms, Use::StorageRead(Stage::Compute)),
             image(&targets.color, Use::StorageWrite(Stage::Compute)),
@@ -46,7 +47,9 @@ impl ResolvePass {
         uses.extend(pool.uses(Use::StorageRead(Stage::Compute)));
         frame.pass("ppll_resolve", &uses, |ctx, cmd| {
             self.pipeline.bind(ctx, cmd, &self.descriptors);
-            self.pipeline.dispatch(ctx, cmd, [targets.width, targets.height, 1]);
+            let origin = [tile.offset.x as u32, tile.offset.y as u32];
+            self.pipeline.push(ctx, cmd, bytemuck::cast_slice(&origin));
+            self.pipeline.dispatch(ctx, cmd, [tile.extent.width, tile.extent.height, 1]);
         })
     }
 }

@@ -8,13 +8,13 @@
 //! map, density and transmittance volumes, depth. Writes: the PPLL (heads, counter, nodes),
 //! or the colour target and depth when opaque.
 
-use super::draw::set_viewport;
+use super::draw::set_viewport_scissor;
 use super::geometry::HairGeometry;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
 use super::shadow_map::ShadowMap;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
-use super::volume::VolumeResources;
+use super::volume::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
 use crate::shader_interface::binding;
@@ -39,6 +39,8 @@ pub struct StrandDraw<'a> {
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).
     pub indices: u32,
+    /// The screen tile drawn (the whole view unless the linked list is rendered in tiles).
+    pub tile: vk::Rect2D,
 }
 
 impl StrandPass {
@@ -51,7 +53,7 @@ impl StrandPass {
         shadow: &ShadowMap,
         pool: &PpllPool,
         volume: &VolumeResources,
-        sampler: vk::Sampler,
+        samplers: &VolumeSamplers,
     ) -> Result<StrandPass> {
         let vertex = Shader::load("strands/strands.vert")?;
         let opaque_fragment = Shader::load("strands/strands.frag")?;
@@ -64,7 +66,7 @@ impl StrandPass {
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
         shadow.bind(&descriptors)?;
         pool.bind(&descriptors)?;
-        volume.bind_sampled(&descriptors, sampler)?;
+        volume.bind_sampled(&descriptors, samplers)?;
         descriptors.check_complete("strands")?;
         let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
         let mut desc = GraphicsDesc {
@@ -95,8 +97,8 @@ impl StrandPass {
         self.descriptors.bind_buffer(binding::INSTANCES, instances)
     }
 
-    pub fn bind_volume(&self, volume: &VolumeResources, sampler: vk::Sampler) -> Result<()> {
-        volume.bind_sampled(&self.descriptors, sampler)
+    pub fn bind_volume(&self, volume: &VolumeResources, samplers: &VolumeSamplers) -> Result<()> {
+        volume.bind_sampled(&self.descriptors, samplers)
     }
 
     pub fn bind_pool(&self, pool: &PpllPool) -> Result<()> {
@@ -151,7 +153,7 @@ impl StrandPass {
             let device = &ctx.device;
             // SAFETY: `cmd` is recording; the attachments are in the layouts the pass declared.
             unsafe { device.cmd_begin_rendering(cmd, &rendering) };
-            set_viewport(device, cmd, extent);
+            set_viewport_scissor(device, cmd, extent, draw.tile);
             let pipeline = if transparent { &self.transparent } else { &self.opaque };
             pipeline.bind(ctx, cmd, &self.descriptors);
             // SAFETY: inside the rendering scope with the pipeline bound; the index buffer holds

@@ -12,7 +12,7 @@ use super::shadow_map::{ShadowMap, ShadowMapPass};
 use super::strands::StrandPass;
 use super::targets::Targets;
 use super::uniforms::{self, FrameUniforms, SceneInfo};
-use super::volume::{self, TransmittancePass, VolumeGrid, VolumeResources, VoxelizePass};
+use super::volume::{self, TransmittancePass, VolumeGrid, VolumeResources, VolumeSamplers, VoxelizePass};
 use crate::gpu::{Buffer, GpuContext};
 use crate::hair::ShadingHints;
 use crate::settings::{RenderSettings, RendererKind, ShadowMode};
@@ -44,7 +44,7 @@ pub struct StyleSlot {
 
 /// Whether a frame with these settings may read the volume.
 pub fn needs_volume(settings: &RenderSettings) -> bool {
-    settings.renderer != RendererKind::Raster || settings.shadows == ShadowMode::Volume || settings.ambient_occlusion
+    !matches!(settings.renderer, RendererKind::Raster | RendererKind::Reference) || settings.shadows == ShadowMode::Volume || settings.ambient_occlusion
 }
 
 /// The volume grid for this view (see `volume::choose_resolution`).
@@ -90,7 +90,7 @@ pub struct Shared<'a> {
     pub shadow_map: &'a ShadowMap,
     pub pool: &'a PpllPool,
     pub targets: &'a Targets,
-    pub sampler: vk::Sampler,
+    pub samplers: &'a VolumeSamplers,
     pub instances: usize,
 }
 
@@ -110,11 +110,11 @@ impl StyleSlot {
         let volume_bounds = volume_bounds(style, settings);
         let grid = grid_for(settings, camera, volume_bounds, hair.radius, height);
         let volume = VolumeResources::new(ctx, grid)?;
-        let sampler = shared.sampler;
-        let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, sampler)?;
+        let samplers = shared.samplers;
+        let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, samplers)?;
         let voxelize = VoxelizePass::new(ctx, &geometry, &uniforms, &volume)?;
-        let transmittance = TransmittancePass::new(ctx, &uniforms, &volume, sampler)?;
-        let raymarch = RaymarchPass::new(ctx, &uniforms, shared.targets, &instances, shared.pool, &volume, sampler)?;
+        let transmittance = TransmittancePass::new(ctx, &uniforms, &volume, samplers)?;
+        let raymarch = RaymarchPass::new(ctx, &uniforms, shared.targets, &instances, shared.pool, &volume, samplers)?;
         let animate = if settings.animate { Some(AnimatePass::new(ctx, hair, &geometry, &uniforms)?) } else { None };
         let base_thickness = hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
         let scene = SceneInfo {
@@ -151,11 +151,11 @@ impl StyleSlot {
 
     /// Install a new volume (built by the caller, so a failure left the old one in place)
     /// and point every pass at it.
-    pub fn replace_volume(&mut self, ctx: &GpuContext, volume: VolumeResources, sampler: vk::Sampler) -> Result<()> {
+    pub fn replace_volume(&mut self, ctx: &GpuContext, volume: VolumeResources, samplers: &VolumeSamplers) -> Result<()> {
         self.voxelize.bind_volume(&volume)?;
-        self.transmittance.bind_volume(&volume, sampler)?;
-        self.strands.bind_volume(&volume, sampler)?;
-        self.raymarch.bind_volume(ctx, &volume, sampler)?;
+        self.transmittance.bind_volume(&volume, samplers)?;
+        self.strands.bind_volume(&volume, samplers)?;
+        self.raymarch.bind_volume(ctx, &volume, samplers)?;
         self.scene.volume = volume.grid;
         // The old volume drops here; the caller waited for the device.
         self.volume = volume;

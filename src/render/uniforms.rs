@@ -3,7 +3,7 @@
 use super::camera::Camera;
 use crate::hair::ShadingHints;
 use crate::settings::RenderSettings;
-use crate::settings::ShadowMode;
+use crate::settings::{ShadowMode, VolumeShading, WidthMode};
 use crate::shader_interface::{shadow_mode, OCCUPANCY_CELL, VOXEL_FIXED_ONE};
 use bytemuck::{Pod, Zeroable};
 use glam::{Vec3, Vec4};
@@ -82,8 +82,15 @@ impl FrameUniforms {
             pool: [scene.pool_chunk_nodes.max(1), settings.lod_dither as u32, 0, 0],
             volume_origin: v4(grid.origin.extend(grid.voxel)),
             volume_size: grid.dims.extend(OCCUPANCY_CELL).to_array(),
-            raymarch: [settings.isosurface, step_voxels, max_steps as f32, settings.volume_shadow_density],
-            ao: [settings.ao_radius, settings.ao_clamp, settings.ao_exponent, settings.ambient_occlusion as u32 as f32],
+            raymarch: [step_voxels, max_steps as f32, (settings.volume_shading == VolumeShading::Lobes) as u32 as f32, 0.0],
+            ao: [settings.ao_radius * scene.hair_radius, settings.ambient_occlusion as u32 as f32, 0.0, 0.0],
+            widths: [
+                (settings.width_mode == WidthMode::World) as u32 as f32,
+                2.0 * (camera.fov_y * 0.5).tan() / height as f32,
+                scene.base_thickness * settings.thickness_scale,
+                settings.strand_width,
+            ],
+            view_forward: v4((camera.target - camera.eye).normalize_or(Vec3::NEG_Z).extend(0.0)),
             volume_flags: [
                 settings.empty_space_skipping as u32,
                 settings.transmittance_cache as u32,

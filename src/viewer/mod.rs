@@ -11,6 +11,7 @@
 
 pub mod orbit;
 pub mod panel;
+mod reference;
 
 use crate::cli::Cli;
 use crate::gpu::swapchain::{self, Presented};
@@ -100,6 +101,8 @@ struct Viewer {
 struct Live {
     /// Before the renderer and the context: its Vulkan objects go first.
     gui: Gui,
+    /// The reference renderer's progressive state (while `renderer` is `reference`).
+    reference: Option<reference::ReferenceView>,
     renderer: Renderer,
     swapchain: Swapchain,
     window: Arc<Window>,
@@ -214,6 +217,7 @@ impl Viewer {
         let gui = Gui::new(&ctx, &window, swapchain.format)?;
         println!("vkhr: viewer on {} ({}x{}, {:?})", ctx.device_name, width, height, swapchain.present_mode);
         Ok(Live {
+            reference: None,
             gui,
             renderer,
             swapchain,
@@ -472,7 +476,15 @@ impl Viewer {
         let camera = live.orbit.camera(&self.settings, aspect);
         let screenshot = std::mem::take(&mut live.screenshot);
         let submission = if live.panel && live.profile_passes { Submission::PerPass } else { Submission::Single };
-        let output = live.renderer.render(&self.settings, &camera, submission, screenshot)?;
+        let output = if self.settings.renderer == RendererKind::Reference {
+            let output = reference::frame(&mut live.reference, &self.content, &self.settings, &camera, &mut live.renderer, screenshot)?;
+            live.stats.reference_samples = live.reference.as_ref().map(|v| (v.samples(), self.settings.reference_samples));
+            output
+        } else {
+            live.reference = None;
+            live.stats.reference_samples = None;
+            live.renderer.render(&self.settings, &camera, submission, screenshot)?
+        };
         live.stats.record(&output, live.renderer.memory());
         if screenshot {
             let pixels = output.pixels.as_deref().context("the screenshot frame was not read back")?;

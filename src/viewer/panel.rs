@@ -8,7 +8,7 @@
 
 use crate::render::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use crate::settings::{
-    LodMode, RenderSettings, RendererKind, SettingValue, SettingsDraft, ShadingMode, ShadowMode, Voxelization,
+    LodMode, RenderSettings, RendererKind, SettingValue, SettingsDraft, ShadingMode, ShadowMode, VolumeShading, Voxelization, WidthMode,
 };
 use egui::{Color32, ComboBox, Slider, SliderClamping, Ui};
 use std::collections::VecDeque;
@@ -30,6 +30,8 @@ pub struct PanelStats {
     /// An error to show at the top of the panel, in red: a shader reload (R) that did not
     /// compile, a dropped file that did not load. Cleared by the next success.
     pub message: Option<String>,
+    /// The reference renderer's (samples per pixel so far, samples it converges at).
+    pub reference_samples: Option<(u32, u32)>,
 }
 
 impl PanelStats {
@@ -181,7 +183,7 @@ fn colour(ui: &mut Ui, value: &mut [f32; 3], name: &str) {
 
 fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
     egui::CollapsingHeader::new("Renderer").default_open(true).show(ui, |ui| {
-        combo(ui, &mut s.renderer, &[RendererKind::Raster, RendererKind::Raymarch, RendererKind::Hybrid], "renderer");
+        combo(ui, &mut s.renderer, &[RendererKind::Raster, RendererKind::Raymarch, RendererKind::Hybrid, RendererKind::Reference], "renderer");
         slider_f32(ui, &mut s.lod_near, 0.0..=20.0, "lod_near");
         slider_f32(ui, &mut s.lod_far, 0.1..=50.0, "lod_far");
         combo(ui, &mut s.lod_mode, &[LodMode::Distance, LodMode::Coverage], "lod_mode");
@@ -191,7 +193,10 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
     egui::CollapsingHeader::new("Strands").default_open(true).show(ui, |ui| {
         checkbox(ui, &mut s.antialiasing, "antialiasing");
         checkbox(ui, &mut s.transparency, "transparency");
+        combo(ui, &mut s.width_mode, &[WidthMode::Pixels, WidthMode::World], "width_mode");
         slider_f32(ui, &mut s.strand_width, 0.1..=8.0, "strand_width");
+        slider_f32(ui, &mut s.thickness_scale, 0.1..=10.0, "thickness_scale");
+        slider_f32(ui, &mut s.strand_ratio, 0.01..=1.0, "strand_ratio");
         slider_f32(ui, &mut s.hair_alpha, 0.0..=1.0, "hair_alpha");
         slider_u32(ui, &mut s.k_buffer, 1..=64, "k_buffer", false);
     });
@@ -224,10 +229,7 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
             .on_hover_text(help("shadow_kernel"));
         slider_f32(ui, &mut s.shadow_stride, 0.25..=16.0, "shadow_stride");
         checkbox(ui, &mut s.ambient_occlusion, "ambient_occlusion");
-        slider_f32(ui, &mut s.ao_radius, 0.25..=8.0, "ao_radius");
-        slider_f32(ui, &mut s.ao_clamp, 0.0..=1.0, "ao_clamp");
-        slider_f32(ui, &mut s.ao_exponent, 0.0..=32.0, "ao_exponent");
-        slider_f32(ui, &mut s.volume_shadow_density, 0.0..=10.0, "volume_shadow_density");
+        slider_f32(ui, &mut s.ao_radius, 0.005..=0.5, "ao_radius");
     });
     egui::CollapsingHeader::new("Volume").show(ui, |ui| {
         combo(ui, &mut s.voxelization, &[Voxelization::Segments, Voxelization::Vertices], "voxelization");
@@ -235,7 +237,7 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
         slider_u32(ui, &mut s.volume_resolution, 0..=512, "volume_resolution", false);
         slider_u32(ui, &mut s.raymarch_steps, 0..=1024, "raymarch_steps", false);
         ui.label("0 = automatic").on_hover_text("volume_resolution and raymarch_steps: 0 picks them automatically");
-        slider_f32(ui, &mut s.isosurface, 0.001..=1.0, "isosurface");
+        combo(ui, &mut s.volume_shading, &[VolumeShading::Lobes, VolumeShading::Axis], "volume_shading");
         checkbox(ui, &mut s.empty_space_skipping, "empty_space_skipping");
         checkbox(ui, &mut s.transmittance_cache, "transmittance_cache");
         checkbox(ui, &mut s.early_termination, "early_termination");
@@ -306,6 +308,11 @@ fn megabytes(bytes: u64) -> String {
 }
 
 fn stats_section(ui: &mut Ui, stats: &PanelStats) {
+    if let Some((done, target)) = stats.reference_samples {
+        ui.label(format!("reference: {done} / {target} samples per pixel"));
+        ui.label(format!("frame: {:.1} ms CPU", stats.frame_ms));
+        return;
+    }
     ui.label(format!("frame: {:.2} ms GPU", stats.frame_ms));
     pass_plot(ui, stats);
     match &stats.ppll {

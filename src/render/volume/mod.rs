@@ -7,8 +7,8 @@ pub mod resources;
 pub mod transmittance;
 pub mod voxelize;
 
-pub use cpu::{cpu_voxel_counts, walk_segment};
-pub use resources::{create_sampler, VolumeResources};
+pub use cpu::{cpu_voxel_lengths, walk_segment};
+pub use resources::{create_samplers, VolumeResources, VolumeSamplers};
 pub use transmittance::TransmittancePass;
 pub use voxelize::VoxelizePass;
 

@@ -1,9 +1,10 @@
-//! The volumes on one grid: atomic counts and tangent sums (voxelization's targets), the
-//! normalized density and mean tangent (sampled), the occupancy grid (empty-space skipping)
-//! and the light-transmittance volume; plus an optional host copy of the counts.
+//! The volumes on one grid: the weighted strand length and tangent moments voxelization sums
+//! into with integer atomics, the density and normalized moments built from them (sampled),
+//! the occupancy grid (empty-space skipping) and the light-transmittance and AO volumes; plus
+//! an optional host copy of the lengths.
 
 use super::{transmittance_cell, VolumeGrid};
-use crate::gpu::{Buffer, DescriptorSet, GpuContext, Image};
+use crate::gpu::{Buffer, DescriptorSet, GpuContext, Image, Owned};
 use crate::render::graph::{image, Resource, Stage, Use};
 use crate::shader_interface::{binding, OCCUPANCY_CELL};
 use anyhow::Result;
@@ -13,14 +14,20 @@ use gpu_allocator::MemoryLocation;
 
 pub struct VolumeResources {
     pub grid: VolumeGrid,
-    pub counts: Image,
-    pub tangent_sums: Image,
+    /// Σ strand length × weight per voxel, fixed point (`LENGTH_FIXED_ONE` per voxel).
+    pub lengths: Image,
+    /// Σ length × weight × t tᵀ per half-resolution cell, six values side by side along x.
+    pub moment_sums: Image,
     pub info: Buffer,
+    /// The weighted length per voxel, in voxels (R16F).
     pub density: Image,
-    pub tangent: Image,
+    /// Normalized tangent moments per half-resolution cell: xx, yy, zz, xy and xz, yz.
+    pub moments_a: Image,
+    pub moments_b: Image,
     pub occupancy: Image,
     pub transmittance: Image,
-    /// A host-visible copy of the counts, for tests and tools (only when asked for).
+    pub ao: Image,
+    /// A host-visible copy of the lengths, for tests and tools (only when asked for).
     pub counts_readback: Option<Buffer>,
 }
 
@@ -40,19 +47,22 @@ impl VolumeImage {
 
 /// The images a grid needs, in the order `VolumeResources::new` makes them (the limit
 /// checks size them before anything is allocated).
-pub fn images_for(grid: &VolumeGrid) -> [VolumeImage; 6] {
+pub fn images_for(grid: &VolumeGrid) -> [VolumeImage; 8] {
     // A 3D image even when one side is 1 voxel (depth 1 would make a 2D image).
     let dims = UVec3::new(grid.dims.x, grid.dims.y, grid.dims.z.max(2));
+    let half = dims.map(|d| d.div_ceil(2)).max(UVec3::new(1, 1, 2));
     let occupancy = dims.map(|d| d.div_ceil(OCCUPANCY_CELL)).max(UVec3::new(1, 1, 2));
     let cell = transmittance_cell(dims);
-    let transmittance = dims.map(|d| d.div_ceil(cell).max(2));
+    let lighting = dims.map(|d| d.div_ceil(cell).max(2));
     [
-        VolumeImage { name: "voxel counts", extent: dims, format: vk::Format::R32_UINT, texel_bytes: 4 },
-        VolumeImage { name: "voxel tangent sums", extent: UVec3::new(dims.x * 3, dims.y, dims.z), format: vk::Format::R32_SINT, texel_bytes: 4 },
-        VolumeImage { name: "density volume", extent: dims, format: vk::Format::R8_UNORM, texel_bytes: 1 },
-        VolumeImage { name: "tangent volume", extent: dims, format: vk::Format::R8G8B8A8_SNORM, texel_bytes: 4 },
+        VolumeImage { name: "voxel lengths", extent: dims, format: vk::Format::R32_UINT, texel_bytes: 4 },
+        VolumeImage { name: "voxel moment sums", extent: UVec3::new(half.x * 6, half.y, half.z), format: vk::Format::R32_SINT, texel_bytes: 4 },
+        VolumeImage { name: "density volume", extent: dims, format: vk::Format::R16_SFLOAT, texel_bytes: 2 },
+        VolumeImage { name: "moments volume", extent: half, format: vk::Format::R16G16B16A16_SFLOAT, texel_bytes: 8 },
+        VolumeImage { name: "moments volume (xz, yz)", extent: half, format: vk::Format::R16G16B16A16_SFLOAT, texel_bytes: 8 },
         VolumeImage { name: "occupancy", extent: occupancy, format: vk::Format::R32_UINT, texel_bytes: 4 },
-        VolumeImage { name: "transmittance volume", extent: transmittance, format: vk::Format::R8_UNORM, texel_bytes: 1 },
+        VolumeImage { name: "transmittance volume", extent: lighting, format: vk::Format::R8_UNORM, texel_bytes: 1 },
+        VolumeImage { name: "ao volume", extent: lighting, format: vk::Format::R8_UNORM, texel_bytes: 1 },
     ]
 }
 
@@ -63,15 +73,23 @@ impl VolumeResources {
         let storage = vk::ImageUsageFlags::STORAGE;
         let sampled = vk::ImageUsageFlags::SAMPLED;
         let transfer = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC;
-        let usages = [storage | transfer, storage | transfer, storage | sampled, storage | sampled, storage | sampled | transfer, storage | sampled];
-        let [counts, tangent_sums, density, tangent, occupancy, transmittance] = {
-            let mut made = Vec::with_capacity(6);
-            for (desc, usage) in images_for(&grid).into_iter().zip(usages) {
-                let e = desc.extent;
-                made.push(Image::new(ctx, desc.name, vk::Extent3D { width: e.x, height: e.y, depth: e.z }, desc.format, usage)?);
-            }
-            <[Image; 6]>::try_from(made).map_err(|_| anyhow::anyhow!("six volume images"))?
-        };
+        let usages = [
+            storage | transfer,
+            storage | transfer,
+            storage | sampled,
+            storage | sampled,
+            storage | sampled,
+            storage | sampled | transfer,
+            storage | sampled,
+            storage | sampled,
+        ];
+        let mut made = Vec::with_capacity(8);
+        for (desc, usage) in images_for(&grid).into_iter().zip(usages) {
+            let e = desc.extent;
+            made.push(Image::new(ctx, desc.name, vk::Extent3D { width: e.x, height: e.y, depth: e.z }, desc.format, usage)?);
+        }
+        let [lengths, moment_sums, density, moments_a, moments_b, occupancy, transmittance, ao] =
+            <[Image; 8]>::try_from(made).map_err(|_| anyhow::anyhow!("eight volume images"))?;
         let info = Buffer::new(
             ctx,
             "volume info",
@@ -79,34 +97,39 @@ impl VolumeResources {
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuOnly,
         )?;
-        Ok(VolumeResources { grid, counts, tangent_sums, info, density, tangent, occupancy, transmittance, counts_readback: None })
+        Ok(VolumeResources { grid, lengths, moment_sums, info, density, moments_a, moments_b, occupancy, transmittance, ao, counts_readback: None })
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
         vec![
-            ("voxel_counts", self.counts.bytes),
-            ("voxel_tangent_sums", self.tangent_sums.bytes),
+            ("voxel_lengths", self.lengths.bytes),
+            ("voxel_moment_sums", self.moment_sums.bytes),
             ("density_volume", self.density.bytes),
-            ("tangent_volume", self.tangent.bytes),
+            ("moments_volume", self.moments_a.bytes + self.moments_b.bytes),
             ("occupancy", self.occupancy.bytes),
             ("transmittance_volume", self.transmittance.bytes),
+            ("ao_volume", self.ao.bytes),
         ]
     }
 
-    /// Bind whichever of the sampled volumes (density, tangent, transmittance) and the
-    /// occupancy grid `set`'s shaders read.
-    pub fn bind_sampled(&self, set: &DescriptorSet, sampler: vk::Sampler) -> Result<()> {
-        for (slot, volume) in [(binding::DENSITY, &self.density), (binding::TANGENT_VOLUME, &self.tangent), (binding::TRANSMITTANCE, &self.transmittance)] {
-            set.bind_sampled(slot, volume, sampler)?;
-        }
-        Ok(())
+    /// Bind whichever of the sampled volumes `set`'s shaders read: density and moments through
+    /// `samplers.hair` (transparent outside: no hair there), transmittance and AO through
+    /// `samplers.lighting` (clamped: the light outside the box is the light at its edge).
+    pub fn bind_sampled(&self, set: &DescriptorSet, samplers: &VolumeSamplers) -> Result<()> {
+        set.bind_sampled(binding::DENSITY, &self.density, samplers.hair.raw())?;
+        set.bind_sampled(binding::MOMENTS_A, &self.moments_a, samplers.hair.raw())?;
+        set.bind_sampled(binding::MOMENTS_B, &self.moments_b, samplers.hair.raw())?;
+        set.bind_sampled(binding::TRANSMITTANCE, &self.transmittance, samplers.lighting.raw())?;
+        set.bind_sampled(binding::AO_VOLUME, &self.ao, samplers.lighting.raw())
     }
 
     pub fn sampled_uses(&self, stage: Stage) -> Vec<(Resource<'_>, Use)> {
         vec![
             image(&self.density, Use::Sampled(stage)),
-            image(&self.tangent, Use::Sampled(stage)),
+            image(&self.moments_a, Use::Sampled(stage)),
+            image(&self.moments_b, Use::Sampled(stage)),
             image(&self.transmittance, Use::Sampled(stage)),
+            image(&self.ao, Use::Sampled(stage)),
         ]
     }
 
@@ -124,7 +147,7 @@ impl VolumeResources {
         Ok(())
     }
 
-    /// The counts of the last voxelization (x fastest), if a host copy is kept.
+    /// The fixed-point lengths of the last voxelization (x fastest), if a host copy is kept.
     pub fn counts(&self) -> Result<Option<Vec<u32>>> {
         match &self.counts_readback {
             Some(b) => Ok(Some(bytemuck::cast_slice(&b.mapped()?[..(self.grid.voxels() * 4) as usize]).to_vec())),
@@ -133,16 +156,28 @@ impl VolumeResources {
     }
 }
 
-/// Trilinear, clamped to a transparent border: outside the volume there is no hair.
-pub fn create_sampler(ctx: &GpuContext) -> Result<crate::gpu::Owned<vk::Sampler>> {
-    let border = vk::SamplerAddressMode::CLAMP_TO_BORDER;
-    let info = vk::SamplerCreateInfo::default()
-        .mag_filter(vk::Filter::LINEAR)
-        .min_filter(vk::Filter::LINEAR)
-        .address_mode_u(border)
-        .address_mode_v(border)
-        .address_mode_w(border)
-        .border_color(vk::BorderColor::FLOAT_TRANSPARENT_BLACK);
-    // SAFETY: a valid create info.
-    crate::gpu::Owned::create(&ctx.shared, "the volume sampler", |d| unsafe { d.create_sampler(&info, None) })
+/// The volumes' samplers: trilinear for both.
+pub struct VolumeSamplers {
+    /// Clamped to a transparent border: outside the volume there is no hair.
+    pub hair: Owned<vk::Sampler>,
+    /// Clamped to the edge: the lighting outside the box is the lighting at its edge.
+    pub lighting: Owned<vk::Sampler>,
+}
+
+pub fn create_samplers(ctx: &GpuContext) -> Result<VolumeSamplers> {
+    let make = |mode: vk::SamplerAddressMode, what: &str| {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .address_mode_u(mode)
+            .address_mode_v(mode)
+            .address_mode_w(mode)
+            .border_color(vk::BorderColor::FLOAT_TRANSPARENT_BLACK);
+        // SAFETY: a valid create info.
+        Owned::create(&ctx.shared, what, |d| unsafe { d.create_sampler(&info, None) })
+    };
+    Ok(VolumeSamplers {
+        hair: make(vk::SamplerAddressMode::CLAMP_TO_BORDER, "the volume sampler")?,
+        lighting: make(vk::SamplerAddressMode::CLAMP_TO_EDGE, "the volume lighting sampler")?,
+    })
 }

@@ -1,8 +1,9 @@
-//! transmittance: (1 - alpha)^strands towards the light, once per 2³- or 4³-voxel cell.
+//! transmittance: the light's transmittance through the strands and their ambient occlusion,
+//! once per 2³- or 4³-voxel cell (volume_lighting in the shaders' words).
 //!
-//! Reads: frame uniforms, density. Writes: transmittance.
+//! Reads: frame uniforms, density, moments. Writes: transmittance, AO.
 
-use super::VolumeResources;
+use super::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline;
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
 use crate::render::graph::{buffer, image, FrameRecorder, Stage, Use};
@@ -16,28 +17,33 @@ pub struct TransmittancePass {
 }
 
 impl TransmittancePass {
-    pub fn new(ctx: &GpuContext, uniforms: &Buffer, volume: &VolumeResources, sampler: vk::Sampler) -> Result<TransmittancePass> {
+    pub fn new(ctx: &GpuContext, uniforms: &Buffer, volume: &VolumeResources, samplers: &VolumeSamplers) -> Result<TransmittancePass> {
         let shader = Shader::load("volume/transmittance.comp")?;
         let descriptors = DescriptorSet::for_shaders(ctx, &[&shader])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
         let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
         let pipeline = pipeline::compute(ctx, &shader, &layout)?;
         let pass = TransmittancePass { pipeline, descriptors };
-        pass.bind_volume(volume, sampler)?;
+        pass.bind_volume(volume, samplers)?;
         pass.descriptors.check_complete("transmittance")?;
         Ok(pass)
     }
 
-    pub fn bind_volume(&self, volume: &VolumeResources, sampler: vk::Sampler) -> Result<()> {
-        self.descriptors.bind_sampled(binding::DENSITY, &volume.density, sampler)?;
-        self.descriptors.bind_storage_image(binding::TRANSMITTANCE_OUT, &volume.transmittance)
+    pub fn bind_volume(&self, volume: &VolumeResources, samplers: &VolumeSamplers) -> Result<()> {
+        // What it writes is not what it samples (the shader reads density and moments only).
+        volume.bind_sampled(&self.descriptors, samplers)?;
+        self.descriptors.bind_storage_image(binding::TRANSMITTANCE_OUT, &volume.transmittance)?;
+        self.descriptors.bind_storage_image(binding::AO_OUT, &volume.ao)
     }
 
     pub fn add(&self, frame: &mut FrameRecorder, uniforms: &Buffer, volume: &VolumeResources) -> Result<()> {
         let uses = [
             buffer(uniforms, Use::StorageRead(Stage::Compute)),
             image(&volume.density, Use::Sampled(Stage::Compute)),
+            image(&volume.moments_a, Use::Sampled(Stage::Compute)),
+            image(&volume.moments_b, Use::Sampled(Stage::Compute)),
             image(&volume.transmittance, Use::StorageWrite(Stage::Compute)),
+            image(&volume.ao, Use::StorageWrite(Stage::Compute)),
         ];
         let e = volume.transmittance.extent;
         frame.pass("transmittance", &uses, |ctx, cmd| {

@@ -1,8 +1,8 @@
 //! voxelize: clear, scatter (segments or vertices), build the sampled volumes.
 //!
-//! Reads: frame uniforms, hair positions / tangents / indices.
-//! Writes: counts, tangent sums, info (cleared first), density, tangent, occupancy; the host
-//! copy of the counts when one is kept.
+//! Reads: frame uniforms, hair positions / tangents / colours / indices.
+//! Writes: lengths, moment sums, info (cleared first), density, moments, occupancy; the host
+//! copy of the lengths when one is kept.
 
 use super::VolumeResources;
 use crate::gpu::pipeline;
@@ -30,6 +30,7 @@ impl VoxelizePass {
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
         descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
         descriptors.bind_buffer(binding::HAIR_TANGENTS, &geometry.tangents)?;
+        descriptors.bind_buffer(binding::HAIR_COLORS, &geometry.colors)?;
         descriptors.bind_buffer(binding::HAIR_INDICES, &geometry.indices)?;
         let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
         let pass = VoxelizePass {
@@ -45,11 +46,12 @@ impl VoxelizePass {
 
     pub fn bind_volume(&self, volume: &VolumeResources) -> Result<()> {
         let s = &self.descriptors;
-        s.bind_storage_image(binding::VOXEL_COUNTS, &volume.counts)?;
-        s.bind_storage_image(binding::VOXEL_TANGENT_SUMS, &volume.tangent_sums)?;
+        s.bind_storage_image(binding::VOXEL_LENGTH, &volume.lengths)?;
+        s.bind_storage_image(binding::VOXEL_MOMENTS, &volume.moment_sums)?;
         s.bind_buffer(binding::VOLUME_INFO, &volume.info)?;
         s.bind_storage_image(binding::DENSITY_OUT, &volume.density)?;
-        s.bind_storage_image(binding::TANGENT_OUT, &volume.tangent)?;
+        s.bind_storage_image(binding::MOMENTS_A_OUT, &volume.moments_a)?;
+        s.bind_storage_image(binding::MOMENTS_B_OUT, &volume.moments_b)?;
         s.bind_storage_image(binding::OCCUPANCY_OUT, &volume.occupancy)
     }
 
@@ -63,17 +65,16 @@ impl VoxelizePass {
         volume: &VolumeResources,
         mode: Voxelization,
     ) -> Result<()> {
-        let elements = match mode {
-            Voxelization::Segments => counts.segments(),
-            Voxelization::Vertices => counts.points,
-        };
+        // Both modes take the segments: `vertices` leaves each one's length at its vertices.
+        let _ = mode;
+        let elements = counts.segments();
         frame.begin_pass("voxelize")?;
         // The clear is part of the pass: every frame starts from an empty volume.
         frame.step(
             &[
-                image(&volume.counts, Use::TransferDst),
+                image(&volume.lengths, Use::TransferDst),
                 image(&volume.occupancy, Use::TransferDst),
-                image(&volume.tangent_sums, Use::TransferDst),
+                image(&volume.moment_sums, Use::TransferDst),
                 buffer(&volume.info, Use::TransferDst),
             ],
             |ctx, cmd| {
@@ -82,9 +83,9 @@ impl VoxelizePass {
                 let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
                 // SAFETY: `cmd` is recording; the images and buffer are in TRANSFER_DST.
                 unsafe {
-                    ctx.device.cmd_clear_color_image(cmd, volume.counts.raw, dst, &zero, &[range]);
+                    ctx.device.cmd_clear_color_image(cmd, volume.lengths.raw, dst, &zero, &[range]);
                     ctx.device.cmd_clear_color_image(cmd, volume.occupancy.raw, dst, &zero, &[range]);
-                    ctx.device.cmd_clear_color_image(cmd, volume.tangent_sums.raw, dst, &zero, &[range]);
+                    ctx.device.cmd_clear_color_image(cmd, volume.moment_sums.raw, dst, &zero, &[range]);
                     ctx.device.cmd_fill_buffer(cmd, volume.info.raw, 0, 4, 0);
                     ctx.device.cmd_update_buffer(cmd, volume.info.raw, 4, bytemuck::bytes_of(&elements));
                 }
@@ -99,9 +100,10 @@ impl VoxelizePass {
                 buffer(uniforms, Use::StorageRead(Stage::Compute)),
                 buffer(&geometry.positions, Use::StorageRead(Stage::Compute)),
                 buffer(&geometry.tangents, Use::StorageRead(Stage::Compute)),
+                buffer(&geometry.colors, Use::StorageRead(Stage::Compute)),
                 buffer(&geometry.indices, Use::StorageRead(Stage::Compute)),
-                image(&volume.counts, Use::StorageWrite(Stage::Compute)),
-                image(&volume.tangent_sums, Use::StorageWrite(Stage::Compute)),
+                image(&volume.lengths, Use::StorageWrite(Stage::Compute)),
+                image(&volume.moment_sums, Use::StorageWrite(Stage::Compute)),
                 buffer(&volume.info, Use::StorageWrite(Stage::Compute)),
             ],
             |ctx, cmd| {
@@ -112,11 +114,12 @@ impl VoxelizePass {
         let dims = volume.grid.dims;
         frame.step(
             &[
-                image(&volume.counts, Use::StorageRead(Stage::Compute)),
-                image(&volume.tangent_sums, Use::StorageRead(Stage::Compute)),
+                image(&volume.lengths, Use::StorageRead(Stage::Compute)),
+                image(&volume.moment_sums, Use::StorageRead(Stage::Compute)),
                 buffer(&volume.info, Use::StorageRead(Stage::Compute)),
                 image(&volume.density, Use::StorageWrite(Stage::Compute)),
-                image(&volume.tangent, Use::StorageWrite(Stage::Compute)),
+                image(&volume.moments_a, Use::StorageWrite(Stage::Compute)),
+                image(&volume.moments_b, Use::StorageWrite(Stage::Compute)),
                 image(&volume.occupancy, Use::StorageWrite(Stage::Compute)),
             ],
             |ctx, cmd| {
@@ -125,13 +128,13 @@ impl VoxelizePass {
             },
         )?;
         if let Some(readback) = &volume.counts_readback {
-            frame.step(&[image(&volume.counts, Use::TransferSrc), buffer(readback, Use::TransferDst)], |ctx, cmd| {
+            frame.step(&[image(&volume.lengths, Use::TransferSrc), buffer(readback, Use::TransferDst)], |ctx, cmd| {
                 let region = vk::BufferImageCopy::default()
                     .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
-                    .image_extent(volume.counts.extent);
+                    .image_extent(volume.lengths.extent);
                 // SAFETY: `cmd` is recording; the image is in TRANSFER_SRC and the buffer holds it.
                 unsafe {
-                    ctx.device.cmd_copy_image_to_buffer(cmd, volume.counts.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, readback.raw, &[region])
+                    ctx.device.cmd_copy_image_to_buffer(cmd, volume.lengths.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, readback.raw, &[region])
                 };
             })?;
         }

@@ -1,0 +1,82 @@
+//! One scenario on the GPU: warm-up frames, then measured frames each submitted pass by pass
+//! (so the per-pass timestamps are right on every driver), medians per pass; a last frame is
+//! read back for the accuracy comparison. Memory by resource and hair pixels come with it.
+
+use super::median;
+use crate::gpu::GpuContext;
+use crate::render::camera::Camera;
+use crate::render::{Renderer, SceneContent, Submission};
+use crate::settings::RenderSettings;
+use anyhow::Result;
+use std::sync::Arc;
+
+/// What the GPU did for one scenario.
+#[derive(Clone, Debug)]
+pub struct Measured {
+    /// Median GPU ms per pass, in execution order.
+    pub passes: Vec<(&'static str, f64)>,
+    /// Median GPU ms of the whole frame.
+    pub frame_ms: f64,
+    pub hair_pixels: u64,
+    /// GPU memory by resource (bytes).
+    pub memory: Vec<(&'static str, u64)>,
+    /// The last frame, RGBA8 sRGB.
+    pub image: Vec<u8>,
+    /// Strands drawn (summed over the styles, after `strand_ratio`).
+    pub strands: u64,
+    /// Mean raymarch samples per ray (0 when the raymarcher did not run).
+    pub samples_per_ray: f64,
+    pub ppll_fragments: u64,
+}
+
+/// The camera `vkhr bench` puts at `distance` radii from the content.
+pub fn camera(content: &SceneContent, settings: &RenderSettings, distance: f32, width: u32, height: u32) -> Camera {
+    let (center, radius) = content.framing_sphere(settings);
+    Camera::framing(center, radius, Some(distance), settings, width as f32 / height as f32)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn measure(
+    ctx: &Arc<GpuContext>,
+    content: &SceneContent,
+    settings: &RenderSettings,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    warmup: usize,
+    frames: usize,
+) -> Result<Measured> {
+    let mut renderer = Renderer::for_scene(ctx.clone(), &content.refs(), &content.meshes, settings, camera, width, height)?;
+    for _ in 0..warmup {
+        renderer.render(settings, camera, Submission::PerPass, false)?;
+    }
+    let mut per_pass: Vec<(&'static str, Vec<f64>)> = Vec::new();
+    let mut totals = Vec::with_capacity(frames);
+    for _ in 0..frames.max(1) {
+        let out = renderer.render(settings, camera, Submission::PerPass, false)?;
+        for (name, ms) in &out.passes {
+            match per_pass.iter_mut().find(|(n, _)| n == name) {
+                Some((_, v)) => v.push(*ms),
+                None => per_pass.push((name, vec![*ms])),
+            }
+        }
+        totals.push(out.frame_ms);
+    }
+    let last = renderer.render(settings, camera, Submission::Single, true)?;
+    let strands = content
+        .styles
+        .iter()
+        .map(|s| crate::hair::prepare::strand_prefix(&s.hair.strand_ends, settings.strand_ratio).0 as u64)
+        .sum::<u64>()
+        * settings.instances as u64;
+    Ok(Measured {
+        passes: per_pass.into_iter().map(|(n, mut v)| (n, median(&mut v))).collect(),
+        frame_ms: median(&mut totals),
+        hair_pixels: last.hair_pixels,
+        memory: renderer.memory(),
+        image: last.pixels.unwrap_or_default(),
+        strands,
+        samples_per_ray: last.volume.map_or(0.0, |v| v.samples_per_ray),
+        ppll_fragments: last.ppll.map_or(0, |p| p.fragments),
+    })
+}

@@ -1,0 +1,255 @@
+//! What `vkhr bench` measures: presets of scenes and scenario families. A scenario is one
+//! renderer and setting at one camera distance; a family is a sweep of one knob.
+//!
+//! - `distance`: raster, raymarch and hybrid across distances (the reference program's
+//!   64-step distance sweep in the `paper` preset);
+//! - `strands`: the strand-ratio sweep (raster and raymarch), as the reference program's;
+//! - `steps`: the raymarch-steps sweep, as the reference program's;
+//! - `k_buffer`, `volume_resolution`, `antialiasing`, `width` (strand width and width mode),
+//!   `shadows` and `ambient_occlusion` (the lighting models) and `lod` (the hybrid's);
+//!
+//! on the TressFX ponytail and bear and the built-in styles.
+
+use crate::settings::RenderSettings;
+use anyhow::{bail, Result};
+
+/// One hair input of a preset.
+#[derive(Clone, Debug)]
+pub struct SceneSpec {
+    /// Short name (charts, files).
+    pub name: String,
+    /// What `input::load_input` takes.
+    pub input: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// The sweep it belongs to (`distance`, `strands`, `steps`, `k_buffer`, …).
+    pub family: &'static str,
+    /// Index into the preset's scenes.
+    pub scene: usize,
+    pub settings: RenderSettings,
+    /// Camera distance in bounding-sphere radii.
+    pub distance: f32,
+    /// The swept setting's value as text (`16`, `on`, `world x4`).
+    pub value: String,
+    /// The same as a number, for the time-against charts.
+    pub x: f64,
+    /// Compared with the reference renderer (FLIP).
+    pub accuracy: bool,
+}
+
+impl Scenario {
+    pub fn renderer(&self) -> String {
+        crate::settings::SettingValue::show_setting(&self.settings.renderer)
+    }
+
+    /// `family=value` with the renderer.
+    pub fn description(&self) -> String {
+        format!("{} {}={}", self.renderer(), self.family, self.value)
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Preset {
+    pub name: &'static str,
+    pub width: u32,
+    pub height: u32,
+    /// Frames rendered before the measured ones (shader compilation, pool growth).
+    pub warmup: usize,
+    /// Frames whose per-pass times are taken (medians).
+    pub frames: usize,
+    /// Reference samples per pixel.
+    pub samples: u32,
+    /// Distances (radii) at which every accuracy family is measured.
+    pub accuracy_distances: Vec<f32>,
+    pub scenes: Vec<SceneSpec>,
+    pub scenarios: Vec<Scenario>,
+}
+
+pub const PRESETS: &[&str] = &["quick", "distances", "standard", "paper"];
+
+/// Settings `base` with `assignments` applied (all valid by construction).
+fn with(base: &RenderSettings, assignments: &[String]) -> Result<RenderSettings> {
+    let mut s = base.clone();
+    for a in assignments {
+        s.apply(a)?;
+    }
+    Ok(s)
+}
+
+fn tressfx(assets: &std::path::Path, name: &str, file: &str) -> Option<SceneSpec> {
+    let path = assets.join(file);
+    path.exists().then(|| SceneSpec { name: name.into(), input: path.display().to_string() })
+}
+
+/// The shared TressFX assets (../shared/assets/tressfx of the source tree, or
+/// `VKHR_ASSETS`).
+pub fn assets_dir() -> std::path::PathBuf {
+    std::env::var_os("VKHR_ASSETS")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/tressfx"))
+}
+
+/// The camera distances (radii) of the accuracy study.
+const STANDARD_DISTANCES: [f32; 6] = [1.5, 2.0, 4.0, 8.0, 16.0, 32.0];
+
+/// The accuracy study's styles: the ponytail and the bear (when the assets are there) and
+/// `builtin:straight`.
+fn study_scenes(assets: &std::path::Path) -> Vec<SceneSpec> {
+    let mut scenes = Vec::new();
+    scenes.extend(tressfx(assets, "ponytail", "ponytail/ponytail.tfxproj"));
+    scenes.extend(tressfx(assets, "bear", "bear/bear.tfxproj"));
+    scenes.push(SceneSpec { name: "straight".into(), input: "builtin:straight".into() });
+    scenes
+}
+
+struct Builder {
+    scenarios: Vec<Scenario>,
+    base: RenderSettings,
+}
+
+impl Builder {
+    #[allow(clippy::too_many_arguments)]
+    fn add(&mut self, family: &'static str, scene: usize, assignments: &[String], distance: f32, value: String, x: f64, accuracy: bool) -> Result<()> {
+        let settings = with(&self.base, assignments)?;
+        self.scenarios.push(Scenario { family, scene, settings, distance, value, x, accuracy });
+        Ok(())
+    }
+
+    /// Every renderer at each distance.
+    fn distances(&mut self, scene: usize, distances: &[f32], accuracy: &[f32]) -> Result<()> {
+        for renderer in ["raster", "raymarch", "hybrid"] {
+            for &d in distances {
+                let acc = accuracy.iter().any(|a| (a - d).abs() < 1e-4);
+                self.add("distance", scene, &[format!("renderer={renderer}")], d, format!("{d}"), d as f64, acc)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A sweep of `key` over `values` with `renderer`, at `distance`.
+    #[allow(clippy::too_many_arguments)]
+    fn sweep(&mut self, family: &'static str, scene: usize, renderer: &str, key: &str, values: &[&str], distance: f32, accuracy: bool) -> Result<()> {
+        for v in values {
+            let x = v.parse::<f64>().unwrap_or(match *v {
+                "on" => 1.0,
+                _ => 0.0,
+            });
+            self.add(family, scene, &[format!("renderer={renderer}"), format!("{key}={v}")], distance, v.to_string(), x, accuracy)?;
+        }
+        Ok(())
+    }
+
+    /// The accuracy families at one distance.
+    fn accuracy_families(&mut self, scene: usize, d: f32) -> Result<()> {
+        self.sweep("k_buffer", scene, "raster", "k_buffer", &["1", "4", "16", "64"], d, true)?;
+        self.sweep("antialiasing", scene, "raster", "antialiasing", &["off", "on"], d, true)?;
+        self.sweep("volume_resolution", scene, "raymarch", "volume_resolution", &["32", "64", "128", "256"], d, true)?;
+        self.sweep("steps", scene, "raymarch", "raymarch_steps", &["32", "128", "512"], d, true)?;
+        self.sweep("shadows", scene, "raster", "shadows", &["none", "adsm", "volume"], d, true)?;
+        self.sweep("ambient_occlusion", scene, "raster", "ambient_occlusion", &["off", "on"], d, true)?;
+        for far in ["4", "8", "16"] {
+            self.add("lod", scene, &["renderer=hybrid".into(), "lod_near=1".into(), format!("lod_far={far}")], d, format!("far {far}"), far.parse()?, true)?;
+        }
+        for (value, assignments) in [
+            ("pixels 1", vec!["width_mode=pixels".to_string(), "strand_width=1".into()]),
+            ("pixels 2", vec!["width_mode=pixels".into(), "strand_width=2".into()]),
+            ("world x1", vec!["width_mode=world".into(), "thickness_scale=1".into()]),
+            ("world x4", vec!["width_mode=world".into(), "thickness_scale=4".into()]),
+        ] {
+            let mut a = vec!["renderer=raster".to_string()];
+            a.extend(assignments);
+            self.add("width", scene, &a, d, value.into(), 0.0, true)?;
+        }
+        Ok(())
+    }
+}
+
+/// The preset named `name`.
+pub fn preset(name: &str) -> Result<Preset> {
+    let assets = assets_dir();
+    let base = RenderSettings::default();
+    let mut b = Builder { scenarios: Vec::new(), base };
+    let preset = match name {
+        // CI: a small TressFX style at a small size, a few scenarios of each kind.
+        "quick" => {
+            let scenes = vec![tressfx(&assets, "testhair1", "testhair1/TestHair1.tfx").unwrap_or(SceneSpec { name: "curly".into(), input: "builtin:curly".into() })];
+            b.distances(0, &[2.0, 8.0], &[2.0, 8.0])?;
+            b.sweep("strands", 0, "raster", "strand_ratio", &["1", "0.5", "0.25"], 4.0, false)?;
+            b.sweep("steps", 0, "raymarch", "raymarch_steps", &["32", "128"], 8.0, true)?;
+            b.sweep("k_buffer", 0, "raster", "k_buffer", &["1", "16"], 2.0, true)?;
+            Preset { name: "quick", width: 160, height: 90, warmup: 1, frames: 2, samples: 16, accuracy_distances: vec![2.0, 8.0], scenes, scenarios: Vec::new() }
+        }
+        // The README's FLIP table: raster, raymarch and hybrid at defaults at the standard
+        // distances on three styles (a subset of `standard`).
+        "distances" => {
+            let scenes = study_scenes(&assets);
+            let distances = STANDARD_DISTANCES;
+            for scene in 0..scenes.len() {
+                b.distances(scene, &distances, &distances)?;
+            }
+            Preset { name: "distances", width: 640, height: 360, warmup: 1, frames: 3, samples: 256, accuracy_distances: distances.to_vec(), scenes, scenarios: Vec::new() }
+        }
+        // The accuracy study: every family at every standard distance, three styles.
+        "standard" => {
+            let scenes = study_scenes(&assets);
+            let distances = STANDARD_DISTANCES;
+            for scene in 0..scenes.len() {
+                b.distances(scene, &distances, &distances)?;
+                b.sweep("strands", scene, "raster", "strand_ratio", &["1", "0.5", "0.25", "0.125"], 4.0, true)?;
+                b.sweep("strands", scene, "raymarch", "strand_ratio", &["1", "0.5", "0.25", "0.125"], 4.0, true)?;
+                for d in [2.0, 8.0] {
+                    b.accuracy_families(scene, d)?;
+                }
+            }
+            Preset { name: "standard", width: 640, height: 360, warmup: 1, frames: 3, samples: 256, accuracy_distances: distances.to_vec(), scenes, scenarios: Vec::new() }
+        }
+        // The reference program's queue (REFERENCE.md §1) at its size: per style a distance sweep
+        // of 64 steps, 64 strand ratios, 65 raymarch step counts; its 121 frames become 10
+        // warm-up and 60 measured. Its distances (200..1972 units for the ponytail) span about
+        // 10x; here 2..20 radii. Accuracy at the standard distances.
+        "paper" => {
+            let mut scenes = Vec::new();
+            scenes.extend(tressfx(&assets, "ponytail", "ponytail/ponytail.tfxproj"));
+            scenes.extend(tressfx(&assets, "bear", "bear/bear.tfxproj"));
+            if scenes.is_empty() {
+                bail!("the paper preset needs the TressFX ponytail and bear (looked in {})", assets.display());
+            }
+            let sweep: Vec<f32> = (0..64).map(|k| 2.0 + 18.0 * k as f32 / 63.0).collect();
+            let standard = STANDARD_DISTANCES;
+            for scene in 0..scenes.len() {
+                let mut all = sweep.clone();
+                all.extend(standard);
+                b.distances(scene, &all, &standard)?;
+                let ratios: Vec<String> = (0..64).map(|k| format!("{}", (64 - k) as f32 / 64.0)).collect();
+                let ratios: Vec<&str> = ratios.iter().map(|s| s.as_str()).collect();
+                b.sweep("strands", scene, "raster", "strand_ratio", &ratios, 4.0, false)?;
+                b.sweep("strands", scene, "raymarch", "strand_ratio", &ratios, 4.0, false)?;
+                let steps: Vec<String> = (0..65).map(|k| (512 - 7 * k).to_string()).collect();
+                let steps: Vec<&str> = steps.iter().map(|s| s.as_str()).collect();
+                b.sweep("steps", scene, "raymarch", "raymarch_steps", &steps, 8.0, false)?;
+            }
+            Preset { name: "paper", width: 1280, height: 720, warmup: 10, frames: 60, samples: 256, accuracy_distances: standard.to_vec(), scenes, scenarios: Vec::new() }
+        }
+        other => bail!("no benchmark preset {other:?} (presets: {})", PRESETS.join(", ")),
+    };
+    Ok(Preset { scenarios: b.scenarios, ..preset })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_hold_their_families() {
+        let quick = preset("quick").unwrap();
+        assert!(quick.scenarios.iter().any(|s| s.family == "distance" && s.accuracy));
+        assert!(quick.scenarios.iter().all(|s| s.scene < quick.scenes.len()));
+        let standard = preset("standard").unwrap();
+        for family in ["distance", "strands", "k_buffer", "volume_resolution", "antialiasing", "width", "shadows", "ambient_occlusion", "lod", "steps"] {
+            assert!(standard.scenarios.iter().any(|s| s.family == family), "{family}");
+        }
+        assert!(preset("nonsense").is_err());
+    }
+}
