@@ -396,3 +396,36 @@ fn instances_are_copied_on_the_grid() {
     let ratio = area(4) / area(1);
     assert!((3.5..4.5).contains(&ratio), "4 copies cover {ratio:.2} times the area of one");
 }
+
+/// `--renderer reference` headless: the PNG is the library's image of the same scene, camera
+/// and samples (AO included, at the GPU's radius), and `--stats` reports the tracer's figures.
+#[test]
+fn the_command_line_reference_is_the_library_reference() {
+    let dir = std::env::temp_dir().join(format!("vkhr-reference-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (png, json) = (dir.join("truth.png"), dir.join("truth.json"));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vkhr"))
+        .args(["builtin:curly", "--renderer", "reference", "--headless", "--width", "64", "--height", "48", "--set", "reference_samples=4", "--screenshot"])
+        .arg(&png)
+        .arg("--stats")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(stats["renderer"], "reference");
+    assert_eq!(stats["samples"], 4);
+    assert!(stats["rays"].as_u64().unwrap() > 64 * 48 * 4, "{stats}");
+    let noise = stats["noise_flip"].as_f64().unwrap();
+    assert!(noise > 0.0 && noise < 0.5, "{stats}");
+
+    let content = vkhr::input::load_input("builtin:curly").unwrap().prepare();
+    let s = settings(&["reference_samples=4"]);
+    let camera = framed(&content, &s, 64, 48);
+    let scene = ReferenceScene::new(&content, &s, &camera, 64, 48).unwrap();
+    let opts = ReferenceOptions { progress: Progress::Hidden, ..ReferenceOptions::new(&s, reference::gpu_ao_radius(&content, &s)) };
+    let image = reference::render(&scene, &s, &opts).unwrap();
+    let decoded = image::open(&png).unwrap().to_rgba8();
+    assert!(decoded.as_raw() == &image.srgb, "the PNG differs from the library's image");
+    let _ = std::fs::remove_dir_all(&dir);
+}

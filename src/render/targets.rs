@@ -51,7 +51,8 @@ impl Targets {
             "output",
             extent,
             OUTPUT_FORMAT,
-            vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
+            // Transfer destination: images made on the host (the reference) are uploaded.
+            vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST,
         )?;
         let mesh_extent = if meshes { extent } else { vk::Extent3D { width: 1, height: 1, depth: 1 } };
         let mesh_color = Image::new(
@@ -65,7 +66,8 @@ impl Targets {
             ctx,
             "readback",
             width as u64 * height as u64 * 4,
-            vk::BufferUsageFlags::TRANSFER_DST,
+            // Also the staging buffer of `upload`.
+            vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC,
             MemoryLocation::GpuToCpu,
         )?;
         let counters = Buffer::new(ctx, "counters", 4 * frame_counter::SLOTS as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
