@@ -50,8 +50,10 @@ void main() {
 
     // Samples sit on one lattice t_k = t_start + k * step whatever is skipped, so skipping
     // empty space and stopping early leave the result unchanged.
-    float step_voxels = frame.raymarch.x;
-    float step_world = step_voxels * voxel;
+    // A ray shorter than one step still takes one (in its middle): coarse step counts thin
+    // the samples out, they never lose the hair.
+    float step_world = min(frame.raymarch.x * voxel, hit.y - t_start);
+    float step_voxels = step_world / voxel;
     int max_steps = int(frame.raymarch.y);
     bool lobes = frame.raymarch.z > 0.5;
     float opaque_depth = texelFetch(scene_depth, ivec2(gl_FragCoord.xy), 0).r;

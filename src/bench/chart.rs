@@ -60,7 +60,9 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
         return if log { (0.1, 1.0) } else { (0.0, 1.0) };
     }
     if log {
-        (lo / 1.3, hi * 1.3)
+        // Whole decades: plotters labels a logarithmic axis at powers of ten only, so a range
+        // inside one decade would have no labels at all.
+        (10f64.powf((lo / 1.3).log10().floor()), 10f64.powf((hi * 1.3).log10().ceil()))
     } else {
         let pad = ((hi - lo) * 0.08).max(hi.abs() * 0.05).max(1e-9);
         ((lo - pad).min(0.0f64.max(lo - pad)), hi + pad)
