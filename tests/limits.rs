@@ -63,6 +63,7 @@ fn a_view_whose_linked_list_exceeds_the_device_renders_in_tiles_and_matches_one_
     assert!(t.capacity <= cap_nodes, "{t:?}");
     assert_eq!(t.dropped, 0);
     assert!(tiled.pixels == whole.pixels, "the tiled frame differs from the one-pass frame");
+    eprintln!("{} tiles: {:.1} ms GPU against {:.1} ms in one pass ({} fragments)", t.tiles, tiled.frame_ms, whole.frame_ms, one.fragments);
 }
 
 #[test]

@@ -33,6 +33,10 @@ pub struct BenchArgs {
     /// Enable the Khronos validation layer.
     #[arg(long)]
     pub validate: bool,
+    /// Redraw the charts and index.html from DIR/results.csv of an earlier run of the same
+    /// preset; nothing is rendered.
+    #[arg(long)]
+    pub charts_only: bool,
     /// Use the first Vulkan device whose name contains this text.
     #[arg(long, value_name = "SUBSTRING")]
     pub gpu: Option<String>,
@@ -64,6 +68,14 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     }
     if let Some(samples) = args.samples {
         preset.samples = samples;
+    }
+    if args.charts_only {
+        let csv = args.out.join("results.csv");
+        let text = std::fs::read_to_string(&csv).with_context(|| format!("{}: cannot read the results of an earlier run", csv.display()))?;
+        let rows = super::reread::rows(&text).with_context(|| csv.display().to_string())?;
+        let device = rows.first().map_or(String::from("?"), |r| r.device.split(" (").next().unwrap_or(&r.device).to_string());
+        let charts = write_charts(&preset, &rows, &args.out, &device)?;
+        return Ok(Outcome { rows, out: args.out.clone(), charts });
     }
     let options = ContextOptions { gpu: args.gpu.clone(), validate: args.validate, ..Default::default() }.with_env();
     let ctx = Arc::new(GpuContext::new(&options)?);
@@ -145,6 +157,11 @@ fn run_preset(ctx: &Arc<GpuContext>, preset: &Preset, out: &Path) -> Result<Vec<
 /// results.csv, every chart (SVG and PNG) and index.html; returns the charts' stems.
 pub fn write_outputs(preset: &Preset, rows: &[Row], out: &Path, device: &str) -> Result<Vec<String>> {
     std::fs::write(out.join("results.csv"), report::csv(rows)).with_context(|| format!("{}: cannot write results.csv", out.display()))?;
+    write_charts(preset, rows, out, device)
+}
+
+/// Every chart (SVG and PNG) and index.html; returns the charts' stems.
+pub fn write_charts(preset: &Preset, rows: &[Row], out: &Path, device: &str) -> Result<Vec<String>> {
     let scenes: Vec<String> = preset.scenes.iter().map(|s| s.name.clone()).collect();
     let mut listed = Vec::new();
     for (stem, caption, chart) in figures::charts(rows, &scenes, device) {

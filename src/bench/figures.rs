@@ -96,7 +96,8 @@ pub fn charts(rows: &[Result], scenes: &[String], device: &str) -> Vec<(String, 
             );
             let front: Vec<(f64, f64)> = pareto_front(&here.iter().map(|r| (r.frame_ms, r.flip.unwrap_or(0.0) as f64)).collect::<Vec<_>>());
             out.push((
-                format!("error-vs-time-{scene}-{d}"),
+                // No dot in a stem: the file's extension is added after it (1.5 -> 1_5).
+                format!("error-vs-time-{scene}-{}", d.to_string().replace('.', "_")),
                 format!("{scene} at {d} radii: FLIP against the reference and GPU time of every method"),
                 Chart {
                     title: format!("{scene}, {d} radii: error vs time ({device})"),

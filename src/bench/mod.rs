@@ -7,6 +7,7 @@ pub mod command;
 pub mod figures;
 pub mod measure;
 pub mod references;
+pub mod reread;
 pub mod report;
 pub mod scenarios;
 

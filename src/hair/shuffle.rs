@@ -94,7 +94,7 @@ mod tests {
         // The first quarter of the shuffled strands covers the original index range evenly.
         let shuffled = shuffle_strands(&style(4000), 1);
         let offsets = shuffled.strand_offsets();
-        let mut halves = [0; 2];
+        let mut halves = [0i32; 2];
         for i in 0..1000 {
             halves[(shuffled.points[offsets[i]].x >= 2000.0) as usize] += 1;
         }

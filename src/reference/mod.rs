@@ -87,8 +87,11 @@
 //!
 //! A binary BVH over ribbons (each box padded by the ribbon's half width at its ends; in
 //! pixel mode the widths are exact for the scene's camera, which the scene is built for) and
-//! triangles, binned SAH, closest-first traversal; rayon over image rows. Measured figures
-//! and the alternatives tried are in the crate's `benches/reference.rs` and below.
+//! triangles, binned SAH, closest-first traversal; rayon over image rows. Measured against
+//! the crates (ponytail, 369,975 ribbons, 640x360 primary rays, one thread, same hits on
+//! every ray): this BVH 6.8 M rays/s; obvhs 0.4 Bvh2 0.80x, CwBvh 0.61x; bvh 0.13 0.05x (its
+//! iterators never shrink t_max). With world widths obvhs reaches 0.87-0.96x. Rays/s of the
+//! whole tracer: `cargo bench --bench reference`.
 
 pub mod bvh;
 mod camera;
