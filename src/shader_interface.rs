@@ -186,7 +186,8 @@ frame_block! {
     volume_origin: vec4,
     /// xyz voxels, w occupancy cell size (voxels).
     volume_size: uvec4,
-    /// x step (voxels), y max steps, z volume shading (0 mean axis, 1 tangent lobes), w unused.
+    /// x step (voxels), y max steps, z volume shading (0 mean axis, 1 tangent lobes), w the
+    /// transmittance pass marches towards the light (1) or computes only the AO (0).
     raymarch: vec4,
     /// x radius (world), y enabled (1), zw unused.
     ao: vec4,

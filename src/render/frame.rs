@@ -12,7 +12,7 @@ use super::strands::StrandDraw;
 use super::uniforms::{self, FrameUniforms};
 use super::draw::tile_rect;
 use super::{clear, readback};
-use crate::settings::RenderSettings;
+use crate::settings::{RenderSettings, ShadowMode};
 use crate::shader_interface::frame_counter;
 use anyhow::Result;
 
@@ -31,8 +31,12 @@ impl Renderer {
             let mut frame_uniforms = FrameUniforms::new(camera, settings, &slot.hints, &slot.scene, self.width, self.height);
             frame_uniforms.shading[1] = width;
             frame_uniforms.widths[3] = width;
-            slot.uniforms.mapped_mut()?[..std::mem::size_of::<FrameUniforms>()].copy_from_slice(bytemuck::bytes_of(&frame_uniforms));
             let list = lod::instance_lists(settings, camera.eye, slot.hair_center, slot.hair_radius, camera.fov_y, &self.offsets);
+            // The transmittance pass marches towards the light only where something reads it:
+            // volume shadows on the strands, or raymarched copies (always volume-shadowed).
+            let light = settings.shadows == ShadowMode::Volume || (list.volume > 0 && settings.shadows != ShadowMode::None);
+            frame_uniforms.raymarch[3] = light as u32 as f32;
+            slot.uniforms.mapped_mut()?[..std::mem::size_of::<FrameUniforms>()].copy_from_slice(bytemuck::bytes_of(&frame_uniforms));
             let n = list.entries.len();
             slot.instances.mapped_mut()?[..n * 16].copy_from_slice(bytemuck::cast_slice(&list.entries));
             let widest = strand_pixels(settings, slot.width, slot.scene.base_thickness, (slot.hair_center, slot.hair_radius), camera, self.height, true);
