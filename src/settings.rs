@@ -634,8 +634,9 @@ render_settings! {
     shadows: ShadowMode = ShadowMode::Adsm,
     /// Shadow map resolution (square), in texels.
     shadow_map_size: u32 = 1024 => Bounds::between(16.0, 8192.0),
-    /// ADSM occluding strands per bounding radius of depth behind the first one.
-    shadow_density: f32 = 2.0 => Bounds::between(0.0, 1000.0),
+    /// ADSM occluding strands per bounding radius of depth behind the first one; auto derives
+    /// it from the strands (length per volume × width × their angle to the light).
+    shadow_density: Option<f32> = None => Bounds::between(0.0, 1000.0),
     /// ADSM Gaussian filter width in taps (odd).
     shadow_kernel: u32 = 3 => Bounds::between(1.0, 15.0).odd(),
     /// ADSM texels between filter taps.

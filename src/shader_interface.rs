@@ -187,7 +187,7 @@ frame_block! {
     /// xyz voxels, w occupancy cell size (voxels).
     volume_size: uvec4,
     /// x step (voxels), y max steps, z volume shading (0 mean axis, 1 tangent lobes), w the
-    /// transmittance pass marches towards the light (1) or computes only the AO (0).
+    /// raymarched copies' shadow mode (render/plan.rs `raymarch_shadows`).
     raymarch: vec4,
     /// x radius (world), y enabled (1), zw unused.
     ao: vec4,

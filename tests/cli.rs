@@ -168,7 +168,7 @@ fn each_setting_error_names_that_setting_and_its_range() {
         ("animation_amplitude=2", "setting animation_amplitude: must lie between 0 and 1, got 2"),
         ("thickness_scale=0", "setting thickness_scale: must be greater than 0 and at most 1000, got 0"),
         ("hair_alpha=2", "setting hair_alpha: must lie between 0 and 1, got 2"),
-        ("shadow_density=-1", "setting shadow_density: must lie between 0 and 1000, got -1"),
+        ("shadow_density=-1", "setting shadow_density: must be auto or lie between 0 and 1000, got -1"),
     ] {
         assert_one_line_usage_error(&["--headless", "--set", assignment], &[message]);
     }

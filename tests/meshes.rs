@@ -182,3 +182,42 @@ fn the_head_scene_renders_from_the_command_line() {
     let p = image.get_pixel(48, 30).0;
     assert!(p[0] > p[2] + 10 && p[0] > 60, "centre pixel {p:?} is not the head's skin tone");
 }
+
+/// World widths reach the shadow map: strands over a floor are drawn into it as many texels
+/// wide as their thickness spans, so the floor's summed shadow grows with `thickness_scale`
+/// (1 texel against 4); in pixel mode the map's lines are two texels whatever the thickness.
+#[test]
+fn the_shadow_map_draws_world_widths() {
+    // 40 strands along x at y = 0, 0.5 apart in z, each 0.034 thick: about one texel of the
+    // 1024² map around the scene (radius ≈ 17, so a texel is ≈ 0.034).
+    let strands: Vec<(Vec3, Vec3, Vec3)> = (0..40)
+        .map(|i| {
+            let z = (i as f32 - 19.5) * 0.5;
+            (Vec3::new(-8.0, 0.0, z), Vec3::new(8.0, 0.0, z), Vec3::splat(0.5))
+        })
+        .collect();
+    let mut hair = segments_style(&strands);
+    hair.thickness = Some(vec![0.034; hair.points.len()]);
+    let albedo = [0.7, 0.7, 0.7];
+    let floor = quad(Vec3::new(0.0, -3.0, 0.0), Vec3::Z * 12.0, Vec3::X * 12.0, albedo);
+    let (w, h) = (96, 96);
+    let cam = Camera { eye: Vec3::new(0.0, 40.0, 0.0), target: Vec3::new(0.0, -3.0, 0.0), up: Vec3::Z, fov_y: 40f32.to_radians(), aspect: 1.0, near: 0.5, far: 200.0 };
+    let to_light = Vec3::new(0.0, 1.0, 0.5);
+    let lit_floor = lambert_srgb(albedo, Vec3::Y, to_light, 1.0);
+    let base = ["renderer=raster", "ambient_occlusion=off", "light_direction=0,1,0.5", "shadows=adsm"];
+    let darkening = |width: &[&str]| -> i64 {
+        let with = |shadows: &str| settings(&[&base[..], width, &[shadows]].concat());
+        let images = render_scene(&scene(&hair, vec![floor.clone()]), &[with("shadows=none"), with("shadows=adsm")], &cam, w, h);
+        let (lit, shadowed) = (&images[0], &images[1]);
+        let floor_pixels = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).filter(|&(x, y)| close(lit.pixel(x, y), lit_floor, 1));
+        floor_pixels.map(|(x, y)| lit.pixel(x, y)[0] as i64 - shadowed.pixel(x, y)[0] as i64).sum()
+    };
+    let one = darkening(&["width_mode=world", "thickness_scale=1"]);
+    let four = darkening(&["width_mode=world", "thickness_scale=4"]);
+    eprintln!("floor shadow summed: world ×1 {one}, world ×4 {four}");
+    assert!(one > 0, "one-texel strands cast no shadow");
+    let ratio = four as f64 / one as f64;
+    assert!((2.5..=6.0).contains(&ratio), "4× the width cast {ratio:.2}× the shadow");
+    let pixels = [darkening(&["width_mode=pixels", "thickness_scale=1"]), darkening(&["width_mode=pixels", "thickness_scale=4"])];
+    assert_eq!(pixels[0], pixels[1], "pixel mode's shadow map follows the thickness");
+}

@@ -1,5 +1,6 @@
-// Approximate deep shadow maps: visibility (1 - alpha)^n with n the strands between this
-// point and the light, estimated from the depth behind the first occluder, Gaussian filtered.
+// Approximate deep shadow maps: the light through the strands between this point and the
+// light, counted from the depth behind the first occluder (shadow.y strands per unit of light
+// depth: derived from the strands by default, see render/crossings.rs), Gaussian filtered.
 // Evaluated per vertex: shadows vary slowly along a strand, and a vertex is shaded once
 // where its fragments would be shaded tens of times.
 float adsm_visibility(vec3 world, float alpha) {
@@ -18,9 +19,18 @@ float adsm_visibility(vec3 world, float alpha) {
         for (int x = -half_taps; x <= half_taps; ++x) {
             float w = exp(-float(x * x + y * y) / (2.0 * sigma * sigma));
             float occluder = textureLod(shadow_map, uv + vec2(x, y) * step_uv, 0.0).r;
-            float behind = max(z - occluder, 0.0);
-            float strands = behind * frame.shadow.y + (behind > 1e-5 ? 1.0 : 0.0);
-            visibility += w * pow(1.0 - alpha, strands);
+            // Depth bias: a tap d texels away on a lit surface tilted up to 45 degrees lies up
+            // to d texels of depth in front and is still this point's own layer, not a strand
+            // over it (one texel of depth is 1 / map size: the light box is as deep as wide).
+            float bias = max(length(vec2(x, y)) * frame.shadow.w, 1.0) / frame.shadow.x;
+            float behind = z - occluder - bias;
+            // Fractional counting: the first occluder counts in full only a further bias
+            // behind it, so depth noise at the surface darkens by a fraction, not a strand.
+            float first = clamp(behind / bias, 0.0, 1.0);
+            // Behind it the strands are crossed at random, shadow.y per unit of depth on
+            // average: a Poisson count, whose expected transmittance is exp(-alpha * mean)
+            // (the volume's Beer-Lambert); the first occluder is certain.
+            visibility += w * pow(1.0 - alpha, first) * exp(-alpha * max(behind, 0.0) * frame.shadow.y);
             weights += w;
         }
     }

@@ -1,7 +1,8 @@
 #version 460
 // Raymarch the hair volume from the eye as a participating medium: at each sample the strands'
 // optical depth (sample_volume.glsl) gives the light the step stops, shaded with Kajiya-Kay
-// averaged over the strands' directions there, times the volume's shadow and AO; front to
+// averaged over the strands' directions there, times the shadow (the strands' own model:
+// ADSM or the volume's transmittance) and the volume's AO; front to
 // back until nothing gets through. The result (premultiplied colour, 1 - transmittance) goes
 // into the linked list at the depth where half the light is stopped, so it sorts with strands.
 layout(early_fragment_tests) in;
@@ -12,6 +13,8 @@ layout(early_fragment_tests) in;
 #include "volume/sample_volume.glsl"
 #include "volume/hair_lobes.glsl"
 #include "common/instances.glsl"
+layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
+#include "common/adsm.glsl"
 layout(set = 0, binding = BINDING_OCCUPANCY) uniform usampler3D occupancy;
 layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
 
@@ -59,7 +62,8 @@ void main() {
     float opaque_depth = texelFetch(scene_depth, ivec2(gl_FragCoord.xy), 0).r;
     int cell = int(frame.volume_size.w);
     ivec3 cells = (ivec3(frame.volume_size.xyz) + cell - 1) / cell;
-    bool shadows = frame.flags.y != SHADOWS_NONE;
+    // The strands' shadow model where the frame has their shadow map (render/plan.rs).
+    uint shadows = uint(frame.raymarch.w);
     bool ao_on = frame.ao.y > 0.5;
 
     float transmittance = 1.0;
@@ -94,7 +98,9 @@ void main() {
         float stopped = 1.0 - exp(-tau);
         if (stopped <= 0.0) continue;
         vec3 shade = kajiya_kay_moments(m, frame.volume_color.rgb, frame.light_intensity.rgb, frame.shading.x, frame.light_direction.xyz, dir, lobes);
-        float shadow = shadows ? volume_visibility(p, offset) : 1.0;
+        float shadow = 1.0;
+        if (shadows == SHADOWS_ADSM) shadow = adsm_visibility(p + offset, frame.shading.z);
+        else if (shadows == SHADOWS_VOLUME) shadow = volume_visibility(p, offset);
         float ao = ao_on ? volume_ambient_occlusion(p, offset) : 1.0;
         color += transmittance * stopped * apply_shading_mode(shade, shadow, ao);
         transmittance *= 1.0 - stopped;

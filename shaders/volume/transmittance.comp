@@ -18,9 +18,11 @@ void main() {
     float cell = float(frame.volume_size.x) / float(size.x);
     // The style as drawn without an instance offset (pixel-mode widths use its view depth).
     vec3 offset = vec3(0.0);
-    // The light's march only where something reads it (raymarch.w: volume shadows on the
-    // strands, or raymarched copies); with ADSM and AO alone this pass computes only the AO.
-    float light = frame.raymarch.w > 0.5 ? march_transmittance(p, offset, frame.light_direction.xyz, 1e30, cell) : 1.0;
+    // The light's march only where something reads it: volume shadows on the strands
+    // (flags.y) or on the raymarched copies (raymarch.w); with ADSM and AO alone this pass
+    // computes only the AO.
+    bool read = frame.flags.y == SHADOWS_VOLUME || uint(frame.raymarch.w) == SHADOWS_VOLUME;
+    float light = read ? march_transmittance(p, offset, frame.light_direction.xyz, 1e30, cell) : 1.0;
     imageStore(transmittance_out, ivec3(gl_GlobalInvocationID), vec4(light));
     float ao = frame.ao.y > 0.5 ? march_ambient_occlusion(p, offset) : 1.0;
     imageStore(ao_out, ivec3(gl_GlobalInvocationID), vec4(ao));

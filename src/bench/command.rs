@@ -16,7 +16,8 @@ use std::sync::Arc;
 #[derive(clap::Args, Debug, Clone)]
 pub struct BenchArgs {
     /// quick (CI, under a minute on a CPU driver) | distances (raster, raymarch and hybrid at
-    /// 1.5..32 radii: the README's table) | standard (the accuracy study: every family on the
+    /// 1.5..32 radii: the README's table) | shadows (each shadow model's term alone against the
+    /// reference's transmittance) | standard (the accuracy study: every family on the
     /// ponytail, the bear and builtin:straight at 640x360) | paper (the reference program's
     /// queue at 1280x720).
     #[arg(long, default_value = "standard")]
@@ -30,6 +31,10 @@ pub struct BenchArgs {
     /// Reference samples per pixel (instead of the preset's).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=65_536))]
     pub samples: Option<u32>,
+    /// Run only the preset's scenes with this name (repeatable): ponytail, bear, straight,
+    /// testhair1, curly.
+    #[arg(long = "scene", value_name = "NAME")]
+    pub scenes: Vec<String>,
     /// Enable the Khronos validation layer.
     #[arg(long)]
     pub validate: bool,
@@ -68,6 +73,9 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     }
     if let Some(samples) = args.samples {
         preset.samples = samples;
+    }
+    if !args.scenes.is_empty() {
+        preset.keep_scenes(&args.scenes)?;
     }
     if args.charts_only {
         let csv = args.out.join("results.csv");

@@ -7,6 +7,8 @@
 //! - `steps`: the raymarch-steps sweep, as the reference program's;
 //! - `k_buffer`, `volume_resolution`, `antialiasing`, `width` (strand width and width mode),
 //!   `shadows` and `ambient_occlusion` (the lighting models) and `lod` (the hybrid's);
+//! - `shadow_term`: each shadow model's visibility alone (`shading=shadows`) against the
+//!   reference's transmittance rays;
 //!
 //! on the TressFX ponytail and bear and the built-in styles.
 
@@ -67,7 +69,27 @@ pub struct Preset {
     pub scenarios: Vec<Scenario>,
 }
 
-pub const PRESETS: &[&str] = &["quick", "distances", "standard", "paper"];
+/// Distances of the `shadows` preset: close, the hybrid's blend, and its far end.
+const SHADOW_DISTANCES: [f32; 3] = [2.0, 4.0, 8.0];
+
+impl Preset {
+    /// Drops every scene not named in `names` (and its scenarios); scene indices are remapped.
+    pub fn keep_scenes(&mut self, names: &[String]) -> Result<()> {
+        if let Some(unknown) = names.iter().find(|n| !self.scenes.iter().any(|s| &s.name == *n)) {
+            let known: Vec<&str> = self.scenes.iter().map(|s| s.name.as_str()).collect();
+            bail!("preset {} has no scene {unknown:?} (scenes: {})", self.name, known.join(", "));
+        }
+        let kept: Vec<usize> = (0..self.scenes.len()).filter(|&i| names.contains(&self.scenes[i].name)).collect();
+        self.scenarios.retain(|s| kept.contains(&s.scene));
+        for s in &mut self.scenarios {
+            s.scene = kept.iter().position(|&k| k == s.scene).unwrap_or(0);
+        }
+        self.scenes = kept.iter().map(|&k| self.scenes[k].clone()).collect();
+        Ok(())
+    }
+}
+
+pub const PRESETS: &[&str] = &["quick", "distances", "shadows", "standard", "paper"];
 
 /// Settings `base` with `assignments` applied (all valid by construction).
 fn with(base: &RenderSettings, assignments: &[String]) -> Result<RenderSettings> {
@@ -190,6 +212,30 @@ pub fn preset(name: &str) -> Result<Preset> {
                 b.distances(scene, &distances, &distances)?;
             }
             Preset { name: "distances", width: 640, height: 360, warmup: 1, frames: 3, samples: 256, accuracy_distances: distances.to_vec(), scenes, scenarios: Vec::new() }
+        }
+        // The shadow term alone (white × visibility) of each shadow model, against the
+        // reference's transmittance: ADSM at its defaults and at a fine map, volume shadows on
+        // the strands, and the raymarcher's.
+        "shadows" => {
+            let scenes = study_scenes(&assets);
+            b.base = with(&b.base, &["shading=shadows".into()])?;
+            let models: [(&str, &[&str]); 6] = [
+                ("raster adsm", &["renderer=raster", "shadows=adsm"]),
+                ("raster adsm 4096 k7", &["renderer=raster", "shadows=adsm", "shadow_map_size=4096", "shadow_kernel=7"]),
+                ("raster volume", &["renderer=raster", "shadows=volume"]),
+                ("raymarch adsm", &["renderer=raymarch", "shadows=adsm"]),
+                ("raymarch volume", &["renderer=raymarch", "shadows=volume"]),
+                ("hybrid", &["renderer=hybrid"]),
+            ];
+            for scene in 0..scenes.len() {
+                for d in SHADOW_DISTANCES {
+                    for (value, assignments) in models {
+                        let a: Vec<String> = assignments.iter().map(|s| s.to_string()).collect();
+                        b.add("shadow_term", scene, &a, d, value.into(), 0.0, true)?;
+                    }
+                }
+            }
+            Preset { name: "shadows", width: 640, height: 360, warmup: 1, frames: 2, samples: 128, accuracy_distances: SHADOW_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
         }
         // The accuracy study: every family at every standard distance, three styles.
         "standard" => {

@@ -82,10 +82,13 @@ impl Camera {
     }
 }
 
+/// The light's box is this much wider than the sphere it covers (no strand on its edge).
+pub const LIGHT_BOX_MARGIN: f32 = 1.02;
+
 /// World → light clip space for a directional light: an orthographic box around the
 /// bounding sphere, looking along -`to_light`, depth 0 (nearest the light) to 1.
 pub fn light_view_projection(center: Vec3, radius: f32, to_light: Vec3) -> Mat4 {
-    let r = radius * 1.02;
+    let r = radius * LIGHT_BOX_MARGIN;
     let up = if to_light.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
     let eye = center + to_light * (2.0 * r);
     let view = Camera { eye, target: center, up, fov_y: 1.0, aspect: 1.0, near: 1.0, far: 2.0 }.view();

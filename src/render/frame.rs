@@ -5,14 +5,15 @@
 use super::camera::Camera;
 use super::graph::{self, FrameRecorder, Submission};
 use super::lod;
-use super::plan::FramePlan;
+use super::plan::{raymarch_shadows, FramePlan};
 use super::renderer::{line_width_for, strand_pixels, Renderer};
 use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use super::strands::StrandDraw;
-use super::uniforms::{self, FrameUniforms};
+use super::style::VolumeKey;
+use super::uniforms::{self, shadow_mode_value, FrameUniforms};
 use super::draw::tile_rect;
 use super::{clear, readback};
-use crate::settings::{RenderSettings, ShadowMode};
+use crate::settings::RenderSettings;
 use crate::shader_interface::frame_counter;
 use anyhow::Result;
 
@@ -24,6 +25,7 @@ impl Renderer {
         // nothing is drawn twice for nothing.
         let mut lists = Vec::with_capacity(self.slots.len());
         let mut line_widths = Vec::with_capacity(self.slots.len());
+        let mut written = Vec::with_capacity(self.slots.len());
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
             slot.scene.pool_chunk_nodes = self.pool.chunk_nodes as u32;
@@ -32,11 +34,11 @@ impl Renderer {
             frame_uniforms.shading[1] = width;
             frame_uniforms.widths[3] = width;
             let list = lod::instance_lists(settings, camera.eye, slot.hair_center, slot.hair_radius, camera.fov_y, &self.offsets);
-            // The transmittance pass marches towards the light only where something reads it:
-            // volume shadows on the strands, or raymarched copies (always volume-shadowed).
-            let light = settings.shadows == ShadowMode::Volume || (list.volume > 0 && settings.shadows != ShadowMode::None);
-            frame_uniforms.raymarch[3] = light as u32 as f32;
+            // The raymarched copies' shadow model (the transmittance pass marches towards the
+            // light only where volume shadows are read, on strands or raymarched copies).
+            frame_uniforms.raymarch[3] = shadow_mode_value(raymarch_shadows(settings, list.raster)) as f32;
             slot.uniforms.mapped_mut()?[..std::mem::size_of::<FrameUniforms>()].copy_from_slice(bytemuck::bytes_of(&frame_uniforms));
+            written.push(frame_uniforms);
             let n = list.entries.len();
             slot.instances.mapped_mut()?[..n * 16].copy_from_slice(bytemuck::cast_slice(&list.entries));
             let widest = strand_pixels(settings, slot.width, slot.scene.base_thickness, (slot.hair_center, slot.hair_radius), camera, self.height, true);
@@ -47,6 +49,19 @@ impl Renderer {
         let instances: Vec<(u32, u32)> = lists.iter().map(|l| (l.raster, l.volume)).collect();
         let plan = FramePlan::new(settings, &instances, self.meshes.is_some(), readback);
         let mesh_instances = (&self.mesh_instances, self.offsets.len() as u32);
+        // The volume is voxelized only when what it is built from changed, and its lighting
+        // recomputed only when the volume or the uniforms it reads did: a static frame runs
+        // neither pass.
+        let mut volume_keys = Vec::with_capacity(self.slots.len());
+        let mut revoxelize = Vec::with_capacity(self.slots.len());
+        let mut relight = Vec::with_capacity(self.slots.len());
+        for ((slot, style), uniforms) in self.slots.iter().zip(&plan.styles).zip(&written) {
+            let key = VolumeKey { grid: slot.volume.grid, segments: slot.geometry.counts(settings.strand_ratio).segments(), voxelization: settings.voxelization };
+            let voxelize = style.voxelize && slot.volume_stale(&key, plan.animate);
+            revoxelize.push(voxelize);
+            relight.push(style.transmittance && slot.lighting_stale(uniforms, voxelize));
+            volume_keys.push(key);
+        }
 
         let mut frame = FrameRecorder::new(&ctx, &mut self.submitter, &mut self.profiler, &mut self.states, submission);
         if plan.animate {
@@ -59,16 +74,14 @@ impl Renderer {
             frame.end_pass()?;
         }
         if plan.shadow_map {
-            // Two-texel lines: the map stores the first occluder, not coverage, and wider lines
-            // leave fewer gaps between strands for the filter taps to fall through.
-            let shadow_line = if ctx.wide_lines { 2.0f32.min(ctx.line_width_range[1]) } else { 1.0 };
             frame.begin_pass("shadow_map")?;
             let mut first = true;
             for (slot, style) in self.slots.iter().zip(&plan.styles) {
                 if style.shadow_map {
                     let n = style.raster_instances + style.volume_instances;
                     let indices = slot.geometry.counts(settings.strand_ratio).indices;
-                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, n), indices, shadow_line, first)?;
+                    let line = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
+                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, n), indices, line, first)?;
                     first = false;
                 }
             }
@@ -77,20 +90,20 @@ impl Renderer {
             }
             frame.end_pass()?;
         }
-        if plan.voxelize() {
+        if revoxelize.iter().any(|&v| v) {
             frame.begin_pass("voxelize")?;
-            for (slot, style) in self.slots.iter().zip(&plan.styles) {
-                if style.voxelize {
+            for (slot, &voxelize) in self.slots.iter().zip(&revoxelize) {
+                if voxelize {
                     let counts = slot.geometry.counts(settings.strand_ratio);
                     slot.voxelize.add(&mut frame, &slot.geometry, counts, &slot.uniforms, &slot.volume, settings.voxelization)?;
                 }
             }
             frame.end_pass()?;
         }
-        if plan.transmittance() {
+        if relight.iter().any(|&v| v) {
             frame.begin_pass("transmittance")?;
-            for (slot, style) in self.slots.iter().zip(&plan.styles) {
-                if style.transmittance {
+            for (slot, &relight) in self.slots.iter().zip(&relight) {
+                if relight {
                     slot.transmittance.add(&mut frame, &slot.uniforms, &slot.volume)?;
                 }
             }
@@ -137,7 +150,7 @@ impl Renderer {
                 for (slot, style) in self.slots.iter().zip(&plan.styles) {
                     if style.volume_instances > 0 {
                         let instances = (&slot.instances, style.raster_instances, style.volume_instances);
-                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &slot.volume, tile)?;
+                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &self.shadow_map, &slot.volume, tile)?;
                     }
                 }
                 frame.end_pass()?;
@@ -153,6 +166,15 @@ impl Renderer {
             frame.barrier(&[graph::buffer(&self.targets.counters, graph::Use::HostRead)])?;
         }
         let (passes, frame_ms) = frame.finish()?;
+        // Recorded as built only once the frame that built them has run.
+        for (i, slot) in self.slots.iter_mut().enumerate() {
+            if revoxelize[i] {
+                slot.volume_built = Some(volume_keys[i]);
+            }
+            if relight[i] {
+                slot.lighting_built = Some(super::style::lighting_inputs(&written[i]));
+            }
+        }
 
         let counters: &[u32] = bytemuck::cast_slice(&self.targets.counters.mapped()?[..4 * frame_counter::SLOTS as usize]);
         let count = |slot: u32| counters[slot as usize] as u64;
@@ -169,6 +191,8 @@ impl Renderer {
                 rays,
                 samples_per_ray: if rays > 0 { samples as f64 / rays as f64 } else { 0.0 },
                 plain_samples_per_ray: grid.raymarch_step(0).1,
+                rebuilt: revoxelize.iter().any(|&v| v),
+                relit: relight.iter().any(|&v| v),
             }
         });
         let ppll = plan.linked_list.then(|| {

@@ -10,13 +10,15 @@
 //! - passes: `animate`, `shadow_map`, `volume` (voxelize, transmittance), `clear`, `ppll`
 //!   (the pool and its clear), `meshes`, `strands`, `raymarch`, `resolve`, `composite`,
 //!   `readback`;
-//! - their helpers: `camera`, `lod`, `uniforms`, `targets`, `geometry`, `draw`.
+//! - their helpers: `camera`, `lod`, `uniforms`, `targets`, `geometry`, `draw`, `crossings`
+//!   (strands crossed per unit length, for ADSM).
 
 pub mod animate;
 pub mod camera;
 pub mod clear;
 pub mod composite;
 pub mod content;
+pub mod crossings;
 pub mod draw;
 mod frame;
 pub mod geometry;

@@ -18,6 +18,18 @@ pub struct StylePlan {
     pub transmittance: bool,
 }
 
+/// The shadow model of a style's raymarched copies when `raster` copies of it are drawn as
+/// strands: the strands' own wherever the frame draws its shadow map anyway, so that the
+/// hybrid's blend changes the representation and not the self-shadowing; without rasterized
+/// copies, ADSM would cost a shadow map of every strand, which the volume path exists to avoid,
+/// so they take volume shadows.
+pub fn raymarch_shadows(settings: &RenderSettings, raster: u32) -> ShadowMode {
+    match settings.shadows {
+        ShadowMode::Adsm if raster == 0 => ShadowMode::Volume,
+        model => model,
+    }
+}
+
 /// Every pass of a frame, in order, and what each style needs.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct FramePlan {
@@ -41,8 +53,8 @@ impl FramePlan {
             .iter()
             .map(|&(raster, volume)| {
                 let voxelize = volume > 0 || (raster > 0 && strand_volume);
-                let volume_shadows =
-                    (raster > 0 && settings.shadows == ShadowMode::Volume) || (volume > 0 && settings.shadows != ShadowMode::None);
+                let volume_shadows = (raster > 0 && settings.shadows == ShadowMode::Volume)
+                    || (volume > 0 && raymarch_shadows(settings, raster) == ShadowMode::Volume);
                 StylePlan {
                     raster_instances: raster,
                     volume_instances: volume,
@@ -133,6 +145,7 @@ mod tests {
         let s = settings(&["renderer=raymarch"]);
         let plan = FramePlan::new(&s, &[(0, 1)], false, false);
         assert_eq!(plan.passes(), ["voxelize", "transmittance", "clear", "ppll_clear", "raymarch", "ppll_resolve", "composite"]);
+        assert_eq!(raymarch_shadows(&s, 0), ShadowMode::Volume);
         let uncached = FramePlan::new(&settings(&["renderer=raymarch", "transmittance_cache=off"]), &[(0, 1)], false, false);
         assert!(!uncached.transmittance());
         let unshadowed = FramePlan::new(&settings(&["renderer=raymarch", "shadows=none", "ambient_occlusion=off"]), &[(0, 1)], false, false);
@@ -156,6 +169,10 @@ mod tests {
         assert!(plan.strands && plan.raymarch && plan.linked_list);
         assert_eq!(plan.styles.iter().map(|p| p.voxelize).collect::<Vec<_>>(), [false, true, true]);
         assert_eq!(plan.styles.iter().map(|p| p.shadow_map).collect::<Vec<_>>(), [true, false, true]);
+        // Where strands and volume blend, both take ADSM; the volume alone takes its own.
+        assert_eq!(raymarch_shadows(&s, 1), ShadowMode::Adsm);
+        assert_eq!(raymarch_shadows(&s, 0), ShadowMode::Volume);
+        assert_eq!(raymarch_shadows(&settings(&["shadows=none"]), 1), ShadowMode::None);
         // Opaque strands still sort the raymarched surfaces through the list.
         let s = settings(&["renderer=hybrid", "transparency=off"]);
         assert!(FramePlan::new(&s, &[(0, 1)], false, false).linked_list);

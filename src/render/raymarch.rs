@@ -3,11 +3,13 @@
 //! into the linked list with its depth, so it sorts with strands (the hybrid cross-fade).
 //!
 //! Reads: frame uniforms, instances, density / tangent / transmittance / occupancy volumes,
-//! scene depth. Writes: the PPLL.
+//! the shadow map (ADSM: the same self-shadowing as the strands), scene depth. Writes: the
+//! PPLL.
 
 use super::draw::set_viewport_scissor;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
+use super::shadow_map::ShadowMap;
 use super::targets::Targets;
 use super::volume::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline::{self, GraphicsDesc};
@@ -28,6 +30,7 @@ impl RaymarchPass {
         targets: &Targets,
         instances: &Buffer,
         pool: &PpllPool,
+        shadow: &ShadowMap,
         volume: &VolumeResources,
         samplers: &VolumeSamplers,
     ) -> Result<RaymarchPass> {
@@ -52,6 +55,7 @@ impl RaymarchPass {
         let pipeline = pipeline::graphics(ctx, &desc, &layout)?;
         let pass = RaymarchPass { pipeline, descriptors };
         pass.bind_pool(pool)?;
+        pass.bind_shadow_map(shadow)?;
         pass.bind_volume(ctx, volume, samplers)?;
         pass.descriptors.check_complete("raymarch")?;
         Ok(pass)
@@ -59,6 +63,10 @@ impl RaymarchPass {
 
     pub fn bind_instances(&self, instances: &Buffer) -> Result<()> {
         self.descriptors.bind_buffer(binding::INSTANCES, instances)
+    }
+
+    pub fn bind_shadow_map(&self, shadow: &ShadowMap) -> Result<()> {
+        shadow.bind(&self.descriptors)
     }
 
     pub fn bind_pool(&self, pool: &PpllPool) -> Result<()> {
@@ -78,6 +86,7 @@ impl RaymarchPass {
         uniforms: &Buffer,
         instances: (&Buffer, u32, u32),
         pool: &PpllPool,
+        shadow: &ShadowMap,
         volume: &VolumeResources,
         tile: vk::Rect2D,
     ) -> Result<()> {
@@ -89,6 +98,7 @@ impl RaymarchPass {
             buffer(instance_buffer, Use::StorageRead(Stage::Fragment)),
             image(&volume.occupancy, Use::Sampled(Stage::Fragment)),
             image(&targets.depth, Use::Sampled(Stage::Fragment)),
+            image(&shadow.map, Use::Sampled(Stage::Fragment)),
         ];
         uses.extend(volume.sampled_uses(Stage::Fragment));
         uses.extend(pool.uses(Use::StorageWrite(Stage::Fragment)));

@@ -65,6 +65,7 @@ impl Renderer {
         let map = ShadowMap::new(&self.ctx, size)?;
         for slot in &self.slots {
             slot.strands.bind_shadow_map(&map)?;
+            slot.raymarch.bind_shadow_map(&map)?;
         }
         if let Some(m) = &self.meshes {
             m.bind_shadow_map(&map)?;

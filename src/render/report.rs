@@ -32,6 +32,11 @@ pub struct VolumeStats {
     pub samples_per_ray: f64,
     /// Samples per ray of a plain march (one per voxel along the box diagonal), for comparison.
     pub plain_samples_per_ray: u32,
+    /// The volume was voxelized this frame (the hair moved, or the grid, the strand subset or
+    /// the voxelization changed); otherwise it is the last frame's.
+    pub rebuilt: bool,
+    /// Its lighting caches (light transmittance, AO) were recomputed this frame.
+    pub relit: bool,
 }
 
 /// Level-of-detail figures of a frame: which paths ran for how many instances.

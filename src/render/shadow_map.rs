@@ -5,16 +5,37 @@
 //! Reads: frame uniforms, hair positions and indices, instances. Writes: the shadow map
 //! (cleared to 1 by the first draw of the frame).
 
+use super::camera::LIGHT_BOX_MARGIN;
 use super::draw::set_viewport;
 use super::geometry::HairGeometry;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Image, Owned, Pipeline, PipelineLayout, Shader};
+use crate::settings::{RenderSettings, WidthMode};
 use crate::shader_interface::binding;
 use anyhow::Result;
 use ash::vk;
 
 pub const SHADOW_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// Texels wide a style's strands are drawn into a shadow map covering a sphere of
+/// `light_radius`. Pixel mode: two texels (the map stores the first occluder, not coverage,
+/// and wider lines leave fewer gaps for the filter taps to fall through). World mode: the
+/// strands' own width (`thickest` × `thickness_scale`) over the texel's world size, as the
+/// rasterizer, the volume and the reference see them; at least the one texel a line covers.
+pub fn line_width(ctx: &GpuContext, settings: &RenderSettings, thickest: f32, light_radius: f32) -> f32 {
+    if !ctx.wide_lines {
+        return 1.0;
+    }
+    let texels = match settings.width_mode {
+        WidthMode::Pixels => 2.0,
+        WidthMode::World => {
+            let texel = 2.0 * light_radius * LIGHT_BOX_MARGIN / settings.shadow_map_size as f32;
+            (thickest * settings.thickness_scale / texel).round().max(1.0)
+        }
+    };
+    texels.clamp(ctx.line_width_range[0], ctx.line_width_range[1])
+}
 
 /// The light's depth map and the sampler the ADSM lookups use.
 pub struct ShadowMap {

@@ -40,6 +40,42 @@ pub struct StyleSlot {
     pub hints: ShadingHints,
     pub width: Option<f32>,
     pub scene: SceneInfo,
+    /// What the volume was last voxelized from (`None`: never, or a new volume), and the
+    /// frame uniforms its lighting (light transmittance, AO) was last computed with: a frame
+    /// rebuilds either only when what it reads changed.
+    pub volume_built: Option<VolumeKey>,
+    pub lighting_built: Option<FrameUniforms>,
+}
+
+/// Everything the voxelization reads besides the hair's static buffers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeKey {
+    pub grid: VolumeGrid,
+    pub segments: u32,
+    pub voxelization: crate::settings::Voxelization,
+}
+
+impl StyleSlot {
+    /// Whether this frame must voxelize the style (`key`: what it would voxelize now).
+    pub fn volume_stale(&self, key: &VolumeKey, animate: bool) -> bool {
+        animate || self.volume_built.as_ref() != Some(key)
+    }
+
+    /// Whether this frame must recompute the lighting caches with `uniforms`.
+    pub fn lighting_stale(&self, uniforms: &FrameUniforms, revoxelized: bool) -> bool {
+        let now = lighting_inputs(uniforms);
+        revoxelized || self.lighting_built.as_ref().is_none_or(|u| bytemuck::bytes_of(u) != bytemuck::bytes_of(&now))
+    }
+}
+
+/// The uniforms as the lighting caches read them: without the clock (static hair; moving
+/// hair is revoxelized anyway) and the linked-list pool's size, which they never read.
+pub fn lighting_inputs(uniforms: &FrameUniforms) -> FrameUniforms {
+    let mut u = *uniforms;
+    u.animation[0] = 0.0;
+    u.flags[3] = 0;
+    u.pool[0] = 0;
+    u
 }
 
 /// Whether a frame with these settings may read the volume.
@@ -114,7 +150,7 @@ impl StyleSlot {
         let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, samplers)?;
         let voxelize = VoxelizePass::new(ctx, &geometry, &uniforms, &volume)?;
         let transmittance = TransmittancePass::new(ctx, &uniforms, &volume, samplers)?;
-        let raymarch = RaymarchPass::new(ctx, &uniforms, shared.targets, &instances, shared.pool, &volume, samplers)?;
+        let raymarch = RaymarchPass::new(ctx, &uniforms, shared.targets, &instances, shared.pool, shared.shadow_map, &volume, samplers)?;
         let animate = if settings.animate { Some(AnimatePass::new(ctx, hair, &geometry, &uniforms)?) } else { None };
         let base_thickness = hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
         let scene = SceneInfo {
@@ -128,6 +164,7 @@ impl StyleSlot {
             volume: volume.grid,
             volume_color: mean_color(&hair.colors),
             time: 0.0,
+            crossings: super::crossings::StrandCrossings::of(hair),
         };
         Ok(StyleSlot {
             geometry,
@@ -146,6 +183,8 @@ impl StyleSlot {
             hints: style.hints.clone(),
             width: style.width,
             scene,
+            volume_built: None,
+            lighting_built: None,
         })
     }
 
@@ -159,6 +198,8 @@ impl StyleSlot {
         self.scene.volume = volume.grid;
         // The old volume drops here; the caller waited for the device.
         self.volume = volume;
+        self.volume_built = None;
+        self.lighting_built = None;
         Ok(())
     }
 

@@ -38,6 +38,17 @@ pub struct SceneInfo {
     pub volume_color: Vec3,
     /// Animation clock in seconds.
     pub time: f32,
+    /// Strands crossed per unit length inside the hair (ADSM's `shadow_density=auto`).
+    pub crossings: super::crossings::StrandCrossings,
+}
+
+/// A shadow model as the shaders name it.
+pub fn shadow_mode_value(mode: ShadowMode) -> u32 {
+    match mode {
+        ShadowMode::None => shadow_mode::NONE,
+        ShadowMode::Adsm => shadow_mode::ADSM,
+        ShadowMode::Volume => shadow_mode::VOLUME,
+    }
 }
 
 /// Resolve a colour/exponent: an explicit setting wins, then the file, then the default.
@@ -57,13 +68,24 @@ impl FrameUniforms {
         let light = Vec3::from(settings.light_direction).normalize_or(Vec3::Y);
         let tint = settings.hair_color.map(|c| Vec3::from(c).extend(1.0)).unwrap_or(Vec4::ZERO);
         let light_view_proj = super::camera::light_view_projection(scene.center, scene.radius, light);
-        // The light's depth range spans the sphere's diameter: one unit of light depth is 2 radii.
-        let occluders_per_depth = settings.shadow_density * 2.0;
-        let shadows = match settings.shadows {
-            ShadowMode::None => shadow_mode::NONE,
-            ShadowMode::Adsm => shadow_mode::ADSM,
-            ShadowMode::Volume => shadow_mode::VOLUME,
+        // The light's depth range spans its box: one unit of light depth is 2 (boxed) radii.
+        let light_depth = 2.0 * scene.radius * super::camera::LIGHT_BOX_MARGIN;
+        let occluders_per_depth = match settings.shadow_density {
+            Some(per_radius) => per_radius * light_depth / scene.hair_radius.max(1e-12),
+            None => {
+                // The strands' width where the hair is: in pixel mode a pixel's world size at
+                // the hair's depth, as the rasterizer, the volume and the reference see it.
+                let width = match settings.width_mode {
+                    WidthMode::World => scene.base_thickness * settings.thickness_scale,
+                    WidthMode::Pixels => {
+                        let depth = (scene.center - camera.eye).dot((camera.target - camera.eye).normalize_or(Vec3::NEG_Z));
+                        settings.strand_width * 2.0 * (camera.fov_y * 0.5).tan() / height as f32 * depth.max(camera.near)
+                    }
+                };
+                scene.crossings.per_length(light, width) * light_depth
+            }
         };
+        let shadows = shadow_mode_value(settings.shadows);
         let grid = &scene.volume;
         let (step_voxels, max_steps) = grid.raymarch_step(settings.raymarch_steps);
         let volume_tint = settings.hair_color.map(|c| Vec3::from(c).map(srgb_to_linear));
@@ -82,7 +104,7 @@ impl FrameUniforms {
             pool: [scene.pool_chunk_nodes.max(1), settings.lod_dither as u32, 0, 0],
             volume_origin: v4(grid.origin.extend(grid.voxel)),
             volume_size: grid.dims.extend(OCCUPANCY_CELL).to_array(),
-            raymarch: [step_voxels, max_steps as f32, (settings.volume_shading == VolumeShading::Lobes) as u32 as f32, 0.0],
+            raymarch: [step_voxels, max_steps as f32, (settings.volume_shading == VolumeShading::Lobes) as u32 as f32, shadows as f32],
             ao: [settings.ao_radius * scene.hair_radius, settings.ambient_occlusion as u32 as f32, 0.0, 0.0],
             widths: [
                 (settings.width_mode == WidthMode::World) as u32 as f32,

@@ -216,7 +216,15 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
             })
             .response
             .on_hover_text(help("shadow_map_size"));
-        slider_f32(ui, &mut s.shadow_density, 0.0..=10.0, "shadow_density");
+        let mut auto = s.shadow_density.is_none();
+        ui.checkbox(&mut auto, "shadow_density auto").on_hover_text(help("shadow_density"));
+        if auto {
+            s.shadow_density = None;
+        } else {
+            let mut d = s.shadow_density.unwrap_or(2.0);
+            slider_f32(ui, &mut d, 0.0..=1000.0, "shadow_density");
+            s.shadow_density = Some(d);
+        }
         // Odd tap counts only.
         ComboBox::from_label("shadow_kernel")
             .selected_text(s.shadow_kernel.to_string())

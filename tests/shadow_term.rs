@@ -1,0 +1,70 @@
+//! Each shadow model's term alone (`shading=shadows`: white × visibility) against the
+//! reference's transmittance rays through the same strands, on real hair (the TressFX ponytail):
+//! ADSM with the occluder density derived from the strands, volume shadows on the strands,
+//! and the raymarcher's.
+
+mod common;
+
+use common::*;
+use vkhr::bench::{measure, references};
+use vkhr::settings::RenderSettings;
+
+const SIZE: (u32, u32) = (192, 108);
+
+fn settings(assignments: &[&str]) -> RenderSettings {
+    let mut s = RenderSettings::default();
+    for a in ["shading=shadows"].iter().chain(assignments) {
+        s.apply(a).unwrap_or_else(|e| panic!("{a}: {e}"));
+    }
+    s
+}
+
+/// Mean of the brightest tenth of `image`'s pixels inside `mask` (sRGB red channel, 0..1).
+fn brightest_tenth(image: &[u8], mask: &[bool]) -> f64 {
+    let mut values: Vec<u8> = image.chunks_exact(4).zip(mask).filter(|(_, &m)| m).map(|(p, _)| p[0]).collect();
+    values.sort_unstable();
+    let top = &values[values.len() * 9 / 10..];
+    top.iter().map(|&v| v as f64 / 255.0).sum::<f64>() / top.len().max(1) as f64
+}
+
+#[test]
+fn every_shadow_model_is_close_to_the_reference_transmittance() {
+    let path = shared_assets().join("ponytail/ponytail.tfxproj");
+    let content = vkhr::input::load_input(path.to_str().unwrap()).expect("ponytail").prepare();
+    let ctx = context();
+    let (w, h) = SIZE;
+    let cache = std::env::temp_dir().join(format!("vkhr-shadow-term-{}", std::process::id()));
+    let base = settings(&[]);
+    let camera = measure::camera(&content, &base, 2.0, w, h);
+    let reference = references::get(&cache, &content, &base, &camera, w, h, 64).expect("reference");
+    let _ = std::fs::remove_dir_all(&cache);
+    let noise = reference.figures.noise_flip;
+    let mut hair_flip = |assignments: &[&str]| {
+        let s = settings(assignments);
+        let m = measure::measure(&ctx, &content, &s, &camera, w, h, 0, 1).expect("render");
+        let flip = vkhr::metrics::mean_flip_masked(&reference.srgb, &m.image, w, h, &reference.hair_mask);
+        let bright = brightest_tenth(&m.image, &reference.hair_mask);
+        eprintln!("{assignments:?}: FLIP inside the hair {flip:.4}, brightest tenth {bright:.3}");
+        (flip, bright)
+    };
+    let (adsm, adsm_bright) = hair_flip(&["renderer=raster", "shadows=adsm"]);
+    let (constant, _) = hair_flip(&["renderer=raster", "shadows=adsm", "shadow_density=2"]);
+    let (volume, _) = hair_flip(&["renderer=raster", "shadows=volume"]);
+    let (raymarched, _) = hair_flip(&["renderer=raymarch"]);
+    let truth_bright = brightest_tenth(&reference.srgb, &reference.hair_mask);
+    eprintln!("reference: noise FLIP {noise:.4}, brightest tenth {truth_bright:.3}");
+    assert!(noise < 0.05, "reference noise {noise}");
+    // The reference program's constant (2 strands per radius of depth) barely shadows dense
+    // hair; the density derived from the strands is what makes ADSM a model of them.
+    assert!(adsm < 0.7 * constant, "derived ADSM {adsm} against the constant's {constant}");
+    // Measured at this size (192x108, 64 samples): ADSM 0.317, volume 0.386, raymarch 0.433,
+    // the constant 0.822; at 640x360 and 2 radii (`vkhr bench --preset shadows`) 0.161, 0.278,
+    // 0.284 and 0.675. The bounds leave about 12% for driver and sampling differences.
+    for (name, flip, bound) in [("adsm", adsm, 0.36), ("volume", volume, 0.44), ("raymarch", raymarched, 0.50)] {
+        assert!(flip < bound, "{name}: FLIP inside the hair {flip} (bound {bound})");
+    }
+    // No acne: the lit side is as bright as the reference's (no strand counted in front of
+    // its own surface).
+    assert!(adsm_bright > 0.9 * truth_bright, "ADSM's brightest tenth {adsm_bright} against {truth_bright}");
+    assert_no_validation_errors(&ctx.validation);
+}
