@@ -624,6 +624,12 @@ render_settings! {
     /// Fraction of each style's strands drawn (and voxelized): a random subset, the same one
     /// every frame (the strands are shuffled once at load).
     strand_ratio: f32 = 1.0 => Bounds::above(0.0, 1.0),
+    /// Strand level of detail: draw only the strands a pixel can show (about lod_layers
+    /// layers per covered pixel), the kept ones more opaque so the hair stops as much light.
+    strand_lod: bool = false,
+    /// Strand level of detail: the mean strand layers per covered pixel it keeps (16, as the
+    /// k-buffer: deeper layers are merged without order anyway).
+    lod_layers: f32 = 16.0 => Bounds::between(1.0, 1000.0),
     /// Fragments per pixel kept and sorted exactly; the rest are merged order-independently.
     k_buffer: u32 = 16 => Bounds::between(1.0, 64.0),
     /// Initial linked-list pool in fragments; 0 estimates it from the projected strands.

@@ -205,6 +205,10 @@ frame_block! {
     animation: vec4,
     /// xyz VOXEL_FIXED_ONE / voxel size: world offset → fixed-point voxel units.
     voxel_scale: vec4,
+    /// Strand level of detail (render/strand_lod.rs): x the opacity of one drawn strand (hair
+    /// alpha raised so that the drawn subset stops the light the whole set would), y the
+    /// fraction of the strands drawn, zw unused.
+    lod: vec4,
 }
 
 /// The GLSL text of `interface.glsl`: every constant above as a `#define`, and the frame

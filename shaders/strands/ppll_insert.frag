@@ -8,7 +8,9 @@ layout(early_fragment_tests) in;
 #include "ppll/ppll.glsl"
 
 void main() {
-    vec4 c = strand_fragment(frame.shading.z);
+    // The opacity of one drawn strand: the hair alpha, raised where the level of detail
+    // draws a subset (frame.lod).
+    vec4 c = strand_fragment(frame.lod.x);
     // Below one 8-bit step the fragment cannot change the image.
     if (c.a < 0.5 / 255.0) return;
     ppll_insert(ivec2(gl_FragCoord.xy), c, gl_FragCoord.z);

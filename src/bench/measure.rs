@@ -22,7 +22,8 @@ pub struct Measured {
     pub memory: Vec<(&'static str, u64)>,
     /// The last frame, RGBA8 sRGB.
     pub image: Vec<u8>,
-    /// Strands drawn (summed over the styles, after `strand_ratio`).
+    /// Strands drawn (summed over the styles and copies, after `strand_ratio` and the strand
+    /// level of detail).
     pub strands: u64,
     /// Mean raymarch samples per ray (0 when the raymarcher did not run).
     pub samples_per_ray: f64,
@@ -63,10 +64,12 @@ pub fn measure(
         totals.push(out.frame_ms);
     }
     let last = renderer.render(settings, camera, Submission::Single, true)?;
+    // Strands drawn: each style's share after `strand_ratio` and the strand level of detail.
     let strands = content
         .styles
         .iter()
-        .map(|s| crate::hair::prepare::strand_prefix(&s.hair.strand_ends, settings.strand_ratio).0 as u64)
+        .zip(&last.lod.strand_ratios)
+        .map(|(s, &ratio)| (s.hair.strands as f64 * ratio as f64).round() as u64)
         .sum::<u64>()
         * settings.instances as u64;
     Ok(Measured {

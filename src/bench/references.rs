@@ -66,6 +66,8 @@ pub fn truth_settings(settings: &RenderSettings) -> Result<RenderSettings> {
         d.early_termination = default.early_termination;
         d.shadow_map_size = default.shadow_map_size;
         d.shadow_density = default.shadow_density;
+        d.strand_lod = default.strand_lod;
+        d.lod_layers = default.lod_layers;
         d.shadow_kernel = default.shadow_kernel;
         d.shadow_stride = default.shadow_stride;
         d.lod_near = default.lod_near;

@@ -7,6 +7,7 @@
 //! - `steps`: the raymarch-steps sweep, as the reference program's;
 //! - `k_buffer`, `volume_resolution`, `antialiasing`, `width` (strand width and width mode),
 //!   `shadows` and `ambient_occlusion` (the lighting models) and `lod` (the hybrid's);
+//! - `strand_lod`: the strand level of detail off and on (layer budgets 8, 16, 32);
 //! - `shadow_term`: each shadow model's visibility alone (`shading=shadows`) against the
 //!   reference's transmittance rays;
 //!
@@ -89,7 +90,10 @@ impl Preset {
     }
 }
 
-pub const PRESETS: &[&str] = &["quick", "distances", "shadows", "standard", "paper"];
+pub const PRESETS: &[&str] = &["quick", "distances", "shadows", "lod", "standard", "paper"];
+
+/// Distances of the `lod` preset (bounding radii): near, the default view's (4.0 at 45°), far.
+const LOD_DISTANCES: [f32; 3] = [2.0, 4.0, 8.0];
 
 /// Settings `base` with `assignments` applied (all valid by construction).
 fn with(base: &RenderSettings, assignments: &[String]) -> Result<RenderSettings> {
@@ -150,6 +154,19 @@ impl Builder {
         Ok(())
     }
 
+    /// The strand level of detail off and on (at several layer budgets), raster, at each
+    /// distance.
+    fn strand_lod(&mut self, scene: usize, distances: &[f32]) -> Result<()> {
+        for &d in distances {
+            self.add("strand_lod", scene, &["renderer=raster".into(), "strand_lod=off".into()], d, "off".into(), 0.0, true)?;
+            for layers in ["8", "16", "32"] {
+                let a = ["renderer=raster".into(), "strand_lod=on".into(), format!("lod_layers={layers}")];
+                self.add("strand_lod", scene, &a, d, format!("on {layers}"), layers.parse()?, true)?;
+            }
+        }
+        Ok(())
+    }
+
     /// A sweep of `key` over `values` with `renderer`, at `distance`.
     #[allow(clippy::too_many_arguments)]
     fn sweep(&mut self, family: &'static str, scene: usize, renderer: &str, key: &str, values: &[&str], distance: f32, accuracy: bool) -> Result<()> {
@@ -158,7 +175,12 @@ impl Builder {
                 "on" => 1.0,
                 _ => 0.0,
             });
-            self.add(family, scene, &[format!("renderer={renderer}"), format!("{key}={v}")], distance, v.to_string(), x, accuracy)?;
+            let mut assignments = vec![format!("renderer={renderer}"), format!("{key}={v}")];
+            // The strand sweep measures the strands it names: no level of detail on top.
+            if family == "strands" {
+                assignments.push("strand_lod=off".into());
+            }
+            self.add(family, scene, &assignments, distance, v.to_string(), x, accuracy)?;
         }
         Ok(())
     }
@@ -237,6 +259,18 @@ pub fn preset(name: &str) -> Result<Preset> {
             }
             Preset { name: "shadows", width: 640, height: 360, warmup: 1, frames: 2, samples: 128, accuracy_distances: SHADOW_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
         }
+        // Strand level of detail: with and without, across distances at the viewer's size.
+        "lod" => {
+            let scenes = study_scenes(&assets);
+            for scene in 0..scenes.len() {
+                for d in LOD_DISTANCES {
+                    for lod in ["off", "on"] {
+                        b.add("strand_lod", scene, &["renderer=raster".into(), format!("strand_lod={lod}")], d, lod.into(), 0.0, true)?;
+                    }
+                }
+            }
+            Preset { name: "lod", width: 1280, height: 720, warmup: 1, frames: 2, samples: 128, accuracy_distances: LOD_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
+        }
         // The accuracy study: every family at every standard distance, three styles.
         "standard" => {
             let scenes = study_scenes(&assets);
@@ -245,6 +279,7 @@ pub fn preset(name: &str) -> Result<Preset> {
                 b.distances(scene, &distances, &distances)?;
                 b.sweep("strands", scene, "raster", "strand_ratio", &["1", "0.5", "0.25", "0.125"], 4.0, true)?;
                 b.sweep("strands", scene, "raymarch", "strand_ratio", &["1", "0.5", "0.25", "0.125"], 4.0, true)?;
+                b.strand_lod(scene, &[2.0, 8.0])?;
                 for d in [2.0, 8.0] {
                     b.accuracy_families(scene, d)?;
                 }
@@ -293,7 +328,7 @@ mod tests {
         assert!(quick.scenarios.iter().any(|s| s.family == "distance" && s.accuracy));
         assert!(quick.scenarios.iter().all(|s| s.scene < quick.scenes.len()));
         let standard = preset("standard").unwrap();
-        for family in ["distance", "strands", "k_buffer", "volume_resolution", "antialiasing", "width", "shadows", "ambient_occlusion", "lod", "steps"] {
+        for family in ["distance", "strands", "strand_lod", "k_buffer", "volume_resolution", "antialiasing", "width", "shadows", "ambient_occlusion", "lod", "steps"] {
             assert!(standard.scenarios.iter().any(|s| s.family == family), "{family}");
         }
         assert!(preset("nonsense").is_err());

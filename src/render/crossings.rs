@@ -19,11 +19,15 @@ pub struct StrandCrossings {
     pub length_per_volume: f32,
     /// Second moment of the tangents, weighted as the length.
     pub moments: Mat3,
+    /// Volume the hair fills (occupied cells of the coarse grid), and its projected area
+    /// along x, y and z: volume / projected area is the hair's mean depth along a view.
+    pub volume: f32,
+    pub projected_areas: Vec3,
 }
 
 impl StrandCrossings {
     /// No strands: nothing is crossed.
-    pub const NONE: StrandCrossings = StrandCrossings { length_per_volume: 0.0, moments: Mat3::ZERO };
+    pub const NONE: StrandCrossings = StrandCrossings { length_per_volume: 0.0, moments: Mat3::ZERO, volume: 0.0, projected_areas: Vec3::ZERO };
 
     pub fn of(hair: &PreparedHair) -> StrandCrossings {
         let base = hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
@@ -68,10 +72,21 @@ impl StrandCrossings {
         if length <= 0.0 || volume <= 0.0 {
             return StrandCrossings::NONE;
         }
+        // Cells seen along each axis: a column is covered if any cell in it is occupied.
+        let at = |x: u32, y: u32, z: u32| occupied[(x + dims.x * (y + dims.y * z)) as usize];
+        let columns = |a: u32, b: u32, c: u32, cell_of: &dyn Fn(u32, u32, u32) -> bool| (0..a).map(|i| (0..b).filter(|&j| (0..c).any(|k| cell_of(i, j, k))).count()).sum::<usize>();
+        let area = |n: usize| n as f32 * cell * cell;
+        let projected_areas = Vec3::new(
+            area(columns(dims.y, dims.z, dims.x, &|y, z, x| at(x, y, z))),
+            area(columns(dims.x, dims.z, dims.y, &|x, z, y| at(x, y, z))),
+            area(columns(dims.x, dims.y, dims.z, &|x, y, z| at(x, y, z))),
+        );
         let m = |i: usize, j: usize| (moments[i][j] / length) as f32;
         StrandCrossings {
             length_per_volume: (length / volume) as f32,
             moments: Mat3::from_cols(Vec3::new(m(0, 0), m(1, 0), m(2, 0)), Vec3::new(m(0, 1), m(1, 1), m(2, 1)), Vec3::new(m(0, 2), m(1, 2), m(2, 2))),
+            volume: volume as f32,
+            projected_areas,
         }
     }
 
@@ -79,6 +94,20 @@ impl StrandCrossings {
     pub fn per_length(&self, direction: Vec3, width: f32) -> f32 {
         let along = direction.dot(self.moments * direction).clamp(0.0, 1.0);
         self.length_per_volume * width * (1.0 - along).sqrt()
+    }
+}
+
+impl StrandCrossings {
+    /// Mean strand layers a ray along `direction` (unit) meets through the hair, for strands
+    /// `width` world units wide: crossings per length × the hair's mean depth along it
+    /// (volume over projected area; the area of a box-like shape along a tilted axis is
+    /// about the axis areas weighted by the direction's components).
+    pub fn layers(&self, direction: Vec3, width: f32) -> f32 {
+        let area = direction.abs().dot(self.projected_areas);
+        if area <= 0.0 {
+            return 0.0;
+        }
+        self.per_length(direction, width) * self.volume / area
     }
 }
 
@@ -130,6 +159,16 @@ mod tests {
         assert!(c.per_length(Vec3::X, 0.1) < 1e-3);
         let diagonal = c.per_length(Vec3::new(1.0, 1.0, 0.0).normalize(), 0.1);
         assert!((diagonal / across - std::f32::consts::FRAC_1_SQRT_2).abs() < 0.01, "{diagonal}");
+    }
+
+    #[test]
+    fn a_view_across_the_slab_meets_its_strands_once_each() {
+        // Looking along z through 40 rows of strands: 40 × width / spacing layers (less the
+        // tip fade's 1/16); along x, the strands' own axis, none.
+        let c = StrandCrossings::of(&slab(40, 1.0, 40.0));
+        let layers = c.layers(Vec3::Z, 0.1);
+        assert!((3.4..=4.0).contains(&layers), "{layers}");
+        assert!(c.layers(Vec3::X, 0.1) < 0.05);
     }
 
     #[test]

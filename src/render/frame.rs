@@ -9,6 +9,7 @@ use super::plan::{raymarch_shadows, FramePlan};
 use super::renderer::{line_width_for, strand_pixels, Renderer};
 use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use super::strands::StrandDraw;
+use super::strand_lod::{self, StrandLod};
 use super::style::VolumeKey;
 use super::uniforms::{self, shadow_mode_value, FrameUniforms};
 use super::draw::tile_rect;
@@ -26,6 +27,7 @@ impl Renderer {
         let mut lists = Vec::with_capacity(self.slots.len());
         let mut line_widths = Vec::with_capacity(self.slots.len());
         let mut written = Vec::with_capacity(self.slots.len());
+        let mut strand_lods = Vec::with_capacity(self.slots.len());
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
             slot.scene.pool_chunk_nodes = self.pool.chunk_nodes as u32;
@@ -34,6 +36,18 @@ impl Renderer {
             frame_uniforms.shading[1] = width;
             frame_uniforms.widths[3] = width;
             let list = lod::instance_lists(settings, camera.eye, slot.hair_center, slot.hair_radius, camera.fov_y, &self.offsets);
+            // Strand level of detail from the nearest rasterized copy (the one that needs
+            // the most strands).
+            let nearest = list.entries[..list.raster as usize]
+                .iter()
+                .map(|e| slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]))
+                .min_by(|a, b| (*a - camera.eye).length_squared().total_cmp(&(*b - camera.eye).length_squared()));
+            let level = match nearest {
+                Some(center) => strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness),
+                None => StrandLod { ratio: 1.0, alpha: settings.hair_alpha, layers: 0.0 },
+            };
+            frame_uniforms.lod = [level.alpha, level.ratio, 0.0, 0.0];
+            strand_lods.push(level);
             // The raymarched copies' shadow model (the transmittance pass marches towards the
             // light only where volume shadows are read, on strands or raymarched copies).
             frame_uniforms.raymarch[3] = shadow_mode_value(raymarch_shadows(settings, list.raster)) as f32;
@@ -76,10 +90,10 @@ impl Renderer {
         if plan.shadow_map {
             frame.begin_pass("shadow_map")?;
             let mut first = true;
-            for (slot, style) in self.slots.iter().zip(&plan.styles) {
+            for ((slot, style), level) in self.slots.iter().zip(&plan.styles).zip(&strand_lods) {
                 if style.shadow_map {
                     let n = style.raster_instances + style.volume_instances;
-                    let indices = slot.geometry.counts(settings.strand_ratio).indices;
+                    let indices = slot.geometry.counts(settings.strand_ratio * level.ratio).indices;
                     let line = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
                     slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, n), indices, line, first)?;
                     first = false;
@@ -126,7 +140,7 @@ impl Renderer {
             }
             if plan.strands {
                 frame.begin_pass("strands")?;
-                for ((slot, style), &line_width) in self.slots.iter().zip(&plan.styles).zip(&line_widths) {
+                for (((slot, style), &line_width), level) in self.slots.iter().zip(&plan.styles).zip(&line_widths).zip(&strand_lods) {
                     if style.raster_instances == 0 {
                         continue;
                     }
@@ -138,7 +152,7 @@ impl Renderer {
                         volume: &slot.volume,
                         transparent: settings.transparency,
                         line_width,
-                        indices: slot.geometry.counts(settings.strand_ratio).indices,
+                        indices: slot.geometry.counts(settings.strand_ratio * level.ratio).indices,
                         tile,
                     };
                     slot.strands.add(&mut frame, &self.targets, &self.pool, &draw)?;
@@ -213,6 +227,11 @@ impl Renderer {
             None
         };
         let mut lod = LodStats::default();
+        for (slot, level) in self.slots.iter().zip(&strand_lods) {
+            let drawn = slot.geometry.counts(settings.strand_ratio * level.ratio).strands;
+            lod.strand_ratios.push(drawn as f32 / slot.geometry.counts(1.0).strands.max(1) as f32);
+            lod.strand_layers.push(level.layers);
+        }
         for list in lists {
             lod.raster_instances += list.raster;
             lod.volume_instances += list.volume;

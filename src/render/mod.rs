@@ -35,6 +35,7 @@ pub mod renderer;
 pub mod report;
 pub mod resolve;
 pub mod shadow_map;
+pub mod strand_lod;
 pub mod strands;
 pub mod style;
 pub mod targets;

@@ -24,6 +24,7 @@ pub struct RaymarchPass {
 }
 
 impl RaymarchPass {
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         ctx: &GpuContext,
         uniforms: &Buffer,

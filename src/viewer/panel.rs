@@ -143,6 +143,19 @@ fn checkbox(ui: &mut Ui, value: &mut bool, name: &str) {
     ui.checkbox(value, name).on_hover_text(help(name));
 }
 
+/// An `auto` checkbox (None) and, unchecked, a slider starting from `manual`.
+fn auto_slider_f32(ui: &mut Ui, value: &mut Option<f32>, manual: f32, range: std::ops::RangeInclusive<f32>, name: &str) {
+    let mut auto = value.is_none();
+    ui.checkbox(&mut auto, format!("{name} auto")).on_hover_text(help(name));
+    if auto {
+        *value = None;
+    } else {
+        let mut v = value.unwrap_or(manual);
+        slider_f32(ui, &mut v, range, name);
+        *value = Some(v);
+    }
+}
+
 fn slider_f32(ui: &mut Ui, value: &mut f32, range: std::ops::RangeInclusive<f32>, name: &str) {
     // Clamp only what the user drags: a value from the CLI outside the range stays as it is.
     ui.add(Slider::new(value, range).text(name).clamping(SliderClamping::Edits)).on_hover_text(help(name));
@@ -199,6 +212,8 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
         slider_f32(ui, &mut s.strand_ratio, 0.01..=1.0, "strand_ratio");
         slider_f32(ui, &mut s.hair_alpha, 0.0..=1.0, "hair_alpha");
         slider_u32(ui, &mut s.k_buffer, 1..=64, "k_buffer", false);
+        checkbox(ui, &mut s.strand_lod, "strand_lod");
+        slider_f32(ui, &mut s.lod_layers, 1.0..=128.0, "lod_layers");
     });
     egui::CollapsingHeader::new("Shadows & AO").show(ui, |ui| {
         combo(ui, &mut s.shadows, &[ShadowMode::None, ShadowMode::Adsm, ShadowMode::Volume], "shadows");
@@ -216,15 +231,7 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
             })
             .response
             .on_hover_text(help("shadow_map_size"));
-        let mut auto = s.shadow_density.is_none();
-        ui.checkbox(&mut auto, "shadow_density auto").on_hover_text(help("shadow_density"));
-        if auto {
-            s.shadow_density = None;
-        } else {
-            let mut d = s.shadow_density.unwrap_or(2.0);
-            slider_f32(ui, &mut d, 0.0..=1000.0, "shadow_density");
-            s.shadow_density = Some(d);
-        }
+        auto_slider_f32(ui, &mut s.shadow_density, 2.0, 0.0..=1000.0, "shadow_density");
         // Odd tap counts only.
         ComboBox::from_label("shadow_kernel")
             .selected_text(s.shadow_kernel.to_string())
@@ -268,15 +275,7 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
         } else if s.hair_color.is_none() {
             s.hair_color = Some([0.5, 0.35, 0.2]);
         }
-        let mut auto = s.specular_exponent.is_none();
-        ui.checkbox(&mut auto, "specular_exponent auto").on_hover_text(help("specular_exponent"));
-        if auto {
-            s.specular_exponent = None;
-        } else {
-            let mut e = s.specular_exponent.unwrap_or(80.0);
-            slider_f32(ui, &mut e, 0.0..=500.0, "specular_exponent");
-            s.specular_exponent = Some(e);
-        }
+        auto_slider_f32(ui, &mut s.specular_exponent, 80.0, 0.0..=500.0, "specular_exponent");
         vec3(ui, &mut s.light_direction, -10.0..=10.0, "light_direction");
         vec3(ui, &mut s.light_intensity, 0.0..=10.0, "light_intensity");
         colour(ui, &mut s.background, "background");

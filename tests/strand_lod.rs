@@ -1,0 +1,96 @@
+//! Strand level of detail: far hair draws a subset of its strands, reported per style; the
+//! image stays close to the full set's, and a zoom changes it as smoothly as the full set's
+//! (no popping).
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use vkhr::render::camera::Camera;
+use vkhr::render::{Renderer, Submission};
+use vkhr::settings::RenderSettings;
+
+const SIZE: (u32, u32) = (160, 90);
+
+fn settings(assignments: &[&str]) -> RenderSettings {
+    let mut s = RenderSettings::default();
+    for a in assignments {
+        s.apply(a).unwrap_or_else(|e| panic!("{a}: {e}"));
+    }
+    s
+}
+
+/// Mean absolute difference of two RGBA8 sRGB images in linear light.
+fn mean_linear_difference(a: &[u8], b: &[u8]) -> f64 {
+    let lin = |v: u8| vkhr::shading::srgb_to_linear(v as f32 / 255.0) as f64;
+    let sum: f64 = a.chunks_exact(4).zip(b.chunks_exact(4)).map(|(p, q)| (0..3).map(|c| (lin(p[c]) - lin(q[c])).abs()).sum::<f64>()).sum();
+    sum / (a.len() / 4 * 3) as f64
+}
+
+/// Frames along a zoom from `near` to `far` radii, with `s`, on one renderer; returns each
+/// frame's pixels and its drawn strand ratio.
+fn zoom(s: &RenderSettings, near: f32, far: f32, frames: usize) -> Vec<(Vec<u8>, f32)> {
+    let (style, _) = vkhr::hair::load("builtin:straight").unwrap();
+    let prepared = vkhr::hair::prepare::prepare(&style);
+    let (w, h) = SIZE;
+    let (center, radius) = vkhr::render::framing_sphere(&prepared, s);
+    let at = |k: usize| near * (far / near).powf(k as f32 / (frames - 1) as f32);
+    let camera = |d: f32| Camera::framing(center, radius, Some(d), s, w as f32 / h as f32);
+    let ctx = context();
+    let mut renderer = Renderer::new(ctx.clone(), &prepared, &style.shading, s, &camera(at(0)), w, h).expect("renderer");
+    let mut out = Vec::new();
+    for k in 0..frames {
+        let frame = renderer.render(s, &camera(at(k)), Submission::Single, true).expect("frame");
+        out.push((frame.pixels.unwrap(), frame.lod.strand_ratios[0]));
+    }
+    drop(renderer);
+    assert_no_validation_errors(&ctx.validation);
+    out
+}
+
+#[test]
+fn far_hair_draws_a_subset_that_looks_like_the_whole() {
+    let full = zoom(&settings(&["strand_lod=off"]), 2.0, 8.0, 2);
+    let lod = zoom(&settings(&["strand_lod=on"]), 2.0, 8.0, 2);
+    for (k, ((full, r_full), (lod, r_lod))) in full.iter().zip(&lod).enumerate() {
+        assert_eq!(*r_full, 1.0);
+        let flip = vkhr::metrics::mean_flip(full, lod, SIZE.0, SIZE.1);
+        eprintln!("frame {k}: strands drawn {r_lod:.3}, FLIP against all strands {flip:.4}");
+        assert!(*r_lod < 0.5, "dense hair at {SIZE:?} kept {r_lod} of its strands");
+        assert!(flip < 0.03, "the subset differs from the whole by FLIP {flip}");
+    }
+    assert!(lod[1].1 < lod[0].1, "the farther view kept as many strands");
+}
+
+#[test]
+fn a_zoom_changes_the_image_as_smoothly_as_with_every_strand() {
+    // 16 frames from 3 to 4.5 radii: the LOD drops strands all along.
+    let frames = 16;
+    let largest_step = |run: &[(Vec<u8>, f32)]| run.windows(2).map(|w| mean_linear_difference(&w[0].0, &w[1].0)).fold(0.0, f64::max);
+    let full = zoom(&settings(&["strand_lod=off"]), 3.0, 4.5, frames);
+    let lod = zoom(&settings(&["strand_lod=on"]), 3.0, 4.5, frames);
+    let (full_step, lod_step) = (largest_step(&full), largest_step(&lod));
+    let ratios: Vec<f32> = lod.iter().map(|f| f.1).collect();
+    eprintln!("largest frame-to-frame change: all strands {full_step:.5}, LOD {lod_step:.5}; ratios {ratios:?}");
+    assert!(ratios.windows(2).all(|w| w[1] < w[0]), "the ratio did not fall along the zoom: {ratios:?}");
+    assert!(lod_step <= 1.5 * full_step + 1e-4, "the LOD pops: {lod_step} against {full_step}");
+}
+
+#[test]
+fn the_stats_report_what_each_style_drew() {
+    let (style, _) = vkhr::hair::load("builtin:straight").unwrap();
+    let prepared = vkhr::hair::prepare::prepare(&style);
+    let s = settings(&["strand_ratio=0.5", "strand_lod=on"]);
+    let (center, radius) = vkhr::render::framing_sphere(&prepared, &s);
+    let near = Camera { eye: center + Vec3::new(0.0, 0.0, radius * 1.5), target: center, ..Camera::framing(center, radius, Some(1.5), &s, 1.0) };
+    let ctx = context();
+    let mut renderer = Renderer::new(ctx.clone(), &prepared, &style.shading, &s, &near, 32, 32).expect("renderer");
+    let out = renderer.render(&s, &near, Submission::Single, false).expect("frame");
+    // At 32x32 every pixel holds thousands of layers: the subset is the smallest, times the
+    // strand ratio.
+    let drawn = out.lod.strand_ratios[0];
+    assert!(drawn <= 0.5 * vkhr::render::strand_lod::MIN_RATIO + 1e-3, "{drawn}");
+    assert!(out.lod.strand_layers[0] > 100.0, "{:?}", out.lod.strand_layers);
+    drop(renderer);
+    assert_no_validation_errors(&ctx.validation);
+}
