@@ -77,6 +77,19 @@ pub(super) fn line_width_for(ctx: &GpuContext, settings: &RenderSettings, strand
     width.clamp(ctx.line_width_range[0], ctx.line_width_range[1])
 }
 
+/// World width of a strand at the view depth of `point`: its thickness × `thickness_scale` in
+/// world mode; in pixel mode, `pixel_width` pixels' world size there (as the rasterizer, the
+/// volume and the reference see it).
+pub fn strand_world_width(settings: &RenderSettings, camera: &Camera, height: u32, point: Vec3, pixel_width: f32, thickness: f32) -> f32 {
+    match settings.width_mode {
+        WidthMode::World => thickness * settings.thickness_scale,
+        WidthMode::Pixels => {
+            let depth = (point - camera.eye).dot((camera.target - camera.eye).normalize_or(Vec3::NEG_Z)).max(camera.near);
+            pixel_width * 2.0 * (camera.fov_y * 0.5).tan() / height as f32 * depth
+        }
+    }
+}
+
 /// Pixels a strand `thickness` world units wide spans on screen at `depth` along the view.
 pub fn projected_pixels(camera: &Camera, height: u32, thickness: f32, depth: f32) -> f32 {
     thickness * height as f32 / (2.0 * (camera.fov_y * 0.5).tan() * depth.max(camera.near))

@@ -11,7 +11,7 @@
 
 use super::camera::Camera;
 use super::crossings::StrandCrossings;
-use crate::settings::{RenderSettings, WidthMode};
+use crate::settings::RenderSettings;
 use glam::Vec3;
 
 /// Never fewer than this fraction of the strands: a subset this sparse is already opaque.
@@ -32,11 +32,7 @@ pub struct StrandLod {
 /// is its strand width in pixel mode and `thickness` its widest strand's thickness.
 pub fn choose(settings: &RenderSettings, crossings: &StrandCrossings, camera: &Camera, height: u32, center: Vec3, pixel_width: f32, thickness: f32) -> StrandLod {
     let to_hair = center - camera.eye;
-    let depth = to_hair.dot((camera.target - camera.eye).normalize_or(Vec3::NEG_Z)).max(camera.near);
-    let width = match settings.width_mode {
-        WidthMode::Pixels => pixel_width * 2.0 * (camera.fov_y * 0.5).tan() / height as f32 * depth,
-        WidthMode::World => thickness * settings.thickness_scale,
-    };
+    let width = super::renderer::strand_world_width(settings, camera, height, center, pixel_width, thickness);
     let layers = crossings.layers(to_hair.normalize_or(Vec3::NEG_Z), width);
     let alpha = settings.hair_alpha;
     if !settings.strand_lod || layers <= settings.lod_layers {

@@ -73,15 +73,8 @@ impl FrameUniforms {
         let occluders_per_depth = match settings.shadow_density {
             Some(per_radius) => per_radius * light_depth / scene.hair_radius.max(1e-12),
             None => {
-                // The strands' width where the hair is: in pixel mode a pixel's world size at
-                // the hair's depth, as the rasterizer, the volume and the reference see it.
-                let width = match settings.width_mode {
-                    WidthMode::World => scene.base_thickness * settings.thickness_scale,
-                    WidthMode::Pixels => {
-                        let depth = (scene.center - camera.eye).dot((camera.target - camera.eye).normalize_or(Vec3::NEG_Z));
-                        settings.strand_width * 2.0 * (camera.fov_y * 0.5).tan() / height as f32 * depth.max(camera.near)
-                    }
-                };
+                // The strands' width where the hair is.
+                let width = super::renderer::strand_world_width(settings, camera, height, scene.center, settings.strand_width, scene.base_thickness);
                 scene.crossings.per_length(light, width) * light_depth
             }
         };
