@@ -10,7 +10,9 @@ fn main() -> anyhow::Result<()> {
         out: std::path::PathBuf::from("target/vkhr-bench"),
         frames: None,
         samples: None,
+        scenes: Vec::new(),
         validate: false,
+        charts_only: false,
         gpu: None,
     };
     let outcome = vkhr::bench::command::run(&args)?;

@@ -43,7 +43,7 @@ fn each_style_picks_its_own_level_and_renders_as_it_would_alone() {
     let s = settings(&["renderer=hybrid", "shadows=none", "ambient_occlusion=false", "lod_near=3", "lod_far=8"]);
     let (w, h) = (160, 120);
     let cam = camera(Vec3::new(0.0, 0.0, 5.0), Vec3::new(0.0, 0.0, -10.0), w as f32 / h as f32);
-    let both = render_scene(&content(&[(&near, None), (&far, None)]), &[s.clone()], &cam, w, h).pop().unwrap();
+    let both = render_scene(&content(&[(&near, None), (&far, None)]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
     let lod = &both.output.lod;
     assert_eq!(lod.style_levels.len(), 2);
     assert_eq!(lod.style_levels[0], vec![0.0], "the near style is rasterized");
@@ -54,8 +54,8 @@ fn each_style_picks_its_own_level_and_renders_as_it_would_alone() {
     // One timing per technique, however many styles it drew.
     assert_eq!(names.iter().filter(|n| **n == "voxelize").count(), 1, "{names:?}");
 
-    let alone_near = render_scene(&content(&[(&near, None)]), &[s.clone()], &cam, w, h).pop().unwrap();
-    let alone_far = render_scene(&content(&[(&far, None)]), &[s.clone()], &cam, w, h).pop().unwrap();
+    let alone_near = render_scene(&content(&[(&near, None)]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
+    let alone_far = render_scene(&content(&[(&far, None)]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
     assert_eq!(alone_near.output.lod.levels, vec![0.0]);
     assert_eq!(alone_far.output.lod.levels, vec![1.0]);
     let bg = background_u8(&s);
@@ -65,8 +65,12 @@ fn each_style_picks_its_own_level_and_renders_as_it_would_alone() {
             let (a, b) = (is_background(&alone_near, x, y, bg), is_background(&alone_far, x, y, bg));
             assert!(a || b, "the two patches overlap on screen at {x},{y}");
             // Where one style alone is background, the scene shows exactly the other alone.
-            let expected = if a { alone_far.pixel(x, y) } else { alone_near.pixel(x, y) };
-            assert_eq!(both.pixel(x, y), expected, "pixel {x},{y}");
+            // The far style alone has nothing to sort and blends straight into the colour
+            // target (16 bits per channel), where the scene sorts it through the linked list
+            // (8 bits): one step apart at most.
+            let (expected, slack) = if a { (alone_far.pixel(x, y), 1) } else { (alone_near.pixel(x, y), 0) };
+            let got = both.pixel(x, y);
+            assert!((0..4).all(|c| got[c].abs_diff(expected[c]) <= slack), "pixel {x},{y}: {got:?} vs {expected:?}");
             near_pixels += !a as u32;
             far_pixels += !b as u32;
         }
@@ -87,8 +91,8 @@ fn a_style_keeps_its_own_strand_width() {
     let s = settings(&["renderer=raster", "shadows=none", "ambient_occlusion=false", "strand_width=1"]);
     let (w, h) = (160, 120);
     let cam = camera(Vec3::new(0.0, 0.0, 12.0), Vec3::ZERO, w as f32 / h as f32);
-    let plain = render_scene(&content(&[(&left, None), (&right, None)]), &[s.clone()], &cam, w, h).pop().unwrap();
-    let wide = render_scene(&content(&[(&left, None), (&right, Some(4.0))]), &[s.clone()], &cam, w, h).pop().unwrap();
+    let plain = render_scene(&content(&[(&left, None), (&right, None)]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
+    let wide = render_scene(&content(&[(&left, None), (&right, Some(4.0))]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
     let bg = background_u8(&s);
     let covered = |r: &Rendered, xs: std::ops::Range<u32>| {
         let mut n = 0;
@@ -122,4 +126,32 @@ fn the_pair_scene_renders_both_styles_from_the_command_line() {
     assert_eq!(stats["lod"]["style_levels"].as_array().unwrap().len(), 2);
     assert_eq!(stats["validation_errors"], 0);
     assert!(stats["hair_pixels"].as_u64().unwrap() > 100);
+}
+
+#[test]
+fn a_lone_raymarched_copy_skips_the_linked_list_and_looks_as_through_it() {
+    let hair = patch_style(Vec3::ZERO, 24, 0.04, 1.0, 4, Vec3::new(0.6, 0.45, 0.3));
+    // A second style behind the camera: nothing of it shows, but two raymarched copies make
+    // the frame sort through the linked list.
+    let hidden = patch_style(Vec3::new(0.0, 0.0, 40.0), 4, 0.04, 1.0, 4, Vec3::ONE);
+    let s = settings(&["renderer=raymarch"]);
+    let (w, h) = (160, 120);
+    let cam = camera(Vec3::new(0.3, 0.2, 2.5), Vec3::new(0.0, -0.5, 0.0), w as f32 / h as f32);
+    let direct = render_scene(&content(&[(&hair, None)]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
+    let listed = render_scene(&content(&[(&hair, None), (&hidden, None)]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
+    let names = |r: &Rendered| r.output.passes.iter().map(|(n, _)| *n).collect::<Vec<_>>();
+    assert!(!names(&direct).contains(&"ppll_clear") && !names(&direct).contains(&"ppll_resolve"), "{:?}", names(&direct));
+    assert!(direct.output.ppll.is_none());
+    assert!(names(&listed).contains(&"ppll_resolve") && listed.output.ppll.is_some());
+    // The same rays: the list stores colour in 8 bits per channel, the direct blend in 16.
+    let bg = background_u8(&s);
+    let hair_pixels = direct.pixels.chunks_exact(4).filter(|p| p[..3] != bg).count();
+    assert!(hair_pixels > 2000, "{hair_pixels}");
+    let diffs: Vec<u8> = direct.pixels.iter().zip(&listed.pixels).map(|(a, b)| a.abs_diff(*b)).collect();
+    let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
+    let max = diffs.iter().copied().max().unwrap_or(0);
+    eprintln!("direct vs listed: {hair_pixels} hair pixels, mean difference {mean:.3}, max {max}");
+    assert!(mean < 0.2 && max <= 2, "direct vs listed: mean {mean:.3}, max {max}");
+    let (rays, listed_rays) = (direct.output.volume.unwrap().rays, listed.output.volume.unwrap().rays);
+    assert!(rays > 0 && rays == listed_rays, "rays {rays} vs {listed_rays}");
 }

@@ -254,3 +254,26 @@ fn larger_k_buffers_change_dense_regions_and_converge() {
     assert!(d1 > d4 && d4 > d16 && d16 > d32, "no convergence: {d1:.4}, {d4:.4}, {d16:.4}, {d32:.4}");
     assert!(d32 < 0.7 * d1, "k = 32 is not close to k = 64: {d32:.4} vs {d1:.4}");
 }
+
+#[test]
+fn the_first_pool_follows_what_the_renderer_draws_far_away() {
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    // Far away the hybrid raymarches: one fragment per covered pixel, not the strands'. Two
+    // copies, so that the frame sorts through the list (one copy alone skips it).
+    for renderer in ["hybrid", "raymarch"] {
+        let s = settings(&[&format!("renderer={renderer}"), "instances=2"]);
+        let far = render_many(&style, std::slice::from_ref(&s), 640, 360, Some(200.0)).pop().unwrap();
+        let p = far.output.ppll.unwrap();
+        eprintln!("{renderer} at 200 radii: {p:?}");
+        assert_eq!(p.grows, 0, "{p:?}");
+        // The smallest pool (65,536 nodes) rounded to the device's chunks; the strands'
+        // estimate would be 100,000 segments x 2 fragments, a node per pixel 230,400.
+        assert!(p.capacity <= 2 * 65_536, "{renderer}: {p:?}");
+    }
+    // Close up the raymarcher's estimate (its bounding sphere's pixels per copy) still holds
+    // the frame.
+    let s = settings(&["renderer=raymarch", "instances=2"]);
+    let near = render_many(&style, &[s], 320, 180, Some(1.5)).pop().unwrap();
+    let p = near.output.ppll.unwrap();
+    assert!(p.grows == 0 && p.fragments > 10_000 && p.capacity >= p.fragments, "{p:?}");
+}

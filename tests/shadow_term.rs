@@ -39,7 +39,7 @@ fn every_shadow_model_is_close_to_the_reference_transmittance() {
     let reference = references::get(&cache, &content, &base, &camera, w, h, 64).expect("reference");
     let _ = std::fs::remove_dir_all(&cache);
     let noise = reference.figures.noise_flip;
-    let mut hair_flip = |assignments: &[&str]| {
+    let hair_flip = |assignments: &[&str]| {
         let s = settings(assignments);
         let m = measure::measure(&ctx, &content, &s, &camera, w, h, 0, 1).expect("render");
         let flip = vkhr::metrics::mean_flip_masked(&reference.srgb, &m.image, w, h, &reference.hair_mask);
@@ -57,10 +57,11 @@ fn every_shadow_model_is_close_to_the_reference_transmittance() {
     // The reference program's constant (2 strands per radius of depth) barely shadows dense
     // hair; the density derived from the strands is what makes ADSM a model of them.
     assert!(adsm < 0.7 * constant, "derived ADSM {adsm} against the constant's {constant}");
-    // Measured at this size (192x108, 64 samples): ADSM 0.317, volume 0.386, raymarch 0.433,
-    // the constant 0.822; at 640x360 and 2 radii (`vkhr bench --preset shadows`) 0.161, 0.278,
-    // 0.284 and 0.675. The bounds leave about 12% for driver and sampling differences.
-    for (name, flip, bound) in [("adsm", adsm, 0.36), ("volume", volume, 0.44), ("raymarch", raymarched, 0.50)] {
+    // Measured at this size (192x108, 64 samples): ADSM 0.317, volume 0.290, raymarch 0.269,
+    // the constant 0.822 (volume and raymarch were 0.386 and 0.433 while the volume's march
+    // skipped 1 + w/2 voxels instead of taking out the strand's own share). The bounds leave
+    // about 12% for driver and sampling differences.
+    for (name, flip, bound) in [("adsm", adsm, 0.36), ("volume", volume, 0.33), ("raymarch", raymarched, 0.31)] {
         assert!(flip < bound, "{name}: FLIP inside the hair {flip} (bound {bound})");
     }
     // No acne: the lit side is as bright as the reference's (no strand counted in front of

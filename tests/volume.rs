@@ -297,3 +297,51 @@ fn animated_frames_differ_in_volume_and_image() {
     assert_eq!(g[0].counts, g[1].counts);
     assert!(g[0].pixels == g[1].pixels);
 }
+
+/// The volume's box reaches past the camera's far plane (its corners lie outside the hair's
+/// bounding sphere, which sets the far plane): no pixel may lose its ray there.
+#[test]
+fn the_raymarched_box_keeps_its_pixels_past_the_far_plane() {
+    // A ball of short strands seen along the box's diagonal: the box's far corner, √3 radii
+    // from the centre, projects onto the middle of the ball.
+    let mut seed = 12345u32;
+    let mut unit = || {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        (seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+    };
+    let mut segments = Vec::new();
+    while segments.len() < 4000 {
+        let a = Vec3::new(unit(), unit(), unit());
+        if a.length() > 0.95 {
+            continue;
+        }
+        let b = a + Vec3::new(unit(), unit(), unit()) * 0.05;
+        segments.push((a, b, Vec3::new(0.6, 0.45, 0.3)));
+    }
+    let style = segments_style(&segments);
+    let common = ["shadows=none", "ambient_occlusion=off", "camera_yaw=45", "camera_pitch=35.26", "volume_resolution=32"];
+    let raster = settings(&common);
+    let march = settings(&[&common[..], &["renderer=raymarch"]].concat());
+    let f = frames(&style, &[raster.clone(), march], 160, 160, Some(3.0), false);
+    let bg = background_u8(&raster);
+    // The ball spans about 64 pixels of radius; every pixel within 30 of the centre looks
+    // through it.
+    let middle = |p: &[u8]| {
+        let (mut inside, mut empty) = (0, 0);
+        for (i, c) in p.chunks_exact(4).enumerate() {
+            let (x, y) = ((i % 160) as f32 - 79.5, (i / 160) as f32 - 79.5);
+            if x * x + y * y < 30.0 * 30.0 {
+                inside += 1;
+                empty += (c[..3] == bg) as u32;
+            }
+        }
+        (inside, empty)
+    };
+    let (inside, raster_empty) = middle(&f[0].pixels);
+    let (_, march_empty) = middle(&f[1].pixels);
+    eprintln!("{inside} pixels in the middle: empty in raster {raster_empty}, in raymarch {march_empty}");
+    assert!(raster_empty * 4 < inside, "the strands hardly cover the middle ({raster_empty} of {inside} empty)");
+    // Where the strands cover most pixels the volume covers every one; a back face clipped
+    // at the far plane left a hole here.
+    assert_eq!(march_empty, 0, "raymarch leaves {march_empty} of {inside} pixels empty in the middle");
+}

@@ -18,4 +18,8 @@ void main() {
     instance = instances[gl_InstanceIndex];
     world_position = frame.volume_origin.xyz + unit * extent + instance.xyz;
     gl_Position = frame.view_proj * vec4(world_position, 1.0);
+    // The box's corners reach past the camera's far plane (it frames the hair's bounding
+    // sphere); clipped there, a back face would leave pixels with no ray. Keep them on the far
+    // plane: depth is not tested here, and the interpolation (by w) is unchanged.
+    if (gl_Position.w > 0.0) gl_Position.z = min(gl_Position.z, gl_Position.w);
 }

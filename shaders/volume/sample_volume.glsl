@@ -65,24 +65,30 @@ float exit_distance(vec3 p, vec3 d) {
     return max(min(min(t_exit.x, t_exit.y), t_exit.z), 0.0);
 }
 
+// The expected optical depth a march leaving a strand gathers from that strand itself, per
+// voxel of its width and unit alpha: its length is box-splatted into its voxel and read back
+// through a trilinear tent, so the march crosses that kernel's cross-section from a point
+// uniform in the voxel; the half-line integral, averaged over the point and the direction,
+// is 0.38 (Monte Carlo; the angle to the strand cancels against |t x d|).
+const float OWN_STRAND_DEPTH = 0.38;
+
 // Transmittance from style-space `p` along `d` for `reach` voxels (or to the box), in steps
-// of `step` voxels; `offset` places the style in the world. The march starts past the point's
-// own strand (half its width, plus the voxel of trilinear support its density is spread
-// over), as the reference's secondary rays skip the segment they leave from: otherwise a lone
-// strand wider than a voxel would shadow and occlude itself.
+// of `step` voxels; `offset` places the style in the world. The reference's secondary rays
+// skip only the segment they leave from; so this march starts at p and takes out the
+// strand's own share (OWN_STRAND_DEPTH) rather than skipping a distance, which would also
+// skip the neighbours that shade it in dense hair.
 float march_transmittance(vec3 p, vec3 offset, vec3 d, float reach, float step) {
     vec3 pv = (p - frame.volume_origin.xyz) / frame.volume_origin.w;
-    float length_voxels = min(exit_distance(pv, d), reach);
-    float start = min(1.0 + 0.5 * width_voxels(p + offset), length_voxels);
-    float span = length_voxels - start;
+    float span = min(exit_distance(pv, d), reach);
     int steps = int(ceil(span / step));
     float tau = 0.0;
     for (int i = 0; i < steps; ++i) {
-        float s = start + min((float(i) + 0.5) * step, span);
+        float s = min((float(i) + 0.5) * step, span);
         vec3 q = p + d * (s * frame.volume_origin.w);
         tau += extinction(q, q + offset, d);
     }
-    return exp(-tau * span / max(float(steps), 1.0));
+    float own = OWN_STRAND_DEPTH * width_voxels(p + offset) * frame.shading.z;
+    return exp(-max(tau * span / max(float(steps), 1.0) - own, 0.0));
 }
 
 // A fixed set of directions spread over the sphere (the face and corner directions of a cube).

@@ -164,7 +164,7 @@ impl Renderer {
                 for (slot, style) in self.slots.iter().zip(&plan.styles) {
                     if style.volume_instances > 0 {
                         let instances = (&slot.instances, style.raster_instances, style.volume_instances);
-                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &self.shadow_map, &slot.volume, tile)?;
+                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &self.shadow_map, &slot.volume, tile, plan.direct_raymarch)?;
                     }
                 }
                 frame.end_pass()?;

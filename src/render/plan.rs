@@ -40,6 +40,9 @@ pub struct FramePlan {
     pub meshes: bool,
     /// The linked list is cleared and resolved (sorted strands, or raymarched surfaces).
     pub linked_list: bool,
+    /// Nothing to sort: one raymarched copy and no strands, blended straight into the colour
+    /// target (no linked list).
+    pub direct_raymarch: bool,
     pub strands: bool,
     pub raymarch: bool,
     pub readback: bool,
@@ -67,11 +70,13 @@ impl FramePlan {
             .collect();
         let strands = styles.iter().any(|s| s.raster_instances > 0);
         let raymarch = styles.iter().any(|s| s.volume_instances > 0);
+        let direct_raymarch = !strands && styles.iter().map(|s| s.volume_instances).sum::<u32>() == 1;
         FramePlan {
             animate: settings.animate,
             shadow_map: settings.shadows != ShadowMode::None && (styles.iter().any(|s| s.shadow_map) || has_meshes),
             meshes: has_meshes,
-            linked_list: raymarch || (strands && settings.transparency),
+            linked_list: (raymarch && !direct_raymarch) || (strands && settings.transparency),
+            direct_raymarch,
             strands,
             raymarch,
             readback,
@@ -144,8 +149,16 @@ mod tests {
     fn raymarch_needs_no_shadow_map_but_its_volume_shadows() {
         let s = settings(&["renderer=raymarch"]);
         let plan = FramePlan::new(&s, &[(0, 1)], false, false);
-        assert_eq!(plan.passes(), ["voxelize", "transmittance", "clear", "ppll_clear", "raymarch", "ppll_resolve", "composite"]);
+        // One copy and no strands: nothing to sort, so no linked list.
+        assert_eq!(plan.passes(), ["voxelize", "transmittance", "clear", "raymarch", "composite"]);
+        assert!(plan.direct_raymarch);
         assert_eq!(raymarch_shadows(&s, 0), ShadowMode::Volume);
+        // Two copies (or two styles) overlap in an order only the list can sort.
+        for copies in [&[(0, 2)][..], &[(0, 1), (0, 1)]] {
+            let plan = FramePlan::new(&s, copies, false, false);
+            assert!(!plan.direct_raymarch && plan.linked_list, "{copies:?}");
+            assert_eq!(plan.passes(), ["voxelize", "transmittance", "clear", "ppll_clear", "raymarch", "ppll_resolve", "composite"]);
+        }
         let uncached = FramePlan::new(&settings(&["renderer=raymarch", "transmittance_cache=off"]), &[(0, 1)], false, false);
         assert!(!uncached.transmittance());
         let unshadowed = FramePlan::new(&settings(&["renderer=raymarch", "shadows=none", "ambient_occlusion=off"]), &[(0, 1)], false, false);
@@ -175,7 +188,7 @@ mod tests {
         assert_eq!(raymarch_shadows(&settings(&["shadows=none"]), 1), ShadowMode::None);
         // Opaque strands still sort the raymarched surfaces through the list.
         let s = settings(&["renderer=hybrid", "transparency=off"]);
-        assert!(FramePlan::new(&s, &[(0, 1)], false, false).linked_list);
+        assert!(FramePlan::new(&s, &[(1, 1)], false, false).linked_list);
         assert!(!FramePlan::new(&s, &[(1, 0)], false, false).linked_list);
     }
 

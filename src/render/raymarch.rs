@@ -1,16 +1,18 @@
-//! Raymarch: the volume's proxy box, rays from the eye through the density until the
-//! isosurface, shaded with the strands' Kajiya-Kay and the voxel tangent; the surface goes
-//! into the linked list with its depth, so it sorts with strands (the hybrid cross-fade).
+//! Raymarch: the volume's proxy box, rays from the eye through the strands' optical depth,
+//! shaded with Kajiya-Kay over the voxel's tangent distribution (shaders/raymarch/march.glsl).
+//! The result goes into the linked list with its depth, so it sorts with strands (the hybrid
+//! cross-fade) and other copies; or, when the frame has nothing to sort (one raymarched copy,
+//! no strands: `FramePlan::direct_raymarch`), it is blended straight into the colour target.
 //!
 //! Reads: frame uniforms, instances, density / tangent / transmittance / occupancy volumes,
 //! the shadow map (ADSM: the same self-shadowing as the strands), scene depth. Writes: the
-//! PPLL.
+//! PPLL, or the colour target and the frame counters (direct).
 
 use super::draw::set_viewport_scissor;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
 use super::shadow_map::ShadowMap;
-use super::targets::Targets;
+use super::targets::{Targets, COLOR_FORMAT};
 use super::volume::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
@@ -19,7 +21,10 @@ use anyhow::Result;
 use ash::vk;
 
 pub struct RaymarchPass {
-    pipeline: Pipeline,
+    /// Into the linked list (no attachments).
+    listed: Pipeline,
+    /// Blended into the colour target.
+    direct: Pipeline,
     descriptors: DescriptorSet,
 }
 
@@ -37,12 +42,14 @@ impl RaymarchPass {
     ) -> Result<RaymarchPass> {
         let vertex = Shader::load("raymarch/proxy_box.vert")?;
         let fragment = Shader::load("raymarch/raymarch.frag")?;
-        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex, &fragment])?;
+        let direct_fragment = Shader::load("raymarch/raymarch_direct.frag")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex, &fragment, &direct_fragment])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
         descriptors.bind_sampled(binding::SCENE_DEPTH, &targets.depth, ctx.nearest_sampler())?;
+        descriptors.bind_buffer(binding::COUNTERS, &targets.counters)?;
         let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
-        let desc = GraphicsDesc {
+        let mut desc = GraphicsDesc {
             vertex: &vertex,
             fragment: Some(&fragment),
             topology: vk::PrimitiveTopology::TRIANGLE_LIST,
@@ -53,8 +60,12 @@ impl RaymarchPass {
             blend: false,
             cull: vk::CullModeFlags::FRONT,
         };
-        let pipeline = pipeline::graphics(ctx, &desc, &layout)?;
-        let pass = RaymarchPass { pipeline, descriptors };
+        let listed = pipeline::graphics(ctx, &desc, &layout)?;
+        desc.fragment = Some(&direct_fragment);
+        desc.color_formats = &[COLOR_FORMAT];
+        desc.blend = true;
+        let direct = pipeline::graphics(ctx, &desc, &layout)?;
+        let pass = RaymarchPass { listed, direct, descriptors };
         pass.bind_pool(pool)?;
         pass.bind_shadow_map(shadow)?;
         pass.bind_volume(ctx, volume, samplers)?;
@@ -90,6 +101,7 @@ impl RaymarchPass {
         shadow: &ShadowMap,
         volume: &VolumeResources,
         tile: vk::Rect2D,
+        direct: bool,
     ) -> Result<()> {
         let (instance_buffer, first, count) = instances;
         let mut uses = vec![
@@ -102,17 +114,32 @@ impl RaymarchPass {
             image(&shadow.map, Use::Sampled(Stage::Fragment)),
         ];
         uses.extend(volume.sampled_uses(Stage::Fragment));
-        uses.extend(pool.uses(Use::StorageWrite(Stage::Fragment)));
+        if direct {
+            uses.push(image(&targets.color, Use::ColorAttachment));
+            uses.push(buffer(&targets.counters, Use::StorageWrite(Stage::Fragment)));
+        } else {
+            uses.extend(pool.uses(Use::StorageWrite(Stage::Fragment)));
+        }
         frame.pass("raymarch", &uses, |ctx, cmd| {
             let extent = targets.extent();
-            let rendering = vk::RenderingInfo::default()
+            let color = [vk::RenderingAttachmentInfo::default()
+                .image_view(targets.color.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::LOAD)
+                .store_op(vk::AttachmentStoreOp::STORE)];
+            let mut rendering = vk::RenderingInfo::default()
                 .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
                 .layer_count(1);
+            if direct {
+                rendering = rendering.color_attachments(&color);
+            }
             let device = &ctx.device;
-            // SAFETY: `cmd` is recording; a rendering scope without attachments.
+            // SAFETY: `cmd` is recording; the colour target (direct) is in the layout the pass
+            // declared, and the linked-list scope has no attachments.
             unsafe { device.cmd_begin_rendering(cmd, &rendering) };
             set_viewport_scissor(device, cmd, extent, tile);
-            self.pipeline.bind(ctx, cmd, &self.descriptors);
+            let pipeline = if direct { &self.direct } else { &self.listed };
+            pipeline.bind(ctx, cmd, &self.descriptors);
             // SAFETY: inside the scope with the pipeline bound; 36 vertices make the box.
             unsafe {
                 device.cmd_draw(cmd, 36, count, 0, first);

@@ -18,7 +18,7 @@ use super::style::{self, Shared, StyleSlot};
 use super::targets::Targets;
 use super::volume::{self, VolumeGrid, VolumeSamplers};
 use crate::gpu::{Buffer, GpuContext, Profiler, Submitter};
-use crate::settings::{RenderSettings, RendererKind, WidthMode};
+use crate::settings::{RenderSettings, WidthMode};
 use glam::Vec3;
 use anyhow::Result;
 use ash::vk;
@@ -112,23 +112,44 @@ pub fn strand_pixels(settings: &RenderSettings, style_width: Option<f32>, thicke
     }
 }
 
-/// Fragments the first linked-list pool is sized for (later frames adapt it).
+/// Fragments the first linked-list pool is sized for (later frames adapt it): per style, the
+/// strands' projected fragments where it is rasterized (level < 1), and one per pixel of its
+/// bounding sphere on screen and copy where it is raymarched (level > 0).
 pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, camera: &Camera, width: u32, height: u32) -> u64 {
-    match settings.ppll_nodes {
-        // The raymarcher leaves at most one fragment per pixel and style.
-        0 if settings.renderer == RendererKind::Raymarch => width as u64 * height as u64 * styles.len() as u64,
-        0 => styles
-            .iter()
-            .map(|s| {
+    if settings.ppll_nodes != 0 {
+        return settings.ppll_nodes as u64;
+    }
+    styles
+        .iter()
+        .map(|s| {
+            let level = lod::level(settings, camera.eye, s.hair.center, s.hair.radius, camera.fov_y);
+            let mut nodes = 0;
+            if level < 1.0 {
                 let thickest = s.hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
                 let w = strand_pixels(settings, s.width, thickest, (s.hair.center, s.hair.radius), camera, height, false);
                 let (_, _, indices) = crate::hair::prepare::strand_prefix(&s.hair.strand_ends, settings.strand_ratio);
                 let drawn = &s.hair.indices[..indices as usize];
-                ppll::estimate_fragments(&s.hair.positions, drawn, camera.view_projection(), width, height, w + 1.0)
-            })
-            .sum(),
-        n => n as u64,
+                nodes += ppll::estimate_fragments(&s.hair.positions, drawn, camera.view_projection(), width, height, w + 1.0);
+            }
+            if level > 0.0 {
+                // Every copy may be raymarched (a crowd's are spread around the first).
+                nodes += sphere_pixels(camera, (s.hair.center, s.hair.radius), width, height) * settings.instances as u64;
+            }
+            nodes
+        })
+        .sum()
+}
+
+/// Pixels a sphere covers on screen (the disc of its angular radius, at most the view).
+pub fn sphere_pixels(camera: &Camera, sphere: (Vec3, f32), width: u32, height: u32) -> u64 {
+    let all = width as u64 * height as u64;
+    let distance = (sphere.0 - camera.eye).length();
+    if distance <= sphere.1 {
+        return all;
     }
+    let angle = (sphere.1 / distance).asin();
+    let radius_px = angle.tan() * height as f32 / (2.0 * (camera.fov_y * 0.5).tan());
+    ((std::f32::consts::PI * radius_px * radius_px).ceil() as u64).min(all)
 }
 
 impl Renderer {

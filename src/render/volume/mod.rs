@@ -25,6 +25,15 @@ pub fn transmittance_cell(dims: UVec3) -> u32 {
 }
 /// Largest automatic resolution along the longest side (the reference's fixed size).
 pub const MAX_AUTO_RESOLUTION: u32 = 256;
+/// Smallest automatic resolution of a hair a few dozen pixels tall: below it the volume's
+/// halo (1.5 voxels: the box splat read through the trilinear tent) widens the silhouette,
+/// and the raymarched hair grows by a third (straight at 32 radii, 640x360: 488 hair pixels
+/// at 16 voxels, 359 at 64, 383 for the reference). 64³ costs little wherever it applies.
+pub const SMALL_HAIR_RESOLUTION: u32 = 64;
+/// Voxels per pixel of the hair's diameter at most where `SMALL_HAIR_RESOLUTION` would be
+/// finer: rays a pixel apart through a much finer grid miss the hair's thin parts (ponytail
+/// at 100 radii: 15 hair pixels at 64 voxels against the reference's 34).
+pub const MAX_VOXELS_PER_PIXEL: f32 = 3.0;
 pub const MIN_AUTO_RESOLUTION: u32 = 16;
 
 /// Where the volume lies and how finely it is divided.
@@ -71,13 +80,43 @@ impl VolumeGrid {
 }
 
 /// The volume resolution for this view: about one voxel per two pixels of the hair's
-/// projected size, within [16, 256]; or the setting when it is not 0.
+/// projected size, at least `SMALL_HAIR_RESOLUTION` (or `MAX_VOXELS_PER_PIXEL` per pixel
+/// where that is less), within [`MIN_AUTO_RESOLUTION`, `MAX_AUTO_RESOLUTION`]; or the
+/// setting when it is not 0.
 pub fn choose_resolution(settings: &RenderSettings, radius: f32, distance: f32, fov_y: f32, height: u32) -> u32 {
     if settings.volume_resolution != 0 {
         return settings.volume_resolution;
     }
     let projected = radius * height as f32 / (distance.max(radius * 1e-3) * (fov_y * 0.5).tan());
-    let wanted = (projected / 2.0).ceil() as u32;
+    let small = (MAX_VOXELS_PER_PIXEL * projected).min(SMALL_HAIR_RESOLUTION as f32);
+    let wanted = (projected / 2.0).max(small).ceil() as u32;
     wanted.div_ceil(8).saturating_mul(8).clamp(MIN_AUTO_RESOLUTION, MAX_AUTO_RESOLUTION)
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The automatic resolution at `radii` bounding radii, 360 pixels tall, 45° field of view.
+    fn at(radii: f32) -> u32 {
+        choose_resolution(&RenderSettings::default(), 1.0, radii, 45f32.to_radians(), 360)
+    }
+
+    #[test]
+    fn the_automatic_resolution_follows_the_hair_on_screen() {
+        // Close: capped; mid-range: a voxel per two pixels of the diameter (217 px at 4 radii).
+        assert_eq!(at(1.0), MAX_AUTO_RESOLUTION);
+        assert_eq!(at(4.0), 112);
+        // Small hair (54 and 27 px at 16 and 32 radii): the small-hair floor.
+        assert_eq!(at(16.0), SMALL_HAIR_RESOLUTION);
+        assert_eq!(at(32.0), SMALL_HAIR_RESOLUTION);
+        // Tiny hair (8.7 px at 100 radii): at most three voxels per pixel, then the minimum.
+        assert_eq!(at(100.0), 32);
+        assert_eq!(at(500.0), MIN_AUTO_RESOLUTION);
+        // A set resolution is kept.
+        let mut s = RenderSettings::default();
+        s.apply("volume_resolution=40").unwrap();
+        assert_eq!(choose_resolution(&s, 1.0, 500.0, 0.8, 360), 40);
+    }
+}
