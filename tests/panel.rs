@@ -228,3 +228,51 @@ fn the_scene_picker_lists_the_shipped_scenes_and_returns_the_one_picked() {
     let loaded = vkhr::input::load_input(&picked[0]).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(loaded.styles.len(), 2);
 }
+
+#[derive(Default)]
+struct ActionsState {
+    toggles: vkhr::viewer::actions::WindowToggles,
+    pressed: Vec<vkhr::viewer::actions::PanelAction>,
+}
+
+#[test]
+fn the_panel_has_the_reference_programs_buttons_and_a_help_window() {
+    use vkhr::viewer::actions::{actions_bar, help_window, PanelAction, HELP};
+    let state = ActionsState { toggles: vkhr::viewer::actions::WindowToggles { vsync: true, ..Default::default() }, ..Default::default() };
+    let mut h = Harness::builder().with_size((460.0, 600.0)).build_ui_state(
+        |ui, s: &mut ActionsState| {
+            let pressed = actions_bar(ui, &mut s.toggles);
+            s.pressed.extend(pressed);
+            help_window(ui.ctx(), &mut s.toggles.help);
+        },
+        state,
+    );
+    h.run();
+    assert!(h.state().pressed.is_empty());
+    for (label, action) in [
+        ("Take Screenshot", PanelAction::Screenshot),
+        ("Toggle Renderer", PanelAction::ToggleRenderer),
+        ("Recompile Shaders", PanelAction::RecompileShaders),
+        ("Profiler CSV snapshot", PanelAction::ProfilerSnapshot),
+    ] {
+        h.get_by_role_and_label(Role::Button, label).click();
+        h.run();
+        assert_eq!(h.state_mut().pressed.pop(), Some(action), "{label}");
+    }
+    h.get_by_role_and_label(Role::CheckBox, "VSync").click();
+    h.run();
+    assert!(!h.state().toggles.vsync);
+    assert_eq!(h.state_mut().pressed.pop(), Some(PanelAction::VsyncChanged));
+    h.get_by_role_and_label(Role::CheckBox, "Fullscreen").click();
+    h.run();
+    assert!(h.state().toggles.fullscreen);
+    assert_eq!(h.state_mut().pressed.pop(), Some(PanelAction::FullscreenChanged));
+    // Help opens a window that lists every key.
+    assert!(h.query_by_label("recompile the shaders from shaders/").is_none());
+    h.get_by_label("Help").click();
+    h.run();
+    assert!(h.state().toggles.help);
+    for (key, what) in HELP {
+        assert!(h.query_by_label(what).is_some(), "the help lacks {key}");
+    }
+}

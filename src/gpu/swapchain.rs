@@ -135,6 +135,15 @@ impl Swapchain {
         Ok(chain)
     }
 
+    /// Present with or without waiting for vertical blank from now on (a new swapchain).
+    pub fn set_vsync(&mut self, vsync: bool, size: (u32, u32)) -> Result<()> {
+        if vsync == self.vsync {
+            return Ok(());
+        }
+        self.vsync = vsync;
+        self.recreate(size)
+    }
+
     /// (Re)build the swapchain for a window of `size`. A window without area leaves no
     /// swapchain (extent 0x0) until a later call with a real size.
     pub fn recreate(&mut self, size: (u32, u32)) -> Result<()> {

@@ -9,6 +9,7 @@
 //! While the panel has the keyboard focus (typing a value) or the pointer, the shortcuts and
 //! the orbit do not react. Screenshots come from the renderer's output: never with the panel.
 
+pub mod actions;
 pub mod orbit;
 pub mod panel;
 mod reference;
@@ -129,6 +130,10 @@ struct Live {
     built_animation: (bool, f32),
     /// A scene picked in the panel, loaded when the next frame starts.
     pending_scene: Option<String>,
+    /// VSync, Fullscreen and Help as the panel shows them.
+    toggles: actions::WindowToggles,
+    /// Buttons pressed in the panel, carried out when the next frame starts.
+    pending_actions: Vec<actions::PanelAction>,
 }
 
 /// The settings panel's egui state and its Vulkan painter.
@@ -239,6 +244,8 @@ impl Viewer {
             stats: PanelStats::default(),
             built_animation: (self.settings.animate, self.settings.animation_amplitude),
             pending_scene: None,
+            toggles: actions::WindowToggles { vsync: !self.cli.no_vsync, fullscreen: false, help: false },
+            pending_actions: Vec::new(),
         })
     }
 
@@ -262,21 +269,14 @@ impl Viewer {
                 event_loop.exit();
             }
             KeyCode::KeyS => live.screenshot = true,
-            KeyCode::KeyT => {
-                let (now, next) = (self.settings.renderer, self.previous);
-                match self.settings.edit(|d| d.renderer = next) {
-                    Ok(()) => self.previous = now,
-                    Err(e) => log::warn!("renderer: {e}"),
-                }
-                log::info!("renderer: {}", self.settings.renderer.show_setting());
-            }
+            KeyCode::KeyT => self.toggle_renderer(),
             KeyCode::KeyL => {
                 live.rotate_light = !live.rotate_light;
                 log::info!("light rotation {}", if live.rotate_light { "on" } else { "off" });
             }
             KeyCode::F11 => {
-                let full = live.window.fullscreen().is_some();
-                live.window.set_fullscreen(if full { None } else { Some(Fullscreen::Borderless(None)) });
+                live.toggles.fullscreen = live.window.fullscreen().is_none();
+                live.set_fullscreen();
             }
             KeyCode::KeyU => {
                 live.panel = !live.panel;
@@ -289,6 +289,51 @@ impl Viewer {
             KeyCode::KeyR => self.reload_shaders(),
             _ => {}
         }
+    }
+
+    /// T or the panel's button: swap the current and the previous renderer.
+    fn toggle_renderer(&mut self) {
+        let (now, next) = (self.settings.renderer, self.previous);
+        match self.settings.edit(|d| d.renderer = next) {
+            Ok(()) => self.previous = now,
+            Err(e) => log::warn!("renderer: {e}"),
+        }
+        log::info!("renderer: {}", self.settings.renderer.show_setting());
+    }
+
+    /// What the panel's buttons asked for in the last frame, as their keys would do it.
+    fn panel_actions(&mut self) -> Result<()> {
+        let Some(live) = self.live.as_mut() else { return Ok(()) };
+        for action in std::mem::take(&mut live.pending_actions) {
+            match action {
+                actions::PanelAction::Screenshot => {
+                    if let Some(live) = self.live.as_mut() {
+                        live.screenshot = true;
+                    }
+                }
+                actions::PanelAction::ToggleRenderer => self.toggle_renderer(),
+                actions::PanelAction::RecompileShaders => self.reload_shaders(),
+                actions::PanelAction::ProfilerSnapshot => {
+                    let Some(live) = self.live.as_ref() else { continue };
+                    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+                    let path = PathBuf::from(actions::profiler_csv_name(now.as_millis() as u64));
+                    std::fs::write(&path, actions::profiler_csv(&live.stats.history)).with_context(|| format!("{}: cannot write", path.display()))?;
+                    println!("vkhr: saved {}", path.display());
+                }
+                actions::PanelAction::VsyncChanged => {
+                    let Some(live) = self.live.as_mut() else { continue };
+                    let size = window_size(&live.window);
+                    live.swapchain.set_vsync(live.toggles.vsync, size)?;
+                    log::info!("vsync {}: {:?}", if live.toggles.vsync { "on" } else { "off" }, live.swapchain.present_mode);
+                }
+                actions::PanelAction::FullscreenChanged => {
+                    if let Some(live) = self.live.as_mut() {
+                        live.set_fullscreen();
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     /// An error for the user: on stderr (one line per error) and in red in the panel (shown).
@@ -387,6 +432,7 @@ impl Viewer {
             log::info!("panel: scene {scene}");
             self.load(scene);
         }
+        self.panel_actions()?;
         let Some(live) = self.live.as_mut() else { return Ok(()) };
         let size = window_size(&live.window);
         if live.resized {
@@ -408,8 +454,10 @@ impl Viewer {
             let input = live.gui.state.take_egui_input(&live.window);
             let (settings, stats, profile) = (&mut self.settings, &live.stats, &mut live.profile_passes);
             let (current, scenes) = (&self.cli.input, &self.scenes);
+            let toggles = &mut live.toggles;
             let mut changed = Vec::new();
             let mut picked = None;
+            let mut pressed = Vec::new();
             let output = live.gui.ctx.run_ui(input, |ui| {
                 egui::Window::new("vkhr settings")
                     .default_pos([8.0, 8.0])
@@ -417,6 +465,7 @@ impl Viewer {
                     .default_height((extent.height as f32 - 40.0).max(120.0))
                     .show(ui.ctx(), |ui| {
                         egui::ScrollArea::vertical().show(ui, |ui| {
+                            pressed = actions::actions_bar(ui, toggles);
                             picked = panel::scene_picker(ui, current, scenes);
                             ui.checkbox(profile, "per-pass timing").on_hover_text(
                                 "Submit each pass on its own: exact per-pass GPU times on lavapipe, \
@@ -425,7 +474,9 @@ impl Viewer {
                             changed = panel::settings_panel(ui, settings, stats);
                         });
                     });
+                actions::help_window(ui.ctx(), &mut toggles.help);
             });
+            live.pending_actions.extend(pressed);
             live.gui.state.handle_platform_output(&live.window, output.platform_output.clone());
             if changed.iter().any(|n| *n == "camera_yaw" || *n == "camera_pitch") {
                 live.orbit.yaw = self.settings.camera_yaw;
@@ -529,6 +580,12 @@ impl Viewer {
 }
 
 impl Live {
+    /// Fullscreen (borderless) or windowed, as `toggles.fullscreen` says.
+    fn set_fullscreen(&mut self) {
+        let wanted = self.toggles.fullscreen.then_some(Fullscreen::Borderless(None));
+        self.window.set_fullscreen(wanted);
+    }
+
     /// Count a presented frame: its time since the last one, memory at frame 100.
     fn presented(&mut self) {
         self.frames += 1;
