@@ -81,6 +81,9 @@ pub fn charts(rows: &[Result], scenes: &[String], device: &str) -> Vec<(String, 
                 },
             ));
         }
+        if of("strand_lod").next().is_some() {
+            out.extend(strand_lod_charts(rows, scene, device));
+        }
         let mut distances: Vec<f32> = rows.iter().filter(|r| r.scene == *scene && r.flip.is_some()).map(|r| r.distance_radii).collect();
         distances.sort_by(f32::total_cmp);
         distances.dedup();
@@ -112,9 +115,99 @@ pub fn charts(rows: &[Result], scenes: &[String], device: &str) -> Vec<(String, 
     out
 }
 
+/// The strand level of detail across the distance sweep, off and on (each budget a series):
+/// GPU time, FLIP inside the hair against the reference, and the share of strands drawn.
+fn strand_lod_charts(rows: &[Result], scene: &str, device: &str) -> Vec<(String, String, Chart)> {
+    let of = || rows.iter().filter(move |r| r.scene == scene && r.family == "strand_lod");
+    let full = |r: &Result| {
+        // The strands the full set draws: the "off" row at the same distance.
+        of().find(|o| o.value == "off" && o.distance_radii == r.distance_radii).map_or(r.strands, |o| o.strands).max(1)
+    };
+    let name = |r: &Result| format!("strand_lod {}", r.value);
+    let distance = Axis { label: "camera distance (bounding radii)".into(), log: true };
+    let chart = |title: &str, y: Axis, point: &dyn Fn(&Result) -> f64| Chart {
+        title: format!("{scene}: {title} ({device})"),
+        x: distance.clone(),
+        y,
+        series: series_by(of(), name, |r| Point { x: r.distance_radii as f64, y: point(r), label: None }),
+        front: None,
+    };
+    vec![
+        (
+            format!("strand-lod-time-{scene}"),
+            format!("{scene}: GPU frame time against distance, strand LOD off and on"),
+            chart("frame time vs distance, strand LOD", Axis { label: "GPU frame time (ms)".into(), log: true }, &|r| r.frame_ms),
+        ),
+        (
+            format!("strand-lod-flip-{scene}"),
+            format!("{scene}: FLIP inside the hair against distance, strand LOD off and on"),
+            chart("FLIP inside the hair vs distance, strand LOD", Axis { label: "mean FLIP inside the hair".into(), log: false }, &|r| {
+                r.flip_hair.unwrap_or(0.0) as f64
+            }),
+        ),
+        (
+            format!("strand-lod-ratio-{scene}"),
+            format!("{scene}: share of the strands drawn against distance, strand LOD off and on"),
+            chart("strands drawn vs distance, strand LOD", Axis { label: "strands drawn (share of all)".into(), log: true }, &|r| {
+                r.strands as f64 / full(r) as f64
+            }),
+        ),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn lod_row(value: &str, distance: f32, strands: u64, frame_ms: f64, flip_hair: f32) -> Result {
+        Result {
+            index: 0,
+            family: "strand_lod".into(),
+            description: String::new(),
+            renderer: "raster".into(),
+            scene: "straight".into(),
+            width: 1280,
+            height: 720,
+            distance_radii: distance,
+            distance_world: distance,
+            value: value.into(),
+            x: 0.0,
+            hair_pixels: 1000,
+            strands,
+            samples_per_ray: 0.0,
+            device: "test".into(),
+            memory: Vec::new(),
+            passes: Vec::new(),
+            frame_ms,
+            ppll_fragments: 0,
+            flip: Some(0.01),
+            flip_hair: Some(flip_hair),
+            reference_noise: None,
+            reference_samples: None,
+        }
+    }
+
+    #[test]
+    fn the_strand_lod_charts_show_time_error_and_share_drawn_per_distance() {
+        let rows = [
+            lod_row("off", 2.0, 50_000, 4000.0, 0.03),
+            lod_row("on", 2.0, 10_000, 900.0, 0.04),
+            lod_row("off", 8.0, 50_000, 2000.0, 0.05),
+            lod_row("on", 8.0, 2_500, 200.0, 0.06),
+        ];
+        let charts = charts(&rows, &["straight".to_string()], "test");
+        let find = |stem: &str| charts.iter().find(|(s, _, _)| s == stem).map(|(_, _, c)| c.clone()).unwrap_or_else(|| panic!("no {stem}"));
+        let ratio = find("strand-lod-ratio-straight");
+        let names: Vec<&str> = ratio.series.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["strand_lod off", "strand_lod on"]);
+        let on: Vec<(f64, f64)> = ratio.series[1].points.iter().map(|p| (p.x, p.y)).collect();
+        assert_eq!(on, [(2.0, 0.2), (8.0, 0.05)]);
+        assert!(ratio.series[0].points.iter().all(|p| p.y == 1.0));
+        let time = find("strand-lod-time-straight");
+        assert_eq!(time.series[1].points.iter().map(|p| p.y).collect::<Vec<_>>(), [900.0, 200.0]);
+        let flip = find("strand-lod-flip-straight");
+        assert!((flip.series[0].points[1].y - 0.05).abs() < 1e-6);
+    }
 
     #[test]
     fn the_front_keeps_what_nothing_beats() {
