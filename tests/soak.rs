@@ -29,7 +29,9 @@ fn memory_stays_flat_over_two_thousand_frames_on_every_path() {
         // which path was running if the process dies.
         let _ = writeln!(std::io::stderr(), "soak: {renderer_kind} starts");
         let mut settings = RenderSettings::default();
-        for a in [format!("renderer={renderer_kind}"), "animate=on".into(), "lod_near=0.5".into(), "lod_far=100".into()] {
+        // A 16-voxel grid: memory is under test, and the automatic grid of a small hair (64
+        // voxels) voxelized 2,000 animated times would make this test the suite's slowest.
+        for a in [format!("renderer={renderer_kind}"), "animate=on".into(), "lod_near=0.5".into(), "lod_far=100".into(), "volume_resolution=16".into()] {
             settings.apply(&a).unwrap();
         }
         let mut renderer = Renderer::new(ctx.clone(), &prepared, &hair.shading, &settings, &camera, 32, 32).expect("renderer");
