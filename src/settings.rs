@@ -164,6 +164,36 @@ impl SettingValue for WidthMode {
     }
 }
 
+/// Which rasterizer draws transparent, anti-aliased strands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StrandRasterizer {
+    /// The line pipeline: every segment a wide line, every fragment a fragment-shader invocation.
+    Lines,
+    /// A compute pass: each segment walks the pixels of its anti-aliased band.
+    Compute,
+}
+
+impl SettingValue for StrandRasterizer {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "lines" => Ok(StrandRasterizer::Lines),
+            "compute" => Ok(StrandRasterizer::Compute),
+            _ => Err(format!("expected lines or compute, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            StrandRasterizer::Lines => "lines",
+            StrandRasterizer::Compute => "compute",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "lines|compute"
+    }
+}
+
 /// How the raymarcher shades a voxel's strands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -591,7 +621,7 @@ render_settings! {
     /// Hybrid: below this distance (bounding radii) the hair is pure strands.
     lod_near: f32 = 2.0 => Bounds::between(0.0, 1000.0),
     /// Hybrid: beyond this distance (bounding radii) the hair is pure volume (greater than lod_near).
-    lod_far: f32 = 8.0 => Bounds::above(0.0, 1000.0),
+    lod_far: f32 = 16.0 => Bounds::above(0.0, 1000.0),
     /// Hybrid: what the level follows (distance, or size on screen).
     lod_mode: LodMode = LodMode::Distance,
     /// Hybrid: switch per pixel with an ordered dither instead of cross-fading.
@@ -619,6 +649,9 @@ render_settings! {
     antialiasing: bool = true,
     /// Sorted transparency through a per-pixel linked list; off draws opaque depth-tested lines.
     transparency: bool = true,
+    /// Transparent anti-aliased strands: the line pipeline, or a compute pass in which each
+    /// segment walks its own pixels (the same image, much faster on a CPU driver).
+    strand_rasterizer: StrandRasterizer = StrandRasterizer::Compute,
     /// Opacity of one strand (multiplied by coverage and the tip fade).
     hair_alpha: f32 = 0.5 => Bounds::between(0.0, 1.0),
     /// Fraction of each style's strands drawn (and voxelized): a random subset, the same one
@@ -980,7 +1013,7 @@ mod tests {
         let e = s.edit(|d| d.fov = f32::NAN).unwrap_err();
         assert_eq!(e.key, "fov");
         // Whole rule: lod_near must stay below lod_far.
-        let e = s.edit(|d| d.lod_near = 9.0).unwrap_err();
+        let e = s.edit(|d| d.lod_near = 17.0).unwrap_err();
         assert!(e.to_string().contains("lod_far"), "{e}");
         assert_eq!(s, before);
         // Both at once pass.
@@ -1013,10 +1046,10 @@ mod tests {
         // Serde refuses what the checks refuse, with their message.
         let e = ron::from_str::<RenderSettings>("(hair_alpha: 3.0)").unwrap_err();
         assert!(e.to_string().contains("setting hair_alpha: must lie between 0 and 1"), "{e}");
-        assert!(ron::from_str::<RenderSettings>("(lod_near: 9.0)").is_err());
+        assert!(ron::from_str::<RenderSettings>("(lod_near: 17.0)").is_err());
         // A draft takes anything of the right type.
-        let draft: SettingsDraft = ron::from_str("(lod_near: 9.0)").unwrap();
-        assert_eq!(draft.lod_near, 9.0);
+        let draft: SettingsDraft = ron::from_str("(lod_near: 17.0)").unwrap();
+        assert_eq!(draft.lod_near, 17.0);
     }
 
     #[test]

@@ -46,6 +46,8 @@ pub mod binding {
     pub const MOMENTS_B_OUT: u32 = 39;
     pub const AO_VOLUME: u32 = 40;
     pub const AO_OUT: u32 = 41;
+    /// Per strand: the end of its segments in the index buffer (in segments).
+    pub const STRAND_SEGMENT_ENDS: u32 = 42;
 
     /// (GLSL name, value) of every binding, for the header.
     pub const ALL: &[(&str, u32)] = &[
@@ -84,6 +86,7 @@ pub mod binding {
         ("MOMENTS_B_OUT", MOMENTS_B_OUT),
         ("AO_VOLUME", AO_VOLUME),
         ("AO_OUT", AO_OUT),
+        ("STRAND_SEGMENT_ENDS", STRAND_SEGMENT_ENDS),
     ];
 }
 

@@ -29,9 +29,9 @@ fn hybrid_is_raster_near_raymarch_far_and_fades_monotonically_between() {
     let common = ["shadows=volume"];
     let raster = settings(&[&common[..], &["renderer=raster"]].concat());
     let march = settings(&[&common[..], &["renderer=raymarch"]].concat());
-    let hybrid = settings(&[&common[..], &["renderer=hybrid"]].concat());
+    let hybrid = settings(&[&common[..], &["renderer=hybrid", "lod_near=2", "lod_far=8"]].concat());
     let (w, h) = (160, 120);
-    // Near: 1.5 radii is below lod_near (2): pure strands, the very same image as raster.
+    // Near: 1.5 radii is below lod_near (2, as the defaults): pure strands, the very same image as raster.
     let near = render_many(&style, &[raster.clone(), hybrid.clone()], w, h, Some(1.5));
     assert!(near[0].pixels == near[1].pixels, "near, hybrid differs from raster");
     assert!(!ran(&near[1], "raymarch") && ran(&near[1], "strands"));

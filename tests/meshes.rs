@@ -65,8 +65,8 @@ fn a_mesh_in_front_shows_its_lambert_colour_and_hides_the_hair_on_every_path() {
     let expected = lambert_srgb(albedo, Vec3::Z, light, 1.0);
     for extra in [["renderer=raster", "transparency=true"], ["renderer=raster", "transparency=false"], ["renderer=raymarch", "transparency=true"]] {
         let s = settings(&[&base[..], &extra[..]].concat());
-        let with = render_scene(&scene(&hair, vec![card.clone()]), &[s.clone()], &cam, w, h).pop().unwrap();
-        let without = render_scene(&scene(&hair, vec![]), &[s.clone()], &cam, w, h).pop().unwrap();
+        let with = render_scene(&scene(&hair, vec![card.clone()]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
+        let without = render_scene(&scene(&hair, vec![]), std::slice::from_ref(&s), &cam, w, h).pop().unwrap();
         let centre = with.pixel(w / 2, h / 2);
         assert!(close(centre, expected, 1), "{extra:?}: centre {centre:?}, expected {expected:?}");
         assert!(!close(without.pixel(w / 2, h / 2), expected, 8), "{extra:?}: the hair alone looks like the card");
@@ -134,8 +134,8 @@ fn hair_shadows_a_floor_and_a_mesh_shadows_the_hair() {
     let side = settings(&["renderer=raster", "ambient_occlusion=false", "shadows=adsm", "light_direction=1,0,0"]);
     let cam = camera(Vec3::new(0.0, 0.0, 40.0), Vec3::ZERO, w as f32 / h as f32);
     let wall = |z: f32| quad(Vec3::new(9.0, 0.0, z), Vec3::Z * 7.0, Vec3::Y * 7.0, [0.5, 0.5, 0.5]);
-    let blocked = render_scene(&scene(&hair, vec![wall(0.0)]), &[side.clone()], &cam, w, h).pop().unwrap();
-    let open = render_scene(&scene(&hair, vec![wall(-30.0)]), &[side.clone()], &cam, w, h).pop().unwrap();
+    let blocked = render_scene(&scene(&hair, vec![wall(0.0)]), std::slice::from_ref(&side), &cam, w, h).pop().unwrap();
+    let open = render_scene(&scene(&hair, vec![wall(-30.0)]), std::slice::from_ref(&side), &cam, w, h).pop().unwrap();
     let bg = background_u8(&side);
     let hair_brightness = |r: &Rendered| {
         let (mut sum, mut n) = (0u64, 0u64);

@@ -98,12 +98,12 @@ fn controls_found_by_name_edit_the_settings() {
 fn an_edit_that_breaks_a_rule_between_settings_is_refused() {
     let mut h = harness(RenderSettings::default());
     h.run();
-    set_value(&mut h, "lod_near", 9.0);
-    assert_eq!(h.state().settings.lod_near, 2.0, "lod_near went past lod_far (8)");
+    set_value(&mut h, "lod_near", 18.0);
+    assert_eq!(h.state().settings.lod_near, 2.0, "lod_near went past lod_far (16)");
     assert!(h.state().changed.is_empty(), "{:?}", h.state().changed);
     set_value(&mut h, "lod_far", 20.0);
-    set_value(&mut h, "lod_near", 9.0);
-    assert_eq!((h.state().settings.lod_near, h.state().settings.lod_far), (9.0, 20.0));
+    set_value(&mut h, "lod_near", 18.0);
+    assert_eq!((h.state().settings.lod_near, h.state().settings.lod_far), (18.0, 20.0));
     assert_eq!(h.state().changed, vec!["lod_far", "lod_near"]);
 }
 

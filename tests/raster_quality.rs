@@ -154,7 +154,7 @@ fn a_tiny_pool_grows_drops_nothing_and_matches_the_default() {
     let (style, _) = hair::load("builtin:straight").unwrap();
     let default = settings(&[]);
     let tiny = settings(&["ppll_nodes=16"]);
-    let r = render_many(&style, &[default.clone()], 200, 120, None).pop().unwrap();
+    let r = render_many(&style, std::slice::from_ref(&default), 200, 120, None).pop().unwrap();
     let t = render_many(&style, &[tiny], 200, 120, None).pop().unwrap();
     let (pd, pt) = (r.output.ppll.unwrap(), t.output.ppll.unwrap());
     assert!(pt.grows >= 1, "the tiny pool never grew: {pt:?}");

@@ -49,6 +49,7 @@ fn pixel_size(camera: &Camera, height: u32) -> f32 {
 /// Vertical strands (one segment each, far longer than the view is tall) at depth `depth`
 /// whose centres project to the image columns `columns`, all of thickness `thickness`
 /// (so no tip fade), one colour (sRGB) and opacity.
+#[allow(clippy::too_many_arguments)]
 fn sheet(camera: &Camera, width: u32, height: u32, depth: f32, columns: &[f32], thickness: f32, color: Vec3, alpha: f32) -> HairStyle {
     let k = pixel_size(camera, height);
     let z = camera.eye.z - depth;

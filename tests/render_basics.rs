@@ -116,6 +116,7 @@ fn kajiya_kay(color: Vec3, intensity: Vec3, p: f32, t: Vec3, l: Vec3, v: Vec3) -
 }
 
 /// World → pixel with a hand-built look-at and Vulkan perspective (not the renderer's code).
+#[allow(clippy::too_many_arguments)]
 fn cpu_project(eye: Vec3, target: Vec3, fov_y: f32, aspect: f32, near: f32, far: f32, p: Vec3, w: u32, h: u32) -> Vec3 {
     let f = (target - eye).normalize();
     let s = f.cross(Vec3::Y).normalize();

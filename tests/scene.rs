@@ -185,22 +185,22 @@ fn the_scene_camera_and_lights_are_named_as_the_scene_names_them() {
 fn scene_settings_and_the_command_line_are_checked_together() {
     use clap::Parser;
     let path = scratch("near-lod.ron");
-    std::fs::write(&path, "(hair: [(path: \"builtin:curly\")], settings: (lod_near: 10.0))").unwrap();
+    std::fs::write(&path, "(hair: [(path: \"builtin:curly\")], settings: (lod_near: 20.0))").unwrap();
     let loaded = vkhr::input::load_input(path.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
     let draft = loaded.scene.unwrap().settings;
-    assert_eq!(draft.lod_near, 10.0);
+    assert_eq!(draft.lod_near, 20.0);
     let cli = |args: &[&str]| vkhr::cli::Cli::try_parse_from(std::iter::once("vkhr").chain(args.iter().copied())).unwrap();
-    let settings = vkhr::input::settings_over(draft.clone(), &cli(&["--set", "lod_far=20"])).unwrap();
-    assert_eq!((settings.lod_near, settings.lod_far), (10.0, 20.0));
+    let settings = vkhr::input::settings_over(draft.clone(), &cli(&["--set", "lod_far=30"])).unwrap();
+    assert_eq!((settings.lod_near, settings.lod_far), (20.0, 30.0));
     let e = vkhr::input::settings_over(draft, &cli(&[])).unwrap_err();
-    assert_eq!(e.to_string(), "setting lod_near: must be less than lod_far (8), got 10");
+    assert_eq!(e.to_string(), "setting lod_near: must be less than lod_far (16), got 20");
     // The program names the scene when the scene alone is at fault.
     let out = scratch("near-lod.hair");
     let o = vkhr(&[path.to_str().unwrap(), "--export", out.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2));
-    assert!(err.contains("near-lod.ron: setting lod_near: must be less than lod_far (8), got 10"), "{err}");
-    let o = vkhr(&[path.to_str().unwrap(), "--set", "lod_far=20", "--export", out.to_str().unwrap()]);
+    assert!(err.contains("near-lod.ron: setting lod_near: must be less than lod_far (16), got 20"), "{err}");
+    let o = vkhr(&[path.to_str().unwrap(), "--set", "lod_far=30", "--export", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 

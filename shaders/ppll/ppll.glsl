@@ -42,9 +42,11 @@ void ppll_store(uint node, uvec3 value) {
     }
 }
 
-uvec3 ppll_load(uint node) {
-    uint chunk = node / frame.pool.x;
-    uint at = (node - chunk * frame.pool.x) * uint(PPLL_NODE_WORDS);
+// `chunk_nodes` is frame.pool.x, passed in so that a loop over a list loads it once (the
+// frame block is a storage buffer, which a compiler reloads around coherent accesses).
+uvec3 ppll_load(uint node, uint chunk_nodes) {
+    uint chunk = node / chunk_nodes;
+    uint at = (node - chunk * chunk_nodes) * uint(PPLL_NODE_WORDS);
     switch (chunk) {
         case 0u: return PPLL_LOAD(chunk0);
         case 1u: return PPLL_LOAD(chunk1);
@@ -68,12 +70,16 @@ vec4 ppll_unpack_color(uint packed) {
     return vec4(c.rgb * c.rgb, c.a);
 }
 
-// Append a fragment. Past the pool's capacity the fragment is only counted: the host sees
-// the count, grows the pool and renders the frame again, so no delivered frame drops any.
-void ppll_insert(ivec2 pixel, vec4 color, float depth) {
-    uint node = atomicAdd(ppll_fragments, 1u);
+// Link node `node` (already counted in ppll_fragments) in at the head of `pixel`'s list.
+void ppll_insert_at(uint node, ivec2 pixel, vec4 color, float depth) {
     // `node < capacity`: the reference's check was off by one.
     if (node >= frame.flags.w) return;
     uint previous = imageAtomicExchange(ppll_heads, pixel, node);
     ppll_store(node, uvec3(previous, floatBitsToUint(depth), ppll_pack_color(color)));
+}
+
+// Append a fragment. Past the pool's capacity the fragment is only counted: the host sees
+// the count, grows the pool and renders the frame again, so no delivered frame drops any.
+void ppll_insert(ivec2 pixel, vec4 color, float depth) {
+    ppll_insert_at(atomicAdd(ppll_fragments, 1u), pixel, color, depth);
 }

@@ -46,8 +46,10 @@ void main() {
     // Index of the farthest kept fragment, rescanned only when it is replaced: most
     // fragments of a deep list lie behind it and cost one comparison.
     int far = -1;
-    while (node != PPLL_END && node < frame.flags.w) {
-        uvec3 n = ppll_load(node);
+    uint capacity = frame.flags.w;
+    uint chunk_nodes = frame.pool.x;
+    while (node != PPLL_END && node < capacity) {
+        uvec3 n = ppll_load(node, chunk_nodes);
         node = n.x;
         float depth = uintBitsToFloat(n.y);
         uint color = n.z;

@@ -7,7 +7,8 @@
 //! - `steps`: the raymarch-steps sweep, as the reference program's;
 //! - `k_buffer`, `volume_resolution`, `antialiasing`, `width` (strand width and width mode),
 //!   `shadows` and `ambient_occlusion` (the lighting models) and `lod` (the hybrid's);
-//! - `strand_lod`: the strand level of detail off and on (layer budgets 8, 16, 32);
+//! - `strand_lod`: the strand level of detail off and on (layer budgets 8, 16, 32; in the
+//!   `lod` preset also through the line pipeline instead of the compute rasterizer);
 //! - `shadow_term`: each shadow model's visibility alone (`shading=shadows`) against the
 //!   reference's transmittance rays;
 //!
@@ -266,6 +267,12 @@ pub fn preset(name: &str) -> Result<Preset> {
                 for d in LOD_DISTANCES {
                     for lod in ["off", "on"] {
                         b.add("strand_lod", scene, &["renderer=raster".into(), format!("strand_lod={lod}")], d, lod.into(), 0.0, true)?;
+                    }
+                    // The same frames through the line pipeline instead of the compute
+                    // rasterizer: its speed-up, and that the image stays.
+                    for lod in ["off", "on"] {
+                        let a = ["renderer=raster".into(), format!("strand_lod={lod}"), "strand_rasterizer=lines".into()];
+                        b.add("strand_lod", scene, &a, d, format!("{lod}, lines"), 0.0, true)?;
                     }
                 }
             }

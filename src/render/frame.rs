@@ -14,7 +14,7 @@ use super::style::VolumeKey;
 use super::uniforms::{self, shadow_mode_value, FrameUniforms};
 use super::draw::tile_rect;
 use super::{clear, readback};
-use crate::settings::RenderSettings;
+use crate::settings::{RenderSettings, StrandRasterizer};
 use crate::shader_interface::frame_counter;
 use anyhow::Result;
 
@@ -144,6 +144,7 @@ impl Renderer {
                     if style.raster_instances == 0 {
                         continue;
                     }
+                    let counts = slot.geometry.counts(settings.strand_ratio * level.ratio);
                     let draw = StrandDraw {
                         geometry: &slot.geometry,
                         uniforms: &slot.uniforms,
@@ -151,8 +152,10 @@ impl Renderer {
                         shadow: &self.shadow_map,
                         volume: &slot.volume,
                         transparent: settings.transparency,
+                        compute: settings.antialiasing && settings.strand_rasterizer == StrandRasterizer::Compute,
                         line_width,
-                        indices: slot.geometry.counts(settings.strand_ratio * level.ratio).indices,
+                        indices: counts.indices,
+                        strands: counts.strands,
                         tile,
                     };
                     slot.strands.add(&mut frame, &self.targets, &self.pool, &draw)?;

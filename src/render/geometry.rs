@@ -10,6 +10,9 @@ pub struct HairGeometry {
     pub tangents: Buffer,
     pub colors: Buffer,
     pub indices: Buffer,
+    /// Per strand: where its segments end in `indices`, in segments (the compute rasterizer
+    /// walks a strand's segments in order, shading each shared vertex once).
+    pub strand_segment_ends: Buffer,
     pub strands: usize,
     pub segments: usize,
     /// Per strand: (points, indices) before the next one (`PreparedHair::strand_ends`).
@@ -51,11 +54,16 @@ impl HairGeometry {
             bytemuck::cast_slice(&hair.indices),
             vk::BufferUsageFlags::INDEX_BUFFER | storage,
         )?;
+        let ends: Vec<u32> = hair.strand_ends.iter().map(|e| e[1] / 2).collect();
+        // A storage buffer may not be empty: a hair without strands keeps one zero.
+        let ends = if ends.is_empty() { vec![0] } else { ends };
+        let strand_segment_ends = Buffer::with_data(ctx, "hair strand ends", bytemuck::cast_slice(&ends), storage)?;
         Ok(HairGeometry {
             positions,
             tangents,
             colors,
             indices,
+            strand_segment_ends,
             strands: hair.strands,
             segments: hair.segments,
             strand_ends: hair.strand_ends.clone(),
@@ -74,6 +82,7 @@ impl HairGeometry {
             ("hair_tangents", self.tangents.size),
             ("hair_colors", self.colors.size),
             ("hair_indices", self.indices.size),
+            ("hair_strand_ends", self.strand_segment_ends.size),
         ]
     }
 }

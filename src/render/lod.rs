@@ -89,7 +89,7 @@ mod tests {
         s.edit(|d| d.renderer = RendererKind::Hybrid).unwrap();
         let fov = 45f32.to_radians();
         assert_eq!(level(&s, Vec3::new(0.0, 0.0, 2.0), Vec3::ZERO, 1.0, fov), 0.0);
-        assert_eq!(level(&s, Vec3::new(0.0, 0.0, 8.0), Vec3::ZERO, 1.0, fov), 1.0);
+        assert_eq!(level(&s, Vec3::new(0.0, 0.0, 16.0), Vec3::ZERO, 1.0, fov), 1.0);
         let mid = level(&s, Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0, fov);
         assert!(mid > 0.0 && mid < 1.0);
         // Coverage mode: the same size on screen gives the same level whatever the units.

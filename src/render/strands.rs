@@ -1,7 +1,9 @@
 //! Strand rasterization: hair as a line list, Kajiya-Kay shaded, ADSM shadowed, with
-//! line-coverage anti-aliasing. Two variants:
+//! line-coverage anti-aliasing. Three variants:
 //! - transparent (default): every fragment is appended to the per-pixel linked list; depth
-//!   is tested (against opaque geometry) but not written;
+//!   is tested (against opaque geometry) but not written. With anti-aliasing and
+//!   `strand_rasterizer = compute` (the default) a compute pass walks each segment's pixels
+//!   (shaders/strands/rasterize.comp) instead of the line pipeline, to the same image;
 //! - opaque (`transparency = off`): depth-tested and written, coverage blended unsorted.
 //!
 //! Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
@@ -15,7 +17,7 @@ use super::ppll::PpllPool;
 use super::shadow_map::ShadowMap;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
 use super::volume::{VolumeResources, VolumeSamplers};
-use crate::gpu::pipeline::{self, GraphicsDesc};
+use crate::gpu::pipeline::{self, GraphicsDesc, LINEAR_ROW_GROUPS};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
 use crate::shader_interface::binding;
 use anyhow::Result;
@@ -24,7 +26,18 @@ use ash::vk;
 pub struct StrandPass {
     opaque: Pipeline,
     transparent: Pipeline,
+    /// The compute rasterizer for transparent anti-aliased strands.
+    compute: Pipeline,
     descriptors: DescriptorSet,
+}
+
+/// rasterize.comp's push constants (the tile first: an ivec4 aligns to 16 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct RasterizePush {
+    /// Pixels [x0, y0) to [x1, y1).
+    tile: [i32; 4],
+    strands: u32,
 }
 
 /// What one strand draw reads, besides the pass's own bindings.
@@ -36,9 +49,13 @@ pub struct StrandDraw<'a> {
     pub shadow: &'a ShadowMap,
     pub volume: &'a VolumeResources,
     pub transparent: bool,
+    /// Transparent strands through the compute rasterizer instead of the line pipeline.
+    pub compute: bool,
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).
     pub indices: u32,
+    /// Strands drawn: the prefix those indices belong to.
+    pub strands: u32,
     /// The screen tile drawn (the whole view unless the linked list is rendered in tiles).
     pub tile: vk::Rect2D,
 }
@@ -54,16 +71,21 @@ impl StrandPass {
         pool: &PpllPool,
         volume: &VolumeResources,
         samplers: &VolumeSamplers,
+        targets: &Targets,
     ) -> Result<StrandPass> {
         let vertex = Shader::load("strands/strands.vert")?;
         let opaque_fragment = Shader::load("strands/strands.frag")?;
         let list_fragment = Shader::load("strands/ppll_insert.frag")?;
-        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex, &opaque_fragment, &list_fragment])?;
+        let rasterize = Shader::load("strands/rasterize.comp")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex, &opaque_fragment, &list_fragment, &rasterize])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
         descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
         descriptors.bind_buffer(binding::HAIR_TANGENTS, &geometry.tangents)?;
         descriptors.bind_buffer(binding::HAIR_COLORS, &geometry.colors)?;
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
+        descriptors.bind_buffer(binding::HAIR_INDICES, &geometry.indices)?;
+        descriptors.bind_buffer(binding::STRAND_SEGMENT_ENDS, &geometry.strand_segment_ends)?;
+        descriptors.bind_sampled(binding::SCENE_DEPTH, &targets.depth, ctx.nearest_sampler())?;
         shadow.bind(&descriptors)?;
         pool.bind(&descriptors)?;
         volume.bind_sampled(&descriptors, samplers)?;
@@ -86,7 +108,10 @@ impl StrandPass {
         desc.depth_write = false;
         desc.blend = false;
         let transparent = pipeline::graphics(ctx, &desc, &layout)?;
-        Ok(StrandPass { opaque, transparent, descriptors })
+        let push_bytes = std::mem::size_of::<RasterizePush>() as u32;
+        let compute_layout = PipelineLayout::new(ctx, &descriptors, push_bytes, vk::ShaderStageFlags::COMPUTE)?;
+        let compute = pipeline::compute(ctx, &rasterize, &compute_layout)?;
+        Ok(StrandPass { opaque, transparent, compute, descriptors })
     }
 
     pub fn bind_shadow_map(&self, shadow: &ShadowMap) -> Result<()> {
@@ -106,6 +131,9 @@ impl StrandPass {
     }
 
     pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, pool: &PpllPool, draw: &StrandDraw) -> Result<()> {
+        if draw.compute && draw.transparent {
+            return self.add_compute(frame, targets, pool, draw);
+        }
         let (instance_buffer, instance_count) = draw.instances;
         let geometry = draw.geometry;
         let transparent = draw.transparent;
@@ -164,6 +192,48 @@ impl StrandPass {
                 device.cmd_draw_indexed(cmd, draw.indices, instance_count, 0, 0, 0);
                 device.cmd_end_rendering(cmd);
             }
+        })
+    }
+
+    /// The compute rasterizer: one invocation per strand and rasterized copy, the tile's
+    /// pixels only.
+    fn add_compute(&self, frame: &mut FrameRecorder, targets: &Targets, pool: &PpllPool, draw: &StrandDraw) -> Result<()> {
+        let (instance_buffer, instance_count) = draw.instances;
+        let geometry = draw.geometry;
+        let stage = Stage::Compute;
+        let mut uses = vec![
+            buffer(instance_buffer, Use::StorageRead(stage)),
+            buffer(draw.uniforms, Use::StorageRead(stage)),
+            buffer(&geometry.positions, Use::StorageRead(stage)),
+            buffer(&geometry.tangents, Use::StorageRead(stage)),
+            buffer(&geometry.colors, Use::StorageRead(stage)),
+            buffer(&geometry.indices, Use::StorageRead(stage)),
+            buffer(&geometry.strand_segment_ends, Use::StorageRead(stage)),
+            image(&draw.shadow.map, Use::Sampled(stage)),
+            image(&targets.depth, Use::Sampled(stage)),
+        ];
+        uses.extend(draw.volume.sampled_uses(stage));
+        uses.extend(pool.uses(Use::StorageWrite(stage)));
+        let strands = draw.strands;
+        let tile = draw.tile;
+        let push = RasterizePush {
+            tile: [
+                tile.offset.x,
+                tile.offset.y,
+                tile.offset.x + tile.extent.width as i32,
+                tile.offset.y + tile.extent.height as i32,
+            ],
+            strands,
+        };
+        frame.pass("strands", &uses, |ctx, cmd| {
+            if strands == 0 || instance_count == 0 {
+                return;
+            }
+            self.compute.bind(ctx, cmd, &self.descriptors);
+            self.compute.push(ctx, cmd, bytemuck::bytes_of(&push));
+            // Strands beyond one row of workgroups loop in the shader (a grid stride).
+            let threads = strands.min(LINEAR_ROW_GROUPS * self.compute.local_size[0]);
+            self.compute.dispatch(ctx, cmd, [threads, instance_count, 1]);
         })
     }
 }

@@ -147,7 +147,7 @@ impl StyleSlot {
         let grid = grid_for(settings, camera, volume_bounds, hair.radius, height);
         let volume = VolumeResources::new(ctx, grid)?;
         let samplers = shared.samplers;
-        let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, samplers)?;
+        let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, samplers, shared.targets)?;
         let voxelize = VoxelizePass::new(ctx, &geometry, &uniforms, &volume)?;
         let transmittance = TransmittancePass::new(ctx, &uniforms, &volume, samplers)?;
         let raymarch = RaymarchPass::new(ctx, &uniforms, shared.targets, &instances, shared.pool, shared.shadow_map, &volume, samplers)?;

@@ -1,0 +1,167 @@
+#version 460
+// The compute rasterizer for transparent, anti-aliased strands (`strand_rasterizer =
+// compute`): one invocation per strand and copy walks its segments in order (each shared
+// vertex shaded once), and for each segment the pixels its anti-aliased band covers,
+// appending them to the per-pixel linked list with the look of the line pipeline
+// (strand_surface.glsl) and the same depth test against opaque geometry. On a CPU driver a
+// line pipeline pays per primitive and per 4x4 block of a thin line; a segment walking its
+// own few dozen pixels pays for those alone, and reserves its nodes with one atomic.
+//
+// Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
+// map, volume, scene depth. Writes: the linked list (heads, counter, nodes).
+layout(local_size_x = 64) in;
+
+#include "common/frame.glsl"
+#include "common/color.glsl"
+
+layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
+#include "common/adsm.glsl"
+#include "volume/sample_volume.glsl"
+#include "common/instances.glsl"
+#include "common/kajiya_kay.glsl"
+#include "strand_vertex.glsl"
+#include "strand_surface.glsl"
+#include "ppll/ppll.glsl"
+
+layout(set = 0, binding = BINDING_HAIR_INDICES, std430) readonly buffer Indices { uint indices[]; };
+layout(set = 0, binding = BINDING_STRAND_SEGMENT_ENDS, std430) readonly buffer StrandEnds { uint strand_segment_ends[]; };
+layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
+
+layout(push_constant) uniform Push {
+    // The screen tile drawn: pixels [tile.xy, tile.zw).
+    ivec4 tile;
+    // Strands drawn (a prefix of the style's).
+    uint strands;
+} push;
+
+// Fragments too faint to change an 8-bit pixel (as the line pipeline's).
+const float MIN_ALPHA = 0.5 / 255.0;
+
+// Cut [t0, t1] of a segment to where the plane function f (fa at 0, fb at 1) is >= 0.
+void clip_to(float fa, float fb, inout float t0, inout float t1) {
+    if (fa < 0.0 && fb < 0.0) {
+        t1 = -1.0;
+    } else if (fa < 0.0) {
+        t0 = max(t0, fa / (fa - fb));
+    } else if (fb < 0.0) {
+        t1 = min(t1, fa / (fa - fb));
+    }
+}
+
+void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance) {
+    vec4 clip_a = frame.view_proj * vec4(a.world, 1.0);
+    vec4 clip_b = frame.view_proj * vec4(b.world, 1.0);
+    // The part within the depth range, 0 <= z <= w (the near and far planes).
+    float t0 = 0.0;
+    float t1 = 1.0;
+    clip_to(clip_a.z, clip_b.z, t0, t1);
+    clip_to(clip_a.w - clip_a.z, clip_b.w - clip_b.z, t0, t1);
+    if (t0 >= t1) return;
+    vec4 c0 = mix(clip_a, clip_b, t0);
+    vec4 c1 = mix(clip_a, clip_b, t1);
+    vec2 p0 = (c0.xy / c0.w * 0.5 + 0.5) * frame.viewport.xy;
+    vec2 p1 = (c1.xy / c1.w * 0.5 + 0.5) * frame.viewport.xy;
+    float z0 = c0.z / c0.w;
+    float z1 = c1.z / c1.w;
+    float iw0 = 1.0 / c0.w;
+    float iw1 = 1.0 / c1.w;
+    vec2 delta = p1 - p0;
+    float len = length(delta);
+    if (len < 1e-6) return;
+    vec2 dir = delta / len;
+    // Coverage is zero from half a width plus half a pixel off the centre line; in world
+    // widths the width is widest at one end (thickness over depth is monotonic).
+    StrandLook look = strand_look();
+    float widest = max(strand_width_and_fade(look, mix(a.world, b.world, t0), mix(a.thickness, b.thickness, t0)).x,
+                       strand_width_and_fade(look, mix(a.world, b.world, t1), mix(a.thickness, b.thickness, t1)).x);
+    float reach = 0.5 * widest + 0.5;
+    // Walk the major axis; per step, the minor span of the band.
+    bool x_major = abs(delta.x) >= abs(delta.y);
+    vec2 q0 = x_major ? p0 : p0.yx;
+    vec2 dq = x_major ? delta : delta.yx;
+    ivec2 lo = x_major ? push.tile.xy : push.tile.yx;
+    ivec2 hi = x_major ? push.tile.zw : push.tile.wz;
+    float slope = dq.y / dq.x;
+    // A pixel is in the band when its centre is under `reach` from the centre line: within
+    // half_minor of it along the minor axis. Along the major axis the band reaches past the
+    // ends by reach × the minor share of the direction.
+    float half_minor = reach * len / abs(dq.x);
+    float overhang = reach * abs(dq.y) / len;
+    int major_begin = max(int(ceil(min(q0.x, q0.x + dq.x) - overhang - 0.5)), lo.x);
+    int major_end = min(int(floor(max(q0.x, q0.x + dq.x) + overhang - 0.5)) + 1, hi.x);
+    float level = instance.w;
+    float strand_alpha = frame.lod.x;
+    // One flat loop over the band's columns × the pixels a column can hold: lanes of a SIMD
+    // CPU driver then diverge only in their trip counts, not in a nested loop's.
+    int columns = max(major_end - major_begin, 0);
+    int span = int(ceil(2.0 * half_minor));
+    int pixels = columns * span;
+    uint base = 0u;
+    uint written = 0u;
+    // Twice over the same pixels with the same arithmetic: first count the fragments and
+    // reserve their nodes with one atomic, then shade and link them.
+    for (int pass = 0; pass < 2; ++pass) {
+        int m = major_begin;
+        int j = 0;
+        int minor_first = int(floor(q0.y + (float(m) + 0.5 - q0.x) * slope - half_minor - 0.5)) + 1;
+        for (int k = 0; k < pixels; ++k) {
+            int n = minor_first + j;
+            ivec2 pixel = x_major ? ivec2(m, n) : ivec2(n, m);
+            if (++j == span) {
+                j = 0;
+                ++m;
+                minor_first = int(floor(q0.y + (float(m) + 0.5 - q0.x) * slope - half_minor - 0.5)) + 1;
+            }
+            if (n < lo.y || n >= hi.y) continue;
+            vec2 offset = vec2(pixel) + 0.5 - p0;
+            // Half-open along the segment, so that a strand's joints are covered once.
+            float t = dot(offset, dir) / len;
+            float distance = abs(offset.x * dir.y - offset.y * dir.x);
+            if (t < 0.0 || t >= 1.0 || distance >= reach) continue;
+            float z = mix(z0, z1, t);
+            if (z >= texelFetch(scene_depth, pixel, 0).r) continue;
+            // Perspective-correct position along the clipped part, then the segment.
+            float s = t * iw1 / mix(iw0, iw1, t);
+            float u = mix(t0, t1, s);
+            vec3 world = mix(a.world, b.world, u);
+            vec2 width_fade = strand_width_and_fade(look, world, mix(a.thickness, b.thickness, u));
+            float alpha = mix(a.color.a, b.color.a, u) * strand_alpha * width_fade.y;
+            alpha *= strand_level_weight(look, pixel, level);
+            alpha *= box_coverage(distance, width_fade.x);
+            if (alpha < MIN_ALPHA) continue;
+            if (pass == 1) {
+                vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
+                                          mix(a.visibility, b.visibility, u));
+                ppll_insert_at(base + written, pixel, vec4(color, alpha), z);
+            }
+            ++written;
+        }
+        if (pass == 0) {
+            if (written == 0u) return;
+            base = atomicAdd(ppll_fragments, written);
+            written = 0u;
+        }
+    }
+}
+
+void main() {
+    // One row of workgroups per rasterized copy (they come first in the instance list).
+    vec4 instance = instances[gl_WorkGroupID.y];
+    uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+    for (uint strand = gl_GlobalInvocationID.x; strand < push.strands; strand += stride) {
+        uint first = strand == 0u ? 0u : strand_segment_ends[strand - 1u];
+        uint last = strand_segment_ends[strand];
+        uint shaded = 0xffffffffu;
+        StrandVertex b;
+        for (uint segment = first; segment < last; ++segment) {
+            uint ia = indices[2u * segment];
+            uint ib = indices[2u * segment + 1u];
+            // The previous segment's end is this one's start unless a zero-length one between
+            // them was dropped.
+            StrandVertex a = ia == shaded ? b : strand_vertex(ia, instance);
+            b = strand_vertex(ib, instance);
+            shaded = ib;
+            rasterize_segment(a, b, instance);
+        }
+    }
+}

@@ -1,0 +1,44 @@
+// One strand vertex as both strand rasterizers see it (the line pipeline's vertex stage and
+// the compute rasterizer): pulled from the storage buffers that the compute passes
+// (animation, voxelization) read and write, with its shadow and AO evaluated once per vertex.
+// Needs common/frame.glsl, common/color.glsl, the shadow map, common/adsm.glsl,
+// volume/sample_volume.glsl and common/instances.glsl included before it.
+
+layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) readonly buffer Positions { vec4 positions[]; };  // xyz, w thickness
+layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
+layout(set = 0, binding = BINDING_HAIR_COLORS, std430) readonly buffer Colors { uint colors[]; };        // RGBA8, sRGB rgb
+
+struct StrandVertex {
+    vec3 world;
+    vec3 tangent;
+    // Linear rgb, alpha = 1 - transparency.
+    vec4 color;
+    // Pixel widths: relative to the style's base thickness (the tip fade). World widths: the
+    // strand's width in world units (thickness × thickness_scale).
+    float thickness;
+    // x shadow, y ambient occlusion.
+    vec2 visibility;
+};
+
+StrandVertex strand_vertex(uint index, vec4 instance) {
+    vec4 p = positions[index];
+    vec4 packed = unpackUnorm4x8(colors[index]);
+    vec3 srgb = frame.hair_tint.w > 0.5 ? frame.hair_tint.rgb : packed.rgb;
+    StrandVertex v;
+    v.world = p.xyz + instance.xyz;
+    v.tangent = tangents[index].xyz;
+    v.color = vec4(srgb_to_linear(srgb), packed.a);
+    v.thickness = frame.widths.x > 0.5 ? p.w * frame.widths.z * frame.shading.w : min(p.w * frame.shading.w, 1.0);
+    // Shadows and occlusion per vertex: they vary slowly along a strand.
+    v.visibility = vec2(1.0);
+    if (frame.flags.y == SHADOWS_ADSM) {
+        v.visibility.x = adsm_visibility(v.world, frame.shading.z);
+    } else if (frame.flags.y == SHADOWS_VOLUME) {
+        // The volume lies in the style's own space: it is sampled at the untranslated point.
+        v.visibility.x = volume_visibility(p.xyz, instance.xyz);
+    }
+    if (frame.ao.y > 0.5) {
+        v.visibility.y = volume_ambient_occlusion(p.xyz, instance.xyz);
+    }
+    return v;
+}
