@@ -140,3 +140,22 @@ fn strands_that_cross_the_near_plane_keep_the_part_in_front() {
     assert!(lines > 20.0, "the line pipeline drew {lines:.1}");
     assert!((compute - lines).abs() < 0.05 * lines + 2.0, "compute {compute:.1} against lines {lines:.1}");
 }
+
+#[test]
+fn each_copy_of_a_crowd_draws_the_strands_its_own_distance_needs() {
+    // The line pipeline's one instanced draw gives every copy the nearest one's subset; the
+    // compute rasterizer gives each copy its own (far copies fewer, more opaque strands).
+    let (straight, _) = hair::load("builtin:straight").unwrap();
+    let (lines, compute) = both(&straight, &["instances=9", "strand_lod=on", "camera_pitch=30"], 320, 180, Some(1.0));
+    let (a, b) = (lines.output.ppll.unwrap(), compute.output.ppll.unwrap());
+    let (ra, rb) = (lines.output.lod.strand_ratios[0], compute.output.lod.strand_ratios[0]);
+    let difference = mae(&lines.pixels, &compute.pixels);
+    eprintln!("crowd: share drawn {ra:.3} (nearest copy's, every copy) against {rb:.3} (mean of the copies'); fragments {} against {}; hair pixels {} / {}; MAE {difference:.4}", a.fragments, b.fragments, lines.output.hair_pixels, compute.output.hair_pixels);
+    assert!(ra < 1.0, "the nearest copy draws every strand: the crowd is too close to test ({ra})");
+    assert!(rb < 0.95 * ra, "the copies' mean share {rb} against the nearest copy's {ra}");
+    assert!((b.fragments as f64) < 0.95 * a.fragments as f64, "{} fragments against {}", b.fragments, a.fragments);
+    // The subsets stop the same light: the image stays.
+    let pixels = compute.output.hair_pixels as f64 / lines.output.hair_pixels.max(1) as f64;
+    assert!((pixels - 1.0).abs() < 0.03, "hair pixels {} against {}", compute.output.hair_pixels, lines.output.hair_pixels);
+    assert!(difference < 1.0, "MAE {difference:.4}");
+}

@@ -30,8 +30,11 @@ layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
 layout(push_constant) uniform Push {
     // The screen tile drawn: pixels [tile.xy, tile.zw).
     ivec4 tile;
-    // Strands drawn (a prefix of the style's).
+    // Strands drawn (a prefix of the style's) by the nearest copy, which draws the most.
     uint strands;
+    // Instance entry of the first rasterized copy's own level: x its strands (a whole number),
+    // y the opacity of one of them.
+    uint copy_lods_at;
 } push;
 
 // Fragments too faint to change an 8-bit pixel (as the line pipeline's).
@@ -48,7 +51,7 @@ void clip_to(float fa, float fb, inout float t0, inout float t1) {
     }
 }
 
-void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance) {
+void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float strand_alpha) {
     vec4 clip_a = frame.view_proj * vec4(a.world, 1.0);
     vec4 clip_b = frame.view_proj * vec4(b.world, 1.0);
     // The part within the depth range, 0 <= z <= w (the near and far planes).
@@ -90,7 +93,6 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance) {
     int major_begin = max(int(ceil(min(q0.x, q0.x + dq.x) - overhang - 0.5)), lo.x);
     int major_end = min(int(floor(max(q0.x, q0.x + dq.x) + overhang - 0.5)) + 1, hi.x);
     float level = instance.w;
-    float strand_alpha = frame.lod.x;
     // One flat loop over the band's columns × the pixels a column can hold: lanes of a SIMD
     // CPU driver then diverge only in their trip counts, not in a nested loop's.
     int columns = max(major_end - major_begin, 0);
@@ -145,10 +147,14 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance) {
 }
 
 void main() {
-    // One row of workgroups per rasterized copy (they come first in the instance list).
+    // One row of workgroups per rasterized copy (they come first in the instance list), each
+    // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];
+    vec4 copy_lod = instances[push.copy_lods_at + gl_WorkGroupID.y];
+    uint strands = min(uint(copy_lod.x + 0.5), push.strands);
+    float strand_alpha = copy_lod.y;
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-    for (uint strand = gl_GlobalInvocationID.x; strand < push.strands; strand += stride) {
+    for (uint strand = gl_GlobalInvocationID.x; strand < strands; strand += stride) {
         uint first = strand == 0u ? 0u : strand_segment_ends[strand - 1u];
         uint last = strand_segment_ends[strand];
         uint shaded = 0xffffffffu;
@@ -161,7 +167,7 @@ void main() {
             StrandVertex a = ia == shaded ? b : strand_vertex(ia, instance);
             b = strand_vertex(ib, instance);
             shaded = ib;
-            rasterize_segment(a, b, instance);
+            rasterize_segment(a, b, instance, strand_alpha);
         }
     }
 }

@@ -28,6 +28,10 @@ impl Renderer {
         let mut line_widths = Vec::with_capacity(self.slots.len());
         let mut written = Vec::with_capacity(self.slots.len());
         let mut strand_lods = Vec::with_capacity(self.slots.len());
+        // Per style: strands the compute rasterizer draws over its rasterized copies, and how
+        // many copies.
+        let mut copy_drawn = Vec::with_capacity(self.slots.len());
+        let compute_strands = settings.antialiasing && settings.transparency && settings.strand_rasterizer == StrandRasterizer::Compute;
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
             slot.scene.pool_chunk_nodes = self.pool.chunk_nodes as u32;
@@ -47,6 +51,22 @@ impl Renderer {
                 None => StrandLod { ratio: 1.0, alpha: settings.hair_alpha, layers: 0.0 },
             };
             frame_uniforms.lod = [level.alpha, level.ratio, 0.0, 0.0];
+            // The compute rasterizer gives each rasterized copy its own level (the line
+            // pipeline's one instanced draw takes the nearest copy's for all): strands drawn
+            // (exact in an f32 below 2^24) and the opacity of one.
+            let copies = self.offsets.len();
+            let mut copy_lods = Vec::with_capacity(list.raster as usize);
+            let mut drawn = 0u64;
+            for e in &list.entries[..list.raster as usize] {
+                let center = slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]);
+                let own = strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness);
+                let strands = slot.geometry.counts(settings.strand_ratio * own.ratio).strands;
+                drawn += strands as u64;
+                copy_lods.push([strands as f32, own.alpha, own.ratio, 0.0]);
+            }
+            let at = super::style::COPY_LODS_AT * copies * 16;
+            slot.instances.mapped_mut()?[at..at + copy_lods.len() * 16].copy_from_slice(bytemuck::cast_slice(&copy_lods));
+            copy_drawn.push((drawn, list.raster));
             strand_lods.push(level);
             // The raymarched copies' shadow model (the transmittance pass marches towards the
             // light only where volume shadows are read, on strands or raymarched copies).
@@ -152,7 +172,8 @@ impl Renderer {
                         shadow: &self.shadow_map,
                         volume: &slot.volume,
                         transparent: settings.transparency,
-                        compute: settings.antialiasing && settings.strand_rasterizer == StrandRasterizer::Compute,
+                        compute: compute_strands,
+                        copy_lods_at: (super::style::COPY_LODS_AT * self.offsets.len()) as u32,
                         line_width,
                         indices: counts.indices,
                         strands: counts.strands,
@@ -230,9 +251,15 @@ impl Renderer {
             None
         };
         let mut lod = LodStats::default();
-        for (slot, level) in self.slots.iter().zip(&strand_lods) {
-            let drawn = slot.geometry.counts(settings.strand_ratio * level.ratio).strands;
-            lod.strand_ratios.push(drawn as f32 / slot.geometry.counts(1.0).strands.max(1) as f32);
+        for ((slot, level), &(copies_drawn, copies)) in self.slots.iter().zip(&strand_lods).zip(&copy_drawn) {
+            let all = slot.geometry.counts(1.0).strands.max(1) as f32;
+            // The mean share over the rasterized copies where each has its own level.
+            let drawn = if compute_strands && copies > 0 {
+                copies_drawn as f32 / copies as f32
+            } else {
+                slot.geometry.counts(settings.strand_ratio * level.ratio).strands as f32
+            };
+            lod.strand_ratios.push(drawn / all);
             lod.strand_layers.push(level.layers);
         }
         for list in lists {

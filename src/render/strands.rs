@@ -38,6 +38,8 @@ struct RasterizePush {
     /// Pixels [x0, y0) to [x1, y1).
     tile: [i32; 4],
     strands: u32,
+    /// Entry of the first rasterized copy's own level in the instance buffer.
+    copy_lods_at: u32,
 }
 
 /// What one strand draw reads, besides the pass's own bindings.
@@ -51,6 +53,8 @@ pub struct StrandDraw<'a> {
     pub transparent: bool,
     /// Transparent strands through the compute rasterizer instead of the line pipeline.
     pub compute: bool,
+    /// Where the rasterized copies' own strand levels start in the instance buffer (entries).
+    pub copy_lods_at: u32,
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).
     pub indices: u32,
@@ -224,6 +228,7 @@ impl StrandPass {
                 tile.offset.y + tile.extent.height as i32,
             ],
             strands,
+            copy_lods_at: draw.copy_lods_at,
         };
         frame.pass("strands", &uses, |ctx, cmd| {
             if strands == 0 || instance_count == 0 {

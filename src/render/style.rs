@@ -101,8 +101,16 @@ pub fn volume_bounds(style: &StyleRef, settings: &RenderSettings) -> (glam::Vec3
     (hair.bounds_min - glam::Vec3::splat(reach), hair.bounds_max + glam::Vec3::splat(reach))
 }
 
+/// Entries per copy in a style's instance buffer: a copy may be in both the rasterized and the
+/// raymarched list, then each rasterized copy's strand level of detail
+/// (`COPY_LODS_AT` × copies on).
+pub const INSTANCE_ENTRIES_PER_COPY: usize = 3;
+/// Where the rasterized copies' own strand levels start, in copies (entries of 16 bytes).
+pub const COPY_LODS_AT: usize = 2;
+
 pub fn instance_buffer(ctx: &GpuContext, count: usize) -> Result<Buffer> {
-    Buffer::new(ctx, "instances", (2 * count.max(1) * 16) as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::CpuToGpu)
+    let bytes = INSTANCE_ENTRIES_PER_COPY * count.max(1) * 16;
+    Buffer::new(ctx, "instances", bytes as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::CpuToGpu)
 }
 
 /// The linear mean of the style's (sRGB, packed) vertex colours.
