@@ -15,10 +15,6 @@ fn settings(assignments: &[&str]) -> RenderSettings {
     s
 }
 
-fn mae(a: &[u8], b: &[u8]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.len() as f64
-}
-
 fn ran(r: &Rendered, pass: &str) -> bool {
     r.output.passes.iter().any(|(name, _)| *name == pass)
 }

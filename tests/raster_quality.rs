@@ -97,11 +97,6 @@ fn crossing_strands_blend_back_to_front_in_both_depth_orders() {
     }
 }
 
-/// Mean absolute difference of two sRGB images, in 8-bit steps.
-fn mae(a: &[u8], b: &[u8]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.len() as f64
-}
-
 /// Average each 4x4 block in linear light.
 fn downsample4(pixels: &[u8], width: u32, height: u32) -> Vec<u8> {
     let (w, h) = (width / 4, height / 4);

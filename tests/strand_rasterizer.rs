@@ -15,10 +15,6 @@ fn settings(assignments: &[&str]) -> RenderSettings {
     RenderSettings::from_assignments(assignments.iter().copied()).unwrap()
 }
 
-fn mae(a: &[u8], b: &[u8]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.len() as f64
-}
-
 /// Both rasterizers on one renderer: (lines, compute).
 fn both(style: &hair::HairStyle, extra: &[&str], width: u32, height: u32, distance: Option<f32>) -> (Rendered, Rendered) {
     let lines = settings(&[extra, &["strand_rasterizer=lines"]].concat());

@@ -165,10 +165,6 @@ fn long_segments_leave_no_gaps_with_segments_and_gaps_with_vertices() {
     assert!(empty[1] > 100, "vertex voxelization left only {} gaps", empty[1]);
 }
 
-fn mae(a: &[u8], b: &[u8]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.len() as f64
-}
-
 fn max_diff(a: &[u8], b: &[u8]) -> u8 {
     a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
 }

@@ -57,7 +57,9 @@ impl Renderer {
             let copies = self.offsets.len();
             let mut copy_lods = Vec::with_capacity(list.raster as usize);
             let mut drawn = 0u64;
-            for e in &list.entries[..list.raster as usize] {
+            // Only the compute rasterizer reads them.
+            let rasterized = if compute_strands { list.raster as usize } else { 0 };
+            for e in &list.entries[..rasterized] {
                 let center = slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]);
                 let own = strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness);
                 let strands = slot.geometry.counts(settings.strand_ratio * own.ratio).strands;

@@ -79,6 +79,11 @@ pub fn render(style: &HairStyle, settings: &RenderSettings, width: u32, height: 
     render_many(style, std::slice::from_ref(settings), width, height, None).pop().unwrap()
 }
 
+/// Mean absolute difference of two 8-bit images, in 8-bit units over every channel.
+pub fn mae(a: &[u8], b: &[u8]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.len() as f64
+}
+
 pub fn assert_no_validation_errors(validation: &ValidationCounts) {
     assert_eq!(validation.errors(), 0, "validation errors: {:#?}", validation.messages());
 }
