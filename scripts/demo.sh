@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Installs what is missing and builds vkhr, then opens the built-in default hair in the viewer
-# when an X display exists ($DISPLAY; Wayland desktops provide one through XWayland, and the
-# viewer is built for X11 only), else renders it headless to vkhr.png. Extra arguments go to vkhr.
+# when a display exists (Wayland's $WAYLAND_DISPLAY or X11's $DISPLAY), else renders it
+# headless to vkhr.png. Extra arguments go to vkhr.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/setup.sh
 cargo build --release --locked
-if [ -n "${DISPLAY:-}" ]; then
+if [ -n "${WAYLAND_DISPLAY:-}" ] || [ -n "${DISPLAY:-}" ]; then
   exec ./target/release/vkhr "$@"
 fi
 ./target/release/vkhr --headless --screenshot vkhr.png "$@"

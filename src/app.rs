@@ -5,8 +5,8 @@ use crate::cli::Cli;
 use crate::gpu::context::GpuChoiceError;
 use crate::gpu::{ContextOptions, GpuContext};
 use crate::hair::{self, LoadError};
-use crate::input::{is_scene, load_input, settings_over};
-use crate::render::camera::Camera;
+use crate::input::{is_scene, settings_over};
+use crate::scene_edit::EditableScene;
 use crate::render::{Renderer, Submission};
 use crate::settings::{RenderSettings, SettingError, SettingsDraft};
 use crate::stats::{self, LoadStats, Stats};
@@ -48,8 +48,9 @@ pub fn run(cli: &Cli) -> Result<()> {
     // A scene brings its hair, settings and camera; the command line still has the last word.
     // (Plain hair loads after the settings are checked, as before: usage errors come first.)
     let (scene_settings, scene_hair, cli) = if is_scene(&cli.input) {
-        let loaded = load_input(&cli.input)?;
-        let extras = loaded.scene.clone().expect("a scene");
+        let editable = EditableScene::load(&cli.input)?;
+        let loaded = (editable.loaded()?, editable);
+        let extras = loaded.0.scene.clone().expect("a scene");
         let mut cli = cli.clone();
         cli.camera_distance = cli.camera_distance.or(extras.camera_distance);
         (extras.settings, Some(loaded), cli)
@@ -72,9 +73,12 @@ pub fn run(cli: &Cli) -> Result<()> {
         crate::settings::check_camera_distance(d).map_err(|problem| UsageError(format!("--camera-distance: {problem}")))?;
     }
 
-    let loaded = match scene_hair {
+    let (loaded, editable) = match scene_hair {
         Some(loaded) => loaded,
-        None => load_input(&cli.input)?,
+        None => {
+            let editable = EditableScene::load(&cli.input)?;
+            (editable.loaded()?, editable)
+        }
     };
     let report = &loaded.report;
     crate::input::report_to_stderr(&cli.input, report);
@@ -96,15 +100,14 @@ pub fn run(cli: &Cli) -> Result<()> {
     if reference && (cli.headless || cli.screenshot.is_some() || cli.stats.is_some()) {
         // The CPU path tracer needs no GPU.
         let aspect = cli.width as f32 / cli.height as f32;
-        let (center, radius) = content.framing_sphere(&settings);
-        let camera = Camera::framing(center, radius, cli.camera_distance, &settings, aspect);
+        let camera = content.camera(&settings, cli.camera_distance, aspect);
         let target = crate::reference::headless::HeadlessTarget { input: &cli.input, screenshot: cli.screenshot.as_deref(), stats: cli.stats.as_deref() };
         crate::reference::headless::run(&content, &settings, &camera, cli.width, cli.height, &target)?;
         return Ok(());
     }
     if !cli.headless && cli.screenshot.is_none() && cli.stats.is_none() {
         match crate::viewer::event_loop() {
-            Ok(event_loop) => return crate::viewer::run(event_loop, cli, settings, content),
+            Ok(event_loop) => return crate::viewer::run(event_loop, cli, settings, content, editable),
             Err(reason) => eprintln!("vkhr: no display ({reason}); rendering headless"),
         }
     }
@@ -115,8 +118,8 @@ pub fn run(cli: &Cli) -> Result<()> {
 
     let (width, height) = (cli.width, cli.height);
     let aspect = width as f32 / height as f32;
-    let (center, radius) = content.framing_sphere(&settings);
-    let camera = Camera::framing(center, radius, cli.camera_distance, &settings, aspect);
+    let (_, radius) = content.framing_sphere(&settings);
+    let camera = content.camera(&settings, cli.camera_distance, aspect);
     let submission = if cli.stats.is_some() { Submission::PerPass } else { Submission::Single };
 
     let mut renderer = Renderer::for_scene(ctx, &content.refs(), &content.meshes, &settings, &camera, width, height)?;

@@ -50,12 +50,20 @@ pub struct LoadedInput {
 pub struct SceneExtras {
     pub settings: SettingsDraft,
     pub camera_distance: Option<f32>,
+    /// The camera's look-at point (absolute).
+    pub look_at: Option<DVec3>,
 }
 
 impl LoadedInput {
     /// Every style's strands as one style, at absolute positions (for `--export`).
     pub fn merged_style(&self, input: &str) -> HairStyle {
         crate::scene::merge(Path::new(input), self.styles.iter().map(SceneStyle::absolute).collect())
+    }
+
+    /// The centre of the bounds of every style's points (absolute): where a scene's point
+    /// light is seen from.
+    pub fn styles_centre(&self) -> DVec3 {
+        LoadedInput { styles: self.styles.clone(), meshes: Vec::new(), report: LoadReport::default(), scene: None }.centre()
     }
 
     /// The centre of the bounds of every style and mesh, in absolute `f64` coordinates.
@@ -90,13 +98,17 @@ impl LoadedInput {
                 let mut hints = s.style.shading.clone();
                 hints.specular_exponent = s.exponent.or(hints.specular_exponent);
                 // Shuffled once, so that a prefix of the strands is a random subset of them.
-                let shuffled = hair::shuffle::shuffle_strands(&s.style, STRAND_ORDER_SEED + i as u64);
+                let mut shuffled = hair::shuffle::shuffle_strands(&s.style, STRAND_ORDER_SEED + i as u64);
+                if let Some(ratio) = s.strand_ratio {
+                    shuffled = hair::shuffle::keep_strand_prefix(&shuffled, ratio);
+                }
                 let hair = hair::prepare::prepare_at(&shuffled, s.origin - centre);
                 PreparedStyle { hair, hints, width: s.width }
             })
             .collect();
         let meshes = self.meshes.iter().map(|m| m.mesh.shifted(m.origin - centre)).collect();
-        SceneContent { styles, meshes }
+        let look_at = self.scene.as_ref().and_then(|s| s.look_at).map(|t| (t - centre).as_vec3());
+        SceneContent { styles, meshes, origin: centre, look_at }
     }
 
     pub fn strands(&self) -> usize {
@@ -118,15 +130,7 @@ pub fn is_scene(input: &str) -> bool {
 /// through `hair::load`, then checked for drawing (`hair::check_placed`). The error is one
 /// line, `path: problem`.
 pub fn load_input(input: &str) -> Result<LoadedInput, LoadError> {
-    if is_scene(input) {
-        let scene = crate::scene::load(Path::new(input))?;
-        let extras = SceneExtras { settings: scene.settings, camera_distance: scene.camera_distance };
-        Ok(LoadedInput { styles: scene.styles, meshes: scene.meshes, report: scene.report, scene: Some(extras) })
-    } else {
-        let (style, mut report) = hair::load(input)?;
-        hair::check_placed(&style, DVec3::ZERO, &mut report).map_err(|problem| LoadError::new(input, problem))?;
-        Ok(LoadedInput { styles: vec![SceneStyle::unplaced(style)], meshes: Vec::new(), report, scene: None })
-    }
+    crate::scene_edit::EditableScene::load(input)?.loaded()
 }
 
 /// What a load did that the user should see, on stderr: dropped strands and warnings (the

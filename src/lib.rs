@@ -17,6 +17,7 @@ pub mod metrics;
 pub mod reference;
 pub mod render;
 pub mod scene;
+pub mod scene_edit;
 pub mod settings;
 pub mod shader_interface;
 pub mod shading;

@@ -43,6 +43,9 @@ pub struct CameraDesc {
     pub fov: Option<f32>,
     /// Distance in bounding radii (`--camera-distance`).
     pub distance: Option<f32>,
+    /// The point the camera orbits and looks at, in the scene's coordinates; None: the centre
+    /// of everything it frames.
+    pub look_at: Option<[f64; 3]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -66,6 +69,8 @@ pub struct Material {
     /// Kajiya-Kay exponent of this entry (instead of the file's; an explicit
     /// `specular_exponent` setting still wins).
     pub exponent: Option<f32>,
+    /// Fraction of this entry's strands drawn (times the `strand_ratio` setting).
+    pub strand_ratio: Option<f32>,
 }
 
 fn one() -> f32 {
@@ -134,12 +139,14 @@ pub struct SceneStyle {
     pub origin: DVec3,
     pub width: Option<f32>,
     pub exponent: Option<f32>,
+    /// Fraction of its strands drawn (times `strand_ratio`); None: all.
+    pub strand_ratio: Option<f32>,
 }
 
 impl SceneStyle {
     /// A style straight from a file, at the world's origin.
     pub fn unplaced(style: HairStyle) -> SceneStyle {
-        SceneStyle { style, origin: DVec3::ZERO, width: None, exponent: None }
+        SceneStyle { style, origin: DVec3::ZERO, width: None, exponent: None, strand_ratio: None }
     }
 
     /// The style with absolute positions (rounded to `f32`), as `--export` writes it.
@@ -170,6 +177,8 @@ pub struct Scene {
     /// Each field within its bounds (the rules between settings come later, with the command line).
     pub settings: SettingsDraft,
     pub camera_distance: Option<f32>,
+    /// The point the camera looks at (absolute); None: the centre of what it frames.
+    pub look_at: Option<DVec3>,
 }
 
 impl Scene {
@@ -263,6 +272,15 @@ pub fn parse(path: &Path, text: &str) -> Result<SceneFile, LoadError> {
             }
         }
     }
+    if let Some(r) = file.hair.iter().enumerate().find_map(|(i, e)| e.material.strand_ratio.filter(|r| !(*r > 0.0 && *r <= 1.0)).map(|r| (i, r))) {
+        let (i, value) = r;
+        return Err(LoadError::new(path, format!("hair[{i}] {}: material strand_ratio must be above 0 and at most 1, got {value}", file.hair[i].path)));
+    }
+    if let Some(t) = file.camera.look_at {
+        if !t.iter().all(|c| c.is_finite() && c.abs() <= hair::MAX_COORDINATE) {
+            return Err(LoadError::new(path, format!("camera.look_at must be finite and within ±{:e}, got {}", hair::MAX_COORDINATE, triple(&t))));
+        }
+    }
     if let Some(d) = file.camera.distance {
         crate::settings::check_camera_distance(d).map_err(|problem| LoadError::new(path, format!("camera.distance: {problem}")))?;
     }
@@ -275,19 +293,53 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
     let bytes = hair::read_file(path)?;
     let text = String::from_utf8(bytes).map_err(|_| LoadError::new(path, "not UTF-8 text"))?;
     let file = parse(path, &text)?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+    let sources = load_sources(path, &file)?;
+    assemble(path, &file, &sources)
+}
 
+/// The files a scene references, as they load, before its transforms and materials: kept by
+/// the viewer so that an edit in the scene panel re-places them without reading them again.
+#[derive(Clone, Debug, Default)]
+pub struct Sources {
+    /// Per hair entry: its style and what loading it reported.
+    pub hair: Vec<(HairStyle, LoadReport)>,
+    pub meshes: Vec<Mesh>,
+}
+
+/// The folder a scene's relative paths start from.
+pub fn scene_dir(path: &Path) -> PathBuf {
+    path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// Read every hair file and mesh `file` lists (`path` is the scene, for messages and
+/// relative paths).
+pub fn load_sources(path: &Path, file: &SceneFile) -> Result<Sources, LoadError> {
+    let dir = scene_dir(path);
+    let mut sources = Sources::default();
+    for entry in &file.hair {
+        // Name the scene too: the user opened the scene, not the file it points at.
+        let loaded = hair::load(&resolve(&dir, &entry.path)).map_err(|e| LoadError::new(path, e.to_string()))?;
+        sources.hair.push(loaded);
+    }
+    for entry in &file.meshes {
+        let mesh_path = PathBuf::from(resolve(&dir, &entry.path));
+        sources.meshes.push(crate::mesh::load(&mesh_path).map_err(|e| LoadError::new(path, e.to_string()))?);
+    }
+    Ok(sources)
+}
+
+/// Place `sources` as `file` says (transforms, materials), check each placed style and mesh,
+/// and take the camera and first light into the settings.
+pub fn assemble(path: &Path, file: &SceneFile, sources: &Sources) -> Result<Scene, LoadError> {
     let mut settings = file.settings.clone();
     let mut styles = Vec::new();
     let mut report = LoadReport::default();
-    for (i, entry) in file.hair.iter().enumerate() {
-        let input = resolve(&dir, &entry.path);
-        // Name the scene too: the user opened the scene, not the file it points at.
-        let (mut style, r) = hair::load(&input).map_err(|e| LoadError::new(path, e.to_string()))?;
+    for (i, (entry, (source, r))) in file.hair.iter().zip(&sources.hair).enumerate() {
+        let mut style = source.clone();
         let name = format!("hair[{i}] {}", entry.path);
         report.dropped_strands += r.dropped_strands;
-        report.notes.extend(r.notes.into_iter().map(|n| format!("{name}: {n}")));
-        report.warnings.extend(r.warnings.into_iter().map(|w| format!("{name}: {w}")));
+        report.notes.extend(r.notes.iter().map(|n| format!("{name}: {n}")));
+        report.warnings.extend(r.warnings.iter().map(|w| format!("{name}: {w}")));
         let drawable_before = style.segments() - hair::zero_length_segments(&style);
         place(&mut style, entry);
         let origin = DVec3::from(entry.translate);
@@ -302,12 +354,12 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
         report.zero_length_segments += entry_report.zero_length_segments;
         report.notes.extend(entry_report.notes.into_iter().map(|n| format!("{name}: {n}")));
         report.warnings.extend(entry_report.warnings.into_iter().map(|w| format!("{name}: {w}")));
-        styles.push(SceneStyle { style, origin, width: entry.material.width, exponent: entry.material.exponent });
+        let m = &entry.material;
+        styles.push(SceneStyle { style, origin, width: m.width, exponent: m.exponent, strand_ratio: m.strand_ratio });
     }
     let mut meshes = Vec::new();
-    for (i, entry) in file.meshes.iter().enumerate() {
-        let mesh_path = PathBuf::from(resolve(&dir, &entry.path));
-        let mut mesh = crate::mesh::load(&mesh_path).map_err(|e| LoadError::new(path, e.to_string()))?;
+    for (i, (entry, source)) in file.meshes.iter().zip(&sources.meshes).enumerate() {
+        let mut mesh = source.clone();
         mesh.place(Vec3::ZERO, entry.rotate_y, entry.scale);
         let origin = DVec3::from(entry.translate);
         mesh.check_placed(origin).map_err(|problem| {
@@ -350,7 +402,8 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
             report.notes.push(format!("{} lights: only the first is shaded", file.lights.len()));
         }
     }
-    Ok(Scene { styles, meshes, report, settings, camera_distance: file.camera.distance })
+    let look_at = file.camera.look_at.map(DVec3::from);
+    Ok(Scene { styles, meshes, report, settings, camera_distance: file.camera.distance, look_at })
 }
 
 /// The centre of the bounds of every style's points (absolute, in `f64`).

@@ -36,7 +36,7 @@ fn content() -> SceneContent {
         albedo: Vec3::splat(0.5),
     };
     let style = |h: &vkhr::hair::HairStyle| PreparedStyle { hair: prepare(h), hints: Default::default(), width: None };
-    SceneContent { styles: vec![style(&near), style(&far)], meshes: vec![floor] }
+    SceneContent { styles: vec![style(&near), style(&far)], meshes: vec![floor], ..Default::default() }
 }
 
 fn camera() -> Camera {

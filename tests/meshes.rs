@@ -36,7 +36,7 @@ fn quad(center: Vec3, u: Vec3, v: Vec3, srgb: [f32; 3]) -> Mesh {
 }
 
 fn scene(hair: &vkhr::hair::HairStyle, meshes: Vec<Mesh>) -> SceneContent {
-    SceneContent { styles: vec![PreparedStyle { hair: prepare(hair), hints: Default::default(), width: None }], meshes }
+    SceneContent { styles: vec![PreparedStyle { hair: prepare(hair), hints: Default::default(), width: None }], meshes, ..Default::default() }
 }
 
 fn camera(eye: Vec3, target: Vec3, aspect: f32) -> Camera {

@@ -22,6 +22,7 @@ fn content(styles: &[(&vkhr::hair::HairStyle, Option<f32>)]) -> SceneContent {
     SceneContent {
         styles: styles.iter().map(|(s, width)| PreparedStyle { hair: prepare(s), hints: Default::default(), width: *width }).collect(),
         meshes: Vec::new(),
+        ..Default::default()
     }
 }
 

@@ -68,7 +68,7 @@ fn sheet(camera: &Camera, width: u32, height: u32, depth: f32, columns: &[f32], 
 
 fn content(styles: &[HairStyle], meshes: Vec<Mesh>) -> SceneContent {
     let styles = styles.iter().map(|s| PreparedStyle { hair: prepare(s), hints: ShadingHints::default(), width: None }).collect();
-    SceneContent { styles, meshes }
+    SceneContent { styles, meshes, ..Default::default() }
 }
 
 /// The mean of channel `c` over the image and its standard error, from the two independent
@@ -246,7 +246,7 @@ fn a_mesh_card_hides_the_hair_and_is_lambert() {
         indices: vec![0, 1, 2, 0, 2, 3],
         albedo,
     };
-    let c = SceneContent { styles: vec![PreparedStyle { hair, hints: ShadingHints::default(), width: None }], meshes: vec![card] };
+    let c = SceneContent { styles: vec![PreparedStyle { hair, hints: ShadingHints::default(), width: None }], meshes: vec![card], ..Default::default() };
     let (width, height) = (64, 64);
     for (light, cosine) in [("0,0.6,0.8", 0.8f32), ("0,0.6,-0.8", 0.0)] {
         let s = settings(&["camera_yaw=0", "camera_pitch=0", "shadows=none", "ambient_occlusion=off", &format!("light_direction={light}")]);

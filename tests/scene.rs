@@ -136,6 +136,17 @@ fn bad_scenes_get_one_line_errors() {
     assert_bad_scene("(hair: [(path: \"builtin:curly\", material: (width: Some(0.0)))])", "material width");
     assert_bad_scene("(hair: [(path: \"builtin:curly\")], settings: (k_buffer: 0))", "k_buffer");
     assert_bad_scene("(hair: [(path: \"builtin:curly\", scale: -1.0)])", "scale");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", material: (strand_ratio: Some(0.0)))])", "material strand_ratio must be above 0");
+    assert_bad_scene("(hair: [(path: \"builtin:curly\")], camera: (look_at: Some((1e300, 0.0, 0.0))))", "camera.look_at");
+}
+
+#[test]
+fn an_entrys_strand_ratio_keeps_that_share_of_its_strands() {
+    let path = scratch("ratio.ron");
+    std::fs::write(&path, "(hair: [(path: \"builtin:curly\", material: (strand_ratio: Some(0.25))), (path: \"builtin:curly\", translate: (40.0, 0.0, 0.0))])").unwrap();
+    let content = vkhr::input::load_input(path.to_str().unwrap()).unwrap().prepare();
+    let all = content.styles[1].hair.strands;
+    assert_eq!(content.styles[0].hair.strands, (all as f64 * 0.25).round() as usize);
 }
 
 #[test]

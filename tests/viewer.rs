@@ -322,7 +322,8 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and
 }
 
 /// The README's picture of the viewer: the real window with the panel open, taken here and
-/// checked (the panel is over the left of the frame, the rest is the frame). Written to
+/// checked (the settings over the left of the frame, the frame's figures at the top right,
+/// the rest is the frame). Written to
 /// `target/docs/viewer.png`; with `VKHR_UPDATE_DOCS=1` also to `docs/viewer.png`.
 #[test]
 fn readme_screenshot_of_the_viewer_with_the_panel() {
@@ -340,9 +341,9 @@ fn readme_screenshot_of_the_viewer_with_the_panel() {
     let path = out.join("viewer.png");
     let shown = capture(&session, &path);
     assert_eq!(shown.dimensions(), (900, 640));
-    let differ = |xs: std::ops::Range<u32>| {
+    let differ = |xs: std::ops::Range<u32>, ys: std::ops::Range<u32>| {
         let mut n = 0;
-        for y in 0..640 {
+        for y in ys {
             for x in xs.clone() {
                 let (a, b) = (shown.get_pixel(x, y).0, frame.get_pixel(x, y).0);
                 n += (0..3).any(|i| (a[i] as i32 - b[i] as i32).abs() > 2) as u32;
@@ -350,14 +351,42 @@ fn readme_screenshot_of_the_viewer_with_the_panel() {
         }
         n
     };
-    let (panel, rest) = (differ(20..260), differ(700..900));
+    // The settings over the frame's left, the frame's figures at the top right, the frame
+    // itself between them and below the figures.
+    let (panel, figures) = (differ(20..260, 0..640), differ(620..880, 20..200));
+    let rest = differ(330..580, 0..640) + differ(620..900, 420..640);
     assert!(panel > 240 * 640 / 2, "the panel is not over the frame's left ({panel} pixels differ)");
-    assert!(rest < 200 * 640 / 50, "the window shows another frame than the renderer's ({rest} pixels differ)");
+    assert!(figures > 260 * 180 / 2, "the frame's figures are not at the top right ({figures} pixels differ)");
+    assert!(rest < (250 * 640 + 280 * 220) / 50, "the window shows another frame than the renderer's ({rest} pixels differ)");
     assert!(hair_pixels(&frame) * 20 > 900 * 640, "no hair in the frame");
     if std::env::var_os("VKHR_UPDATE_DOCS").is_some_and(|v| v == "1") {
         std::fs::copy(&path, Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/viewer.png")).unwrap();
         eprintln!("updated docs/viewer.png");
     }
+    // The panel's "Scene" section, then its "Save scene": the file loads to the frame shown.
+    let w = &session.window;
+    let (ok, _) = xdotool(&session.display, &["mousemove", "--window", w, "50", "163", "click", "1"]);
+    assert!(ok, "xdotool click failed");
+    // Two more frames (each S waits for its own), so that the section is laid out open.
+    session.screenshot(&mut reaper.0[1]);
+    session.screenshot(&mut reaper.0[1]);
+    let (ok, _) = xdotool(&session.display, &["mousemove", "--window", w, "60", "186", "click", "1"]);
+    assert!(ok, "xdotool click failed");
+    wait_for(&session, &mut reaper.0[1], "stdout.txt", "vkhr: saved vkhr-scene-");
+    let stdout = read(&session.dir.join("stdout.txt"));
+    let saved = stdout.lines().find_map(|l| l.strip_prefix("vkhr: saved ").filter(|p| p.ends_with(".ron"))).unwrap().trim().to_string();
+    let reloaded = session.dir.join("reloaded.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_vkhr"))
+        .args([saved.as_str(), "--headless", "--width", "900", "--height", "640", "--validate", "--screenshot"])
+        .arg(&reloaded)
+        .current_dir(&session.dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{saved} did not render: {}", String::from_utf8_lossy(&out.stderr));
+    let reloaded = image::open(&reloaded).unwrap().to_rgba8();
+    let diff: f64 = reloaded.as_raw().iter().zip(frame.as_raw()).map(|(a, b)| (*a as f64 - *b as f64).abs()).sum::<f64>() / frame.as_raw().len() as f64;
+    assert!(diff < 0.05, "the saved scene renders {diff:.3} of 255 away from the viewer's frame");
+
     session.key("q");
     let deadline = Instant::now() + Duration::from_secs(60);
     let status = loop {

@@ -214,6 +214,13 @@ impl Builder {
 /// The preset named `name`.
 pub fn preset(name: &str) -> Result<Preset> {
     let assets = assets_dir();
+    if !assets.is_dir() {
+        // An installed binary has no source tree beside it: say what is missing, go on without.
+        eprintln!(
+            "vkhr bench: no TressFX assets at {} (set VKHR_ASSETS to their folder): the scenes that need them are left out",
+            assets.display()
+        );
+    }
     let base = RenderSettings::default();
     let mut b = Builder { scenarios: Vec::new(), base };
     let preset = match name {

@@ -27,6 +27,25 @@ pub fn shuffle_strands(style: &HairStyle, seed: u64) -> HairStyle {
     }
 }
 
+/// The first round(ratio · N) strands (at least one), as `prepare::strand_prefix` counts
+/// them: after the shuffle, a random subset of the style (a scene entry's `strand_ratio`).
+pub fn keep_strand_prefix(style: &HairStyle, ratio: f32) -> HairStyle {
+    let n = style.strand_segments.len();
+    if n == 0 || ratio >= 1.0 {
+        return style.clone();
+    }
+    let strands = ((ratio.clamp(0.0, 1.0) as f64 * n as f64).round() as usize).clamp(1, n);
+    let points = style.strand_offsets()[strands];
+    HairStyle {
+        strand_segments: style.strand_segments[..strands].to_vec(),
+        points: style.points[..points].to_vec(),
+        thickness: style.thickness.as_ref().map(|t| t[..points].to_vec()),
+        transparency: style.transparency.as_ref().map(|t| t[..points].to_vec()),
+        colors: style.colors.as_ref().map(|c| c[..points].to_vec()),
+        ..style.clone()
+    }
+}
+
 fn gather_points(values: &[glam::Vec3], order: &[usize], offsets: &[usize]) -> Vec<glam::Vec3> {
     order.iter().flat_map(|&s| values[offsets[s]..offsets[s + 1]].iter().copied()).collect()
 }

@@ -42,6 +42,16 @@ impl Camera {
         Camera { eye, target: center, up: Vec3::Y, fov_y, aspect, near, far }
     }
 
+    /// `framing` around a look-at point `target` other than the sphere's centre: near and far
+    /// still enclose the sphere.
+    pub fn framing_towards(center: Vec3, radius: f32, target: Vec3, distance_radii: Option<f32>, settings: &RenderSettings, aspect: f32) -> Camera {
+        let mut camera = Self::framing(target, radius, distance_radii, settings, aspect);
+        let d = (center - camera.eye).length();
+        camera.near = (d - radius * 1.05).max(radius * 1e-3);
+        camera.far = d + radius * 1.05;
+        camera
+    }
+
     /// Right-handed look-at: the camera looks down its -Z axis.
     pub fn view(&self) -> Mat4 {
         let forward = (self.target - self.eye).normalize();

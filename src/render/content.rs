@@ -20,6 +20,10 @@ pub struct StyleRef<'a> {
 pub struct SceneContent {
     pub styles: Vec<PreparedStyle>,
     pub meshes: Vec<crate::mesh::Mesh>,
+    /// Where the content's origin lies in the scene's (absolute) coordinates.
+    pub origin: glam::DVec3,
+    /// The point the camera looks at, relative to the content; None: the framing centre.
+    pub look_at: Option<glam::Vec3>,
 }
 
 #[derive(Clone, Debug)]
@@ -31,7 +35,7 @@ pub struct PreparedStyle {
 
 impl SceneContent {
     pub fn single(hair: PreparedHair, hints: ShadingHints) -> SceneContent {
-        SceneContent { styles: vec![PreparedStyle { hair, hints, width: None }], meshes: Vec::new() }
+        SceneContent { styles: vec![PreparedStyle { hair, hints, width: None }], meshes: Vec::new(), ..Default::default() }
     }
 
     pub fn refs(&self) -> Vec<StyleRef<'_>> {
@@ -44,6 +48,13 @@ impl SceneContent {
 
     pub fn segments(&self) -> usize {
         self.styles.iter().map(|s| s.hair.segments).sum()
+    }
+
+    /// The camera the headless program renders from: the framing sphere from `distance_radii`
+    /// (None: the default), looking at the scene's look-at point if it has one.
+    pub fn camera(&self, settings: &RenderSettings, distance_radii: Option<f32>, aspect: f32) -> super::camera::Camera {
+        let (center, radius) = self.framing_sphere(settings);
+        super::camera::Camera::framing_towards(center, radius, self.look_at.unwrap_or(center), distance_radii, settings, aspect)
     }
 
     /// The sphere a camera should frame (every style, mesh and copy).

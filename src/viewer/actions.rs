@@ -20,6 +20,8 @@ pub enum PanelAction {
     VsyncChanged,
     /// The Fullscreen checkbox changed (the new state is in `WindowToggles::fullscreen`).
     FullscreenChanged,
+    /// The scene panel's "Save scene".
+    SaveScene,
 }
 
 /// The window's state the panel shows and edits.

@@ -10,9 +10,12 @@
 //! the orbit do not react. Screenshots come from the renderer's output: never with the panel.
 
 pub mod actions;
+pub mod hierarchy;
+pub mod layout;
 pub mod orbit;
 pub mod panel;
 mod reference;
+pub mod scene_view;
 
 use crate::cli::Cli;
 use crate::gpu::swapchain::{self, Presented};
@@ -30,7 +33,7 @@ use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::keyboard::{Key, KeyCode, NamedKey, PhysicalKey};
 use winit::window::{Fullscreen, Window, WindowId};
 
 /// Degrees the light turns about +Y per frame while L is on.
@@ -55,6 +58,7 @@ pub fn run(
     cli: &Cli,
     settings: RenderSettings,
     content: SceneContent,
+    scene: crate::scene_edit::EditableScene,
 ) -> Result<()> {
     event_loop.set_control_flow(ControlFlow::Poll);
     let previous = if settings.renderer == RendererKind::Raymarch { RendererKind::Raster } else { RendererKind::Raymarch };
@@ -63,6 +67,8 @@ pub fn run(
         settings,
         previous,
         content,
+        last_good: scene.file.clone(),
+        scene,
         scenes: panel::scene_choices(&cli.input),
         live: None,
         validation: None,
@@ -90,6 +96,9 @@ struct Viewer {
     previous: RendererKind,
     /// The hair styles and meshes on show.
     content: SceneContent,
+    /// What the scene panel edits, and the last description that placed without error.
+    scene: crate::scene_edit::EditableScene,
+    last_good: crate::scene::SceneFile,
     /// What the panel's scene picker offers.
     scenes: Vec<String>,
     live: Option<Live>,
@@ -134,6 +143,8 @@ struct Live {
     toggles: actions::WindowToggles,
     /// Buttons pressed in the panel, carried out when the next frame starts.
     pending_actions: Vec<actions::PanelAction>,
+    /// A transform or material edited in the scene panel, applied once the drag ends.
+    scene_dirty: bool,
 }
 
 /// The settings panel's egui state and its Vulkan painter.
@@ -215,12 +226,16 @@ impl Viewer {
         if swapchain.extent.width > 0 && swapchain.extent.height > 0 {
             (width, height) = (swapchain.extent.width, swapchain.extent.height);
         }
-        let (center, radius) = self.content.framing_sphere(&self.settings);
-        let orbit = Orbit::new(center, radius, self.cli.camera_distance, &self.settings, width as f32 / height as f32);
+        let orbit = scene_view::orbit_for(&self.content, &self.settings, self.cli.camera_distance, width as f32 / height as f32);
         let camera = orbit.camera(&self.settings, width as f32 / height as f32);
         let renderer = build(&ctx, &self.content, &self.settings, &camera, width, height)?;
         let gui = Gui::new(&ctx, &window, swapchain.format)?;
-        println!("vkhr: viewer on {} ({}x{}, {:?})", ctx.device_name, width, height, swapchain.present_mode);
+        let backend = match display {
+            raw_window_handle::RawDisplayHandle::Wayland(_) => "Wayland",
+            raw_window_handle::RawDisplayHandle::Xlib(_) | raw_window_handle::RawDisplayHandle::Xcb(_) => "X11",
+            _ => "native",
+        };
+        println!("vkhr: viewer on {} ({}x{}, {:?}, {backend})", ctx.device_name, width, height, swapchain.present_mode);
         Ok(Live {
             reference: None,
             gui,
@@ -246,6 +261,7 @@ impl Viewer {
             pending_scene: None,
             toggles: actions::WindowToggles { vsync: !self.cli.no_vsync, fullscreen: false, help: false },
             pending_actions: Vec::new(),
+            scene_dirty: false,
         })
     }
 
@@ -326,6 +342,14 @@ impl Viewer {
                     live.swapchain.set_vsync(live.toggles.vsync, size)?;
                     log::info!("vsync {}: {:?}", if live.toggles.vsync { "on" } else { "off" }, live.swapchain.present_mode);
                 }
+                actions::PanelAction::SaveScene => {
+                    let Some(live) = self.live.as_ref() else { continue };
+                    let camera = scene_view::camera_desc(&live.orbit, &self.content, &self.settings);
+                    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+                    let path = PathBuf::from(crate::scene_edit::saved_scene_name(now.as_millis() as u64));
+                    std::fs::write(&path, self.scene.to_ron(&self.settings, camera)).with_context(|| format!("{}: cannot write", path.display()))?;
+                    println!("vkhr: saved {}", path.display());
+                }
                 actions::PanelAction::FullscreenChanged => {
                     if let Some(live) = self.live.as_mut() {
                         live.set_fullscreen();
@@ -351,6 +375,12 @@ impl Viewer {
     /// modules), on error the running one stays.
     fn reload_shaders(&mut self) {
         let dir = shader_dir();
+        if !dir.is_dir() {
+            return self.show_message(format!(
+                "shader reload: no shader folder at {} (set VKHR_SHADERS to a copy of vkhr's shaders/); the built-in shaders keep running",
+                dir.display()
+            ));
+        }
         let before = crate::gpu::shaders::snapshot_overrides();
         let count = match crate::gpu::shaders::reload_from(&dir) {
             Ok(count) => count,
@@ -381,8 +411,8 @@ impl Viewer {
     /// command-line INPUT and render it instead. A scene brings its settings (then the command
     /// line's `--renderer`/`--set`) and camera.
     fn load(&mut self, input: String) {
-        let loaded = match crate::input::load_input(&input) {
-            Ok(loaded) => loaded,
+        let (scene, loaded) = match crate::scene_edit::EditableScene::load(&input).and_then(|scene| Ok((scene.loaded()?, scene))) {
+            Ok((loaded, scene)) => (scene, loaded),
             Err(e) => return self.show_message(e.to_string()),
         };
         let (mut settings, mut distance) = (self.settings.clone(), self.cli.camera_distance);
@@ -398,8 +428,7 @@ impl Viewer {
         let Some(live) = self.live.as_mut() else { return };
         let (width, height) = (live.renderer.width, live.renderer.height);
         let aspect = width as f32 / height as f32;
-        let (center, radius) = content.framing_sphere(&settings);
-        let orbit = Orbit::new(center, radius, distance, &settings, aspect);
+        let orbit = scene_view::orbit_for(&content, &settings, distance, aspect);
         let camera = orbit.camera(&settings, aspect);
         match build(&live.ctx, &content, &settings, &camera, width, height) {
             Ok(renderer) => {
@@ -407,6 +436,7 @@ impl Viewer {
                 live.orbit = orbit;
                 live.built_animation = (settings.animate, settings.animation_amplitude);
                 live.stats.message = None;
+                live.scene_dirty = false;
                 live.window.set_title(&format!("vkhr — {input}"));
                 println!(
                     "vkhr: loaded {input} ({} styles, {} strands, {} segments, {} meshes)",
@@ -419,6 +449,8 @@ impl Viewer {
                     self.previous = self.settings.renderer;
                 }
                 self.content = content;
+                self.last_good = scene.file.clone();
+                self.scene = scene;
                 self.settings = settings;
                 self.cli.input = input;
                 self.cli.camera_distance = distance;
@@ -448,36 +480,35 @@ impl Viewer {
             return Ok(());
         }
         let aspect = extent.width as f32 / extent.height as f32;
-        // The panel first: its edits apply to this frame.
+        // The panel first: its edits apply to this frame (a new placement of the content too).
         let mut ui_output = None;
         if live.panel {
             let input = live.gui.state.take_egui_input(&live.window);
-            let (settings, stats, profile) = (&mut self.settings, &live.stats, &mut live.profile_passes);
-            let (current, scenes) = (&self.cli.input, &self.scenes);
-            let toggles = &mut live.toggles;
-            let mut changed = Vec::new();
-            let mut picked = None;
-            let mut pressed = Vec::new();
+            let mut camera_view = scene_view::camera_view(&live.orbit, &self.content, &self.settings);
+            let before = camera_view;
+            let facts = scene_view::facts(&self.content);
+            let extent = live.orbit.radius;
+            let mut out = layout::PanelOutputs::default();
             let output = live.gui.ctx.run_ui(input, |ui| {
-                egui::Window::new("vkhr settings")
-                    .default_pos([8.0, 8.0])
-                    .default_width(300.0)
-                    .default_height((extent.height as f32 - 40.0).max(120.0))
-                    .show(ui.ctx(), |ui| {
-                        egui::ScrollArea::vertical().show(ui, |ui| {
-                            pressed = actions::actions_bar(ui, toggles);
-                            picked = panel::scene_picker(ui, current, scenes);
-                            ui.checkbox(profile, "per-pass timing").on_hover_text(
-                                "Submit each pass on its own: exact per-pass GPU times on lavapipe, \
-                                 where the split inside one submission is not (slower frames)",
-                            );
-                            changed = panel::settings_panel(ui, settings, stats);
-                        });
-                    });
-                actions::help_window(ui.ctx(), &mut toggles.help);
+                out = layout::windows(
+                    ui.ctx(),
+                    layout::PanelInputs {
+                        settings: &mut self.settings,
+                        stats: &live.stats,
+                        profile: &mut live.profile_passes,
+                        current: &self.cli.input,
+                        scenes: &self.scenes,
+                        toggles: &mut live.toggles,
+                        scene: &mut self.scene.file,
+                        camera: &mut camera_view,
+                        facts: &facts,
+                        extent,
+                    },
+                );
             });
-            live.pending_actions.extend(pressed);
+            live.pending_actions.extend(out.pressed);
             live.gui.state.handle_platform_output(&live.window, output.platform_output.clone());
+            let changed = out.changed;
             if changed.iter().any(|n| *n == "camera_yaw" || *n == "camera_pitch") {
                 live.orbit.yaw = self.settings.camera_yaw;
                 live.orbit.pitch = self.settings.camera_pitch;
@@ -485,13 +516,28 @@ impl Viewer {
             if !changed.is_empty() {
                 log::info!("panel: changed {}", changed.join(", "));
             }
+            let edits = out.scene;
+            scene_view::apply_camera(&mut live.orbit, &mut self.settings, &self.content, &before, &camera_view, &edits);
+            if edits.light {
+                scene_view::apply_light(&self.scene, &mut self.settings);
+            }
+            live.scene_dirty |= edits.content;
+            if edits.save {
+                live.pending_actions.push(actions::PanelAction::SaveScene);
+            }
             ui_output = Some(output);
-            if picked.is_some() {
+            if out.picked.is_some() {
                 // Loaded at the start of the next frame: this one's panel output refers to
                 // the renderer it was laid out with.
-                live.pending_scene = picked;
+                live.pending_scene = out.picked;
             }
         }
+        if live.scene_dirty && !live.gui.ctx.egui_is_using_pointer() {
+            // Once the drag ends: the content placed again, the camera kept where it was.
+            live.scene_dirty = false;
+            self.replace_content()?;
+        }
+        let Some(live) = self.live.as_mut() else { return Ok(()) };
         let animation = (self.settings.animate, self.settings.animation_amplitude);
         if animation != live.built_animation {
             // Animation sizes the volume and needs its own pass: a new renderer.
@@ -648,7 +694,7 @@ impl ApplicationHandler for Viewer {
             }
             WindowEvent::KeyboardInput { event, .. }
                 if event.state == ElementState::Pressed && !event.repeat && !egui_keys => {
-                    if let PhysicalKey::Code(code) = event.physical_key {
+                    if let Some(code) = shortcut(&event.logical_key, event.physical_key) {
                         self.key(event_loop, code);
                     }
                 }
@@ -721,6 +767,30 @@ impl ApplicationHandler for Viewer {
     }
 }
 
+/// The shortcut a key press stands for, by the character it types in the user's layout (S is
+/// the key that types "s", wherever it lies); keys that type nothing (Esc, F11) by their name.
+/// The physical key only when the layout gives neither.
+fn shortcut(logical: &Key, physical: PhysicalKey) -> Option<KeyCode> {
+    match logical {
+        Key::Character(text) => match text.to_lowercase().as_str() {
+            "q" => Some(KeyCode::KeyQ),
+            "s" => Some(KeyCode::KeyS),
+            "t" => Some(KeyCode::KeyT),
+            "l" => Some(KeyCode::KeyL),
+            "u" => Some(KeyCode::KeyU),
+            "r" => Some(KeyCode::KeyR),
+            _ => None,
+        },
+        Key::Named(NamedKey::Escape) => Some(KeyCode::Escape),
+        Key::Named(NamedKey::F11) => Some(KeyCode::F11),
+        Key::Named(_) => None,
+        _ => match physical {
+            PhysicalKey::Code(code) => Some(code),
+            PhysicalKey::Unidentified(_) => None,
+        },
+    }
+}
+
 /// Where R reads the shaders: `VKHR_SHADERS`, else `./shaders` if it is a folder, else the
 /// source tree's `shaders/`.
 pub fn shader_dir() -> PathBuf {
@@ -760,6 +830,17 @@ pub fn screenshot_name(unix_ms: u64) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn shortcuts_follow_the_character_a_key_types() {
+        use super::{shortcut, Key, KeyCode, NamedKey, PhysicalKey};
+        let elsewhere = PhysicalKey::Code(KeyCode::Digit1);
+        assert_eq!(shortcut(&Key::Character("s".into()), elsewhere), Some(KeyCode::KeyS));
+        assert_eq!(shortcut(&Key::Character("Q".into()), elsewhere), Some(KeyCode::KeyQ));
+        assert_eq!(shortcut(&Key::Character("a".into()), PhysicalKey::Code(KeyCode::KeyQ)), None);
+        assert_eq!(shortcut(&Key::Named(NamedKey::Escape), elsewhere), Some(KeyCode::Escape));
+        assert_eq!(shortcut(&Key::Named(NamedKey::Enter), elsewhere), None);
+    }
+
     #[test]
     fn display_reasons_lose_the_source_location() {
         let text = "os error at /x/winit-0.30.13/src/platform_impl/linux/mod.rs:788: Failed to open connection to X server";

@@ -65,23 +65,44 @@ impl Orbit {
         }
     }
 
-    fn camera_raw(&self, fov_y_degrees: f32, aspect: f32) -> Camera {
+    fn frame_settings(fov_y_degrees: f32, yaw: f32, pitch: f32) -> RenderSettings {
         let mut s = RenderSettings::default();
         // Brought into the settings' bounds first (the orbit keeps them there anyway).
-        let (yaw, pitch) = (self.yaw.rem_euclid(360.0), self.pitch.clamp(-MAX_PITCH, MAX_PITCH));
+        let (yaw, pitch) = (yaw.rem_euclid(360.0), pitch.clamp(-MAX_PITCH, MAX_PITCH));
         s.edit(|d| (d.fov, d.camera_yaw, d.camera_pitch) = (fov_y_degrees.clamp(1.0, 179.0), yaw, pitch))
             .expect("a field of view, yaw and pitch within the settings' bounds");
+        s
+    }
+
+    fn camera_raw(&self, fov_y_degrees: f32, aspect: f32) -> Camera {
+        let s = Self::frame_settings(fov_y_degrees, self.yaw, self.pitch);
         Camera::framing(self.center + self.pan, self.radius, Some(self.radii), &s, aspect)
+    }
+
+    /// The eye's position (content coordinates).
+    pub fn eye(&self, fov_y_degrees: f32) -> Vec3 {
+        self.camera_raw(fov_y_degrees, 1.0).eye
+    }
+
+    /// Put the eye at `eye` (content coordinates), keeping the look-at point: yaw, pitch and
+    /// distance follow (the distance within the zoom range).
+    pub fn set_eye(&mut self, eye: Vec3) {
+        let offset = eye - (self.center + self.pan);
+        let length = offset.length();
+        if !(length.is_finite() && length > 0.0) {
+            return;
+        }
+        let d = offset / length;
+        self.pitch = d.y.clamp(-1.0, 1.0).asin().to_degrees().clamp(-MAX_PITCH, MAX_PITCH);
+        self.yaw = d.x.atan2(d.z).to_degrees().rem_euclid(360.0);
+        self.radii = (length / self.radius).clamp(MIN_RADII, MAX_RADII);
     }
 
     /// The camera for a frame with these settings (field of view) and aspect.
     pub fn camera(&self, settings: &RenderSettings, aspect: f32) -> Camera {
-        let mut camera = self.camera_raw(settings.fov, aspect);
         // Near and far around the hair, wherever the look-at point was panned to.
-        let d = (self.center - camera.eye).length();
-        camera.near = (d - self.radius * 1.05).max(self.radius * 1e-3);
-        camera.far = d + self.radius * 1.05;
-        camera
+        let s = Self::frame_settings(settings.fov, self.yaw, self.pitch);
+        Camera::framing_towards(self.center, self.radius, self.center + self.pan, Some(self.radii), &s, aspect)
     }
 }
 
@@ -91,6 +112,25 @@ mod tests {
 
     fn orbit() -> Orbit {
         Orbit::new(Vec3::new(1.0, 2.0, 3.0), 2.0, Some(4.0), &RenderSettings::default(), 16.0 / 9.0)
+    }
+
+    #[test]
+    fn setting_the_eye_moves_yaw_pitch_and_distance_about_the_look_at_point() {
+        let mut o = orbit();
+        o.pan = Vec3::new(0.5, -0.25, 0.0);
+        let target = o.center + o.pan;
+        // 10 units from the look-at point (5 radii), up and to the side.
+        let eye = target + Vec3::new(6.0, 0.0, 8.0).normalize() * 10.0 * 30f32.to_radians().cos() + Vec3::Y * 10.0 * 30f32.to_radians().sin();
+        o.set_eye(eye);
+        assert!((o.eye(45.0) - eye).length() < 1e-4, "{} against {eye}", o.eye(45.0));
+        assert!((o.pitch - 30.0).abs() < 1e-3 && (o.radii - 5.0).abs() < 1e-4, "{o:?}");
+        assert!((o.yaw - 6f32.atan2(8.0).to_degrees()).abs() < 1e-3, "{o:?}");
+        // The look-at point stays; the camera still looks at it.
+        assert!((o.camera(&RenderSettings::default(), 1.0).target - target).length() < 1e-5);
+        // The eye on the look-at point says nothing about a direction: ignored.
+        let before = o;
+        o.set_eye(target);
+        assert_eq!(o, before);
     }
 
     #[test]

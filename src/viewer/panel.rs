@@ -134,9 +134,13 @@ pub fn settings_panel(ui: &mut Ui, settings: &mut RenderSettings, stats: &PanelS
             Err(e) => log::debug!("panel: {e}"),
         }
     }
-    ui.separator();
-    egui::CollapsingHeader::new("Stats").default_open(true).show(ui, |ui| stats_section(ui, stats));
     applied
+}
+
+/// The frame's figures and the per-pass plot (the viewer shows them in a window of their own,
+/// so that the plot is never scrolled out of sight).
+pub fn stats_panel(ui: &mut Ui, stats: &PanelStats) {
+    stats_section(ui, stats);
 }
 
 fn checkbox(ui: &mut Ui, value: &mut bool, name: &str) {

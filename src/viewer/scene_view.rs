@@ -1,0 +1,140 @@
+//! Between the scene panel and the viewer's state: the camera as the panel shows it (absolute
+//! coordinates), the styles' header facts, and applying the panel's edits to the orbit, the
+//! settings and (placed again) the content.
+
+use super::hierarchy::{CameraView, SceneEdits, StyleFacts};
+use super::orbit::Orbit;
+use super::{build, Viewer};
+use crate::render::SceneContent;
+use crate::scene::{CameraDesc, Light};
+use crate::settings::RenderSettings;
+use anyhow::Result;
+use glam::{DVec3, Vec3};
+
+/// The orbit a content starts with: framing it, looking at its look-at point if it has one.
+pub fn orbit_for(content: &SceneContent, settings: &RenderSettings, distance: Option<f32>, aspect: f32) -> Orbit {
+    let (center, radius) = content.framing_sphere(settings);
+    let mut orbit = Orbit::new(center, radius, distance, settings, aspect);
+    if let Some(target) = content.look_at {
+        orbit.pan = target - center;
+    }
+    orbit
+}
+
+fn absolute(content: &SceneContent, p: Vec3) -> [f32; 3] {
+    (content.origin + p.as_dvec3()).as_vec3().to_array()
+}
+
+fn relative(content: &SceneContent, p: [f32; 3]) -> Vec3 {
+    (Vec3::from(p).as_dvec3() - content.origin).as_vec3()
+}
+
+pub fn camera_view(orbit: &Orbit, content: &SceneContent, settings: &RenderSettings) -> CameraView {
+    CameraView {
+        fov: settings.fov,
+        position: absolute(content, orbit.eye(settings.fov)),
+        look_at: absolute(content, orbit.center + orbit.pan),
+        distance: orbit.radii,
+    }
+}
+
+/// The camera as a scene file saves it.
+pub fn camera_desc(orbit: &Orbit, content: &SceneContent, settings: &RenderSettings) -> CameraDesc {
+    let target = content.origin + (orbit.center + orbit.pan).as_dvec3();
+    CameraDesc {
+        yaw: Some(orbit.yaw),
+        pitch: Some(orbit.pitch),
+        fov: Some(settings.fov),
+        distance: Some(orbit.radii),
+        look_at: Some(target.to_array()),
+    }
+}
+
+pub fn facts(content: &SceneContent) -> Vec<StyleFacts> {
+    content
+        .styles
+        .iter()
+        .map(|s| StyleFacts {
+            strands: s.hair.strands,
+            vertices: s.hair.positions.len(),
+            segments: s.hair.segments,
+            bytes: s.hair.gpu_bytes(),
+        })
+        .collect()
+}
+
+/// The panel's camera edits into the orbit (and the yaw, pitch and field of view settings).
+pub fn apply_camera(orbit: &mut Orbit, settings: &mut RenderSettings, content: &SceneContent, before: &CameraView, now: &CameraView, edits: &SceneEdits) {
+    if edits.fov {
+        if let Err(e) = settings.edit(|d| d.fov = now.fov) {
+            log::warn!("camera fov: {e}");
+        }
+    }
+    if !edits.camera {
+        return;
+    }
+    if now.look_at != before.look_at {
+        orbit.pan = relative(content, now.look_at) - orbit.center;
+    }
+    if now.position != before.position {
+        orbit.set_eye(relative(content, now.position));
+    } else if now.distance != before.distance {
+        orbit.radii = now.distance.clamp(super::orbit::MIN_RADII, super::orbit::MAX_RADII);
+    }
+    let (yaw, pitch) = (orbit.yaw, orbit.pitch);
+    // The orbit keeps yaw in [0, 360) and pitch within ±89: always valid.
+    if let Err(e) = settings.edit(|d| (d.camera_yaw, d.camera_pitch) = (yaw, pitch)) {
+        log::warn!("camera: {e}");
+    }
+}
+
+/// The scene's first light into the settings, as the scene loader shades it.
+pub fn apply_light(scene: &crate::scene_edit::EditableScene, settings: &mut RenderSettings) {
+    let Some(light) = scene.file.lights.first() else { return };
+    let (direction, intensity) = match light {
+        Light::Directional { direction, intensity } => (*direction, *intensity),
+        Light::Point { position, intensity } => {
+            let centre = scene.loaded().map(|l| l.styles_centre()).unwrap_or(DVec3::ZERO);
+            ((DVec3::from(*position) - centre).as_vec3().to_array(), *intensity)
+        }
+    };
+    if let Err(e) = settings.edit(|d| (d.light_direction, d.light_intensity) = (direction, intensity)) {
+        log::warn!("light: {e}");
+    }
+}
+
+impl Viewer {
+    /// Place the edited scene again and build a renderer for it; the camera stays where it is
+    /// in the scene's coordinates. A placement the scene's checks refuse is shown in the panel
+    /// and the description goes back to the last one that placed.
+    pub(super) fn replace_content(&mut self) -> Result<()> {
+        let loaded = match self.scene.loaded() {
+            Ok(loaded) => loaded,
+            Err(e) => {
+                self.scene.file = self.last_good.clone();
+                self.show_message(e.to_string());
+                return Ok(());
+            }
+        };
+        let content = loaded.prepare();
+        let Some(live) = self.live.as_mut() else { return Ok(()) };
+        let view = camera_view(&live.orbit, &self.content, &self.settings);
+        let (center, radius) = content.framing_sphere(&self.settings);
+        live.orbit.center = center;
+        live.orbit.radius = radius;
+        live.orbit.pan = relative(&content, view.look_at) - center;
+        live.orbit.set_eye(relative(&content, view.position));
+        let aspect = live.renderer.width as f32 / live.renderer.height as f32;
+        let camera = live.orbit.camera(&self.settings, aspect);
+        let (width, height) = (live.renderer.width, live.renderer.height);
+        // The old renderer goes first: two at once may not fit in memory.
+        let old = std::mem::replace(&mut live.renderer, build(&live.ctx, &content, &self.settings, &camera, width, height)?);
+        drop(old);
+        live.built_animation = (self.settings.animate, self.settings.animation_amplitude);
+        live.stats.message = None;
+        self.content = content;
+        self.last_good = self.scene.file.clone();
+        log::info!("scene panel: content placed again");
+        Ok(())
+    }
+}
