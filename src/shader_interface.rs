@@ -48,6 +48,8 @@ pub mod binding {
     pub const AO_OUT: u32 = 41;
     /// Per strand: the end of its segments in the index buffer (in segments).
     pub const STRAND_SEGMENT_ENDS: u32 = 42;
+    /// The bricks (occupancy cells) the scatter touched: flags and a list (voxelize).
+    pub const VOLUME_BRICKS: u32 = 43;
 
     /// (GLSL name, value) of every binding, for the header.
     pub const ALL: &[(&str, u32)] = &[
@@ -87,6 +89,7 @@ pub mod binding {
         ("AO_VOLUME", AO_VOLUME),
         ("AO_OUT", AO_OUT),
         ("STRAND_SEGMENT_ENDS", STRAND_SEGMENT_ENDS),
+        ("VOLUME_BRICKS", VOLUME_BRICKS),
     ];
 }
 
@@ -106,8 +109,11 @@ pub const MOMENT_FIXED_ONE: u32 = 4096;
 /// Ambient-occlusion directions (and steps along each) per volume cell.
 pub const AO_DIRECTIONS: u32 = 14;
 pub const AO_STEPS: u32 = 4;
-/// Voxels per side of an occupancy cell (empty-space skipping).
+/// Voxels per side of an occupancy cell (empty-space skipping), which is also the brick the
+/// volume is built by: only bricks a strand touched are built.
 pub const OCCUPANCY_CELL: u32 = 8;
+/// Most workgroups (one brick at a time each) the volume build dispatches.
+pub const BUILD_GROUPS: u32 = 1024;
 
 /// Slots of the linked list's counter buffer.
 pub mod ppll_counter {

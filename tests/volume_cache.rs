@@ -54,3 +54,23 @@ fn moving_hair_is_voxelized_every_frame() {
         assert!(f.output.volume.unwrap().rebuilt && ran(f, "voxelize"), "frame {i}");
     }
 }
+
+/// The build writes only the bricks the strands touch and clears the rest: a volume rebuilt
+/// for a small subset of the strands on a renderer that held all of them renders exactly as a
+/// fresh one (nothing of the first build stays), on both paths that read it.
+#[test]
+fn a_rebuilt_volume_keeps_nothing_of_the_previous_build() {
+    let style = procedural::generate("curly").unwrap();
+    for renderer in ["raymarch", "raster"] {
+        let all = settings(&[&format!("renderer={renderer}"), "shadows=volume"]);
+        let mut few = all.clone();
+        few.apply("strand_ratio=0.02").unwrap();
+        let after = render_many(&style, &[all, few.clone()], 64, 64, None);
+        assert!(after[1].output.volume.unwrap().rebuilt);
+        let fresh = render_many(&style, &[few], 64, 64, None);
+        let differ = |a: &[u8], b: &[u8]| a.iter().zip(b).filter(|(x, y)| x != y).count();
+        assert!(differ(&after[0].pixels, &after[1].pixels) > 100, "{renderer}: the subset looks like the whole");
+        let stale = differ(&after[1].pixels, &fresh[0].pixels);
+        assert_eq!(stale, 0, "{renderer}: the rebuilt volume kept part of the first build ({stale} bytes differ)");
+    }
+}

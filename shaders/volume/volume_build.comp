@@ -3,8 +3,11 @@
 // density D, in voxels of length), the tangent second moments normalised per cell (trace 1;
 // isotropic where a cell is empty), and a coarse occupancy grid dilated by one voxel, so that
 // skipping empty cells never skips a sample that trilinear filtering would see as non-zero.
-layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+// Only the bricks the scatter touched: the rest were cleared (density 0, isotropic moments).
+// Each workgroup is one brick at a time, walking the list with a stride of the group count.
 #include "common/frame.glsl"
+#include "volume/bricks.glsl"
+layout(local_size_x = OCCUPANCY_CELL, local_size_y = OCCUPANCY_CELL, local_size_z = OCCUPANCY_CELL) in;
 
 layout(set = 0, binding = BINDING_VOXEL_LENGTH, r32ui) uniform readonly uimage3D voxel_length;
 layout(set = 0, binding = BINDING_VOXEL_MOMENTS, r32i) uniform readonly iimage3D voxel_moments;
@@ -13,10 +16,7 @@ layout(set = 0, binding = BINDING_MOMENTS_A_OUT, rgba16f) uniform writeonly imag
 layout(set = 0, binding = BINDING_MOMENTS_B_OUT, rgba16f) uniform writeonly image3D moments_b_out;
 layout(set = 0, binding = BINDING_OCCUPANCY_OUT, r32ui) uniform writeonly uimage3D occupancy;
 
-void main() {
-    uvec3 size = frame.volume_size.xyz;
-    if (any(greaterThanEqual(gl_GlobalInvocationID, size))) return;
-    ivec3 v = ivec3(gl_GlobalInvocationID);
+void build_voxel(ivec3 v, uvec3 size) {
     uint units = imageLoad(voxel_length, v).r;
     imageStore(density_out, v, vec4(float(units) / float(LENGTH_FIXED_ONE)));
     if (units > 0u) {
@@ -43,5 +43,13 @@ void main() {
         }
         imageStore(moments_a_out, c, a);
         imageStore(moments_b_out, c, b);
+    }
+}
+
+void main() {
+    uvec3 size = frame.volume_size.xyz;
+    for (uint i = gl_WorkGroupID.x; i < bricks.count; i += gl_NumWorkGroups.x) {
+        uvec3 v = brick_coords(bricks.data[bricks.cells + i]) * OCCUPANCY_CELL + gl_LocalInvocationID;
+        if (all(lessThan(v, size))) build_voxel(ivec3(v), size);
     }
 }

@@ -37,6 +37,7 @@ void main() {
         int remaining = abs(last.x - v.x) + abs(last.y - v.y) + abs(last.z - v.z);
         // The fraction of the segment walked so far (the last face crossed).
         float walked = 0.0;
+        MomentRun run = no_moments();
         for (int n = 0; n < remaining; ++n) {
             // The axis whose face comes first: compare num_i / den_i without dividing.
             int axis = -1;
@@ -46,12 +47,13 @@ void main() {
             }
             if (axis < 0) break;
             float crossing = clamp(float(num[axis]) / float(den[axis]), walked, 1.0);
-            add_to_voxel(v, (crossing - walked) * length_voxels, t, local_max);
+            add_to_voxel(v, (crossing - walked) * length_voxels, t, local_max, run);
             walked = crossing;
             v[axis] += step_dir[axis];
             num[axis] += VOXEL_FIXED_ONE;
         }
-        add_to_voxel(v, (1.0 - walked) * length_voxels, t, local_max);
+        add_to_voxel(v, (1.0 - walked) * length_voxels, t, local_max, run);
+        flush_moments(run, t);
     }
     atomicMax(group_max, local_max);
     barrier();

@@ -19,8 +19,10 @@ void main() {
         vec3 b = positions[ib].xyz;
         vec3 t = normalize(b - a + vec3(0.0, 1e-20, 0.0));
         float half_length = 0.5 * length(b - a) / frame.volume_origin.w * 0.5 * (point_weight(ia) + point_weight(ib));
-        add_to_voxel(to_fixed(a) / VOXEL_FIXED_ONE, half_length, t, local_max);
-        add_to_voxel(to_fixed(b) / VOXEL_FIXED_ONE, half_length, t, local_max);
+        MomentRun run = no_moments();
+        add_to_voxel(to_fixed(a) / VOXEL_FIXED_ONE, half_length, t, local_max, run);
+        add_to_voxel(to_fixed(b) / VOXEL_FIXED_ONE, half_length, t, local_max, run);
+        flush_moments(run, t);
     }
     atomicMax(group_max, local_max);
     barrier();

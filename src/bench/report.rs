@@ -121,7 +121,7 @@ pub fn csv(rows: &[Result]) -> String {
             total,
             r.memory_of(&["ppll"]),
             r.memory_of(&["hair_"]),
-            r.memory_of(&["voxel_", "density_", "moments_", "occupancy", "transmittance", "ao_volume"]),
+            r.memory_of(&["voxel_", "density_", "moments_", "occupancy", "volume_bricks", "transmittance", "ao_volume"]),
             r.frame_ms
         );
         for (_, ours) in REFERENCE_PASSES {

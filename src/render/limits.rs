@@ -81,7 +81,12 @@ fn volume_into(budget: &mut Budget, grid: &VolumeGrid) -> anyhow::Result<()> {
         }
         budget.allocation(image.name, image.bytes(), &why)?;
     }
-    Ok(())
+    let bricks = super::volume::resources::brick_buffer_bytes(grid);
+    let range = budget.ctx.properties.limits.max_storage_buffer_range as u64;
+    if bricks > range {
+        return refuse(format!("{why}: its brick list would take {}; {} binds at most {}", show_bytes(bricks), budget.ctx.device_name, show_bytes(range)));
+    }
+    budget.allocation("volume bricks", bricks, &why)
 }
 
 /// Check a shadow map of `size` texels per side.

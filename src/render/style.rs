@@ -200,7 +200,7 @@ impl StyleSlot {
     /// and point every pass at it.
     pub fn replace_volume(&mut self, ctx: &GpuContext, volume: VolumeResources, samplers: &VolumeSamplers) -> Result<()> {
         self.voxelize.bind_volume(&volume)?;
-        self.transmittance.bind_volume(&volume, samplers)?;
+        self.transmittance.bind_volume(ctx, &volume, samplers)?;
         self.strands.bind_volume(&volume, samplers)?;
         self.raymarch.bind_volume(ctx, &volume, samplers)?;
         self.scene.volume = volume.grid;

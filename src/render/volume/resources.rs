@@ -19,6 +19,9 @@ pub struct VolumeResources {
     /// Σ length × weight × t tᵀ per half-resolution cell, six values side by side along x.
     pub moment_sums: Image,
     pub info: Buffer,
+    /// The bricks the scatter touched (shaders/volume/bricks.glsl): a header, a flag per
+    /// brick, the list.
+    pub bricks: Buffer,
     /// The weighted length per voxel, in voxels (R16F).
     pub density: Image,
     /// Normalized tangent moments per half-resolution cell: xx, yy, zz, xy and xz, yz.
@@ -29,6 +32,17 @@ pub struct VolumeResources {
     pub ao: Image,
     /// A host-visible copy of the lengths, for tests and tools (only when asked for).
     pub counts_readback: Option<Buffer>,
+}
+
+/// Bricks (occupancy cells) of a grid.
+pub fn brick_count(grid: &VolumeGrid) -> u32 {
+    let b = grid.dims.map(|d| d.div_ceil(OCCUPANCY_CELL));
+    b.x * b.y * b.z
+}
+
+/// The bricks buffer: a 16-byte header, then a flag and a list entry per brick.
+pub fn brick_buffer_bytes(grid: &VolumeGrid) -> u64 {
+    16 + 8 * brick_count(grid) as u64
 }
 
 /// One image the volume needs: (name, extent in texels, format, bytes per texel).
@@ -73,12 +87,13 @@ impl VolumeResources {
         let storage = vk::ImageUsageFlags::STORAGE;
         let sampled = vk::ImageUsageFlags::SAMPLED;
         let transfer = vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC;
+        // Density and moments are cleared before each build (which writes touched bricks only).
         let usages = [
             storage | transfer,
             storage | transfer,
-            storage | sampled,
-            storage | sampled,
-            storage | sampled,
+            storage | sampled | transfer,
+            storage | sampled | transfer,
+            storage | sampled | transfer,
             storage | sampled | transfer,
             storage | sampled,
             storage | sampled,
@@ -97,7 +112,14 @@ impl VolumeResources {
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuOnly,
         )?;
-        Ok(VolumeResources { grid, lengths, moment_sums, info, density, moments_a, moments_b, occupancy, transmittance, ao, counts_readback: None })
+        let bricks = Buffer::new(
+            ctx,
+            "volume bricks",
+            brick_buffer_bytes(&grid),
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuOnly,
+        )?;
+        Ok(VolumeResources { grid, lengths, moment_sums, info, bricks, density, moments_a, moments_b, occupancy, transmittance, ao, counts_readback: None })
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
@@ -107,6 +129,7 @@ impl VolumeResources {
             ("density_volume", self.density.bytes),
             ("moments_volume", self.moments_a.bytes + self.moments_b.bytes),
             ("occupancy", self.occupancy.bytes),
+            ("volume_bricks", self.bricks.size),
             ("transmittance_volume", self.transmittance.bytes),
             ("ao_volume", self.ao.bytes),
         ]

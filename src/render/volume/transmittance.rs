@@ -1,7 +1,8 @@
 //! transmittance: the light's transmittance through the strands and their ambient occlusion,
 //! once per 2³- or 4³-voxel cell (volume_lighting in the shaders' words).
 //!
-//! Reads: frame uniforms, density, moments. Writes: transmittance, AO.
+//! Reads: frame uniforms, density, moments, occupancy (cells far from hair are not marched).
+//! Writes: transmittance, AO.
 
 use super::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline;
@@ -24,14 +25,15 @@ impl TransmittancePass {
         let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
         let pipeline = pipeline::compute(ctx, &shader, &layout)?;
         let pass = TransmittancePass { pipeline, descriptors };
-        pass.bind_volume(volume, samplers)?;
+        pass.bind_volume(ctx, volume, samplers)?;
         pass.descriptors.check_complete("transmittance")?;
         Ok(pass)
     }
 
-    pub fn bind_volume(&self, volume: &VolumeResources, samplers: &VolumeSamplers) -> Result<()> {
-        // What it writes is not what it samples (the shader reads density and moments only).
+    pub fn bind_volume(&self, ctx: &GpuContext, volume: &VolumeResources, samplers: &VolumeSamplers) -> Result<()> {
+        // What it writes is not what it samples (the shader reads density, moments, occupancy).
         volume.bind_sampled(&self.descriptors, samplers)?;
+        self.descriptors.bind_sampled(binding::OCCUPANCY, &volume.occupancy, ctx.nearest_sampler())?;
         self.descriptors.bind_storage_image(binding::TRANSMITTANCE_OUT, &volume.transmittance)?;
         self.descriptors.bind_storage_image(binding::AO_OUT, &volume.ao)
     }
@@ -42,6 +44,7 @@ impl TransmittancePass {
             image(&volume.density, Use::Sampled(Stage::Compute)),
             image(&volume.moments_a, Use::Sampled(Stage::Compute)),
             image(&volume.moments_b, Use::Sampled(Stage::Compute)),
+            image(&volume.occupancy, Use::Sampled(Stage::Compute)),
             image(&volume.transmittance, Use::StorageWrite(Stage::Compute)),
             image(&volume.ao, Use::StorageWrite(Stage::Compute)),
         ];

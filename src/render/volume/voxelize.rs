@@ -1,8 +1,9 @@
 //! voxelize: clear, scatter (segments or vertices), build the sampled volumes.
 //!
 //! Reads: frame uniforms, hair positions / tangents / colours / indices.
-//! Writes: lengths, moment sums, info (cleared first), density, moments, occupancy; the host
-//! copy of the lengths when one is kept.
+//! Writes: lengths, moment sums, info, bricks (cleared first), density, moments, occupancy
+//! (cleared first: the build writes only the bricks the strands touched); the host copy of the
+//! lengths when one is kept.
 
 use super::VolumeResources;
 use crate::gpu::pipeline;
@@ -49,6 +50,7 @@ impl VoxelizePass {
         s.bind_storage_image(binding::VOXEL_LENGTH, &volume.lengths)?;
         s.bind_storage_image(binding::VOXEL_MOMENTS, &volume.moment_sums)?;
         s.bind_buffer(binding::VOLUME_INFO, &volume.info)?;
+        s.bind_buffer(binding::VOLUME_BRICKS, &volume.bricks)?;
         s.bind_storage_image(binding::DENSITY_OUT, &volume.density)?;
         s.bind_storage_image(binding::MOMENTS_A_OUT, &volume.moments_a)?;
         s.bind_storage_image(binding::MOMENTS_B_OUT, &volume.moments_b)?;
@@ -69,25 +71,41 @@ impl VoxelizePass {
         let _ = mode;
         let elements = counts.segments();
         frame.begin_pass("voxelize")?;
-        // The clear is part of the pass: every frame starts from an empty volume.
+        // The clear is part of the pass: every build starts from an empty volume, and the
+        // sampled volumes from empty space (density 0, isotropic moments) wherever the build
+        // does not write.
+        let bricks = super::resources::brick_count(&volume.grid);
         frame.step(
             &[
                 image(&volume.lengths, Use::TransferDst),
                 image(&volume.occupancy, Use::TransferDst),
                 image(&volume.moment_sums, Use::TransferDst),
+                image(&volume.density, Use::TransferDst),
+                image(&volume.moments_a, Use::TransferDst),
+                image(&volume.moments_b, Use::TransferDst),
                 buffer(&volume.info, Use::TransferDst),
+                buffer(&volume.bricks, Use::TransferDst),
             ],
             |ctx, cmd| {
                 let zero = vk::ClearColorValue { uint32: [0; 4] };
+                let isotropic = vk::ClearColorValue { float32: [1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, 0.0] };
                 let range = crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR);
                 let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
-                // SAFETY: `cmd` is recording; the images and buffer are in TRANSFER_DST.
+                // SAFETY: `cmd` is recording; the images and buffers are in TRANSFER_DST.
                 unsafe {
                     ctx.device.cmd_clear_color_image(cmd, volume.lengths.raw, dst, &zero, &[range]);
                     ctx.device.cmd_clear_color_image(cmd, volume.occupancy.raw, dst, &zero, &[range]);
                     ctx.device.cmd_clear_color_image(cmd, volume.moment_sums.raw, dst, &zero, &[range]);
+                    ctx.device.cmd_clear_color_image(cmd, volume.density.raw, dst, &zero, &[range]);
+                    ctx.device.cmd_clear_color_image(cmd, volume.moments_a.raw, dst, &isotropic, &[range]);
+                    ctx.device.cmd_clear_color_image(cmd, volume.moments_b.raw, dst, &zero, &[range]);
                     ctx.device.cmd_fill_buffer(cmd, volume.info.raw, 0, 4, 0);
                     ctx.device.cmd_update_buffer(cmd, volume.info.raw, 4, bytemuck::bytes_of(&elements));
+                    // The header's count and pads, the flags and the list are zero; word 1 the
+                    // brick count (ranges apart: no write-after-write within the step).
+                    ctx.device.cmd_fill_buffer(cmd, volume.bricks.raw, 0, 4, 0);
+                    ctx.device.cmd_update_buffer(cmd, volume.bricks.raw, 4, bytemuck::bytes_of(&bricks));
+                    ctx.device.cmd_fill_buffer(cmd, volume.bricks.raw, 8, volume.bricks.size - 8, 0);
                 }
             },
         )?;
@@ -105,18 +123,19 @@ impl VoxelizePass {
                 image(&volume.lengths, Use::StorageWrite(Stage::Compute)),
                 image(&volume.moment_sums, Use::StorageWrite(Stage::Compute)),
                 buffer(&volume.info, Use::StorageWrite(Stage::Compute)),
+                buffer(&volume.bricks, Use::StorageWrite(Stage::Compute)),
             ],
             |ctx, cmd| {
                 scatter.bind(ctx, cmd, &self.descriptors);
                 scatter.dispatch_linear(ctx, cmd, elements);
             },
         )?;
-        let dims = volume.grid.dims;
         frame.step(
             &[
                 image(&volume.lengths, Use::StorageRead(Stage::Compute)),
                 image(&volume.moment_sums, Use::StorageRead(Stage::Compute)),
                 buffer(&volume.info, Use::StorageRead(Stage::Compute)),
+                buffer(&volume.bricks, Use::StorageRead(Stage::Compute)),
                 image(&volume.density, Use::StorageWrite(Stage::Compute)),
                 image(&volume.moments_a, Use::StorageWrite(Stage::Compute)),
                 image(&volume.moments_b, Use::StorageWrite(Stage::Compute)),
@@ -124,7 +143,10 @@ impl VoxelizePass {
             ],
             |ctx, cmd| {
                 self.build.bind(ctx, cmd, &self.descriptors);
-                self.build.dispatch(ctx, cmd, dims.to_array());
+                // A workgroup per brick at a time; the list's length is known on the GPU only.
+                let groups = bricks.min(crate::shader_interface::BUILD_GROUPS);
+                let side = self.build.local_size;
+                self.build.dispatch(ctx, cmd, [groups * side[0], side[1], side[2]]);
             },
         )?;
         if let Some(readback) = &volume.counts_readback {
