@@ -85,9 +85,16 @@ pub struct HairEntry {
     /// Kept in `f64`: the placed style's origin (see `SceneStyle::origin`).
     #[serde(default)]
     pub translate: [f64; 3],
-    /// Degrees about +Y, applied after `scale` and before `translate`.
+    /// Degrees about +Y, applied after `scale` (and `rotate_z`, `rotate_x`) and before
+    /// `translate`.
     #[serde(default)]
     pub rotate_y: f32,
+    /// Degrees about +X, applied before `rotate_y`.
+    #[serde(default)]
+    pub rotate_x: f32,
+    /// Degrees about +Z, applied first.
+    #[serde(default)]
+    pub rotate_z: f32,
     #[serde(default = "one")]
     pub scale: f32,
     #[serde(default)]
@@ -118,9 +125,13 @@ pub struct MeshEntry {
     pub path: String,
     #[serde(default)]
     pub translate: [f64; 3],
-    /// Degrees about +Y, applied after `scale` and before `translate`.
+    /// Degrees about +Y, +X and +Z, as a hair entry's.
     #[serde(default)]
     pub rotate_y: f32,
+    #[serde(default)]
+    pub rotate_x: f32,
+    #[serde(default)]
+    pub rotate_z: f32,
     #[serde(default = "one")]
     pub scale: f32,
     /// sRGB albedo (default `mesh::DEFAULT_ALBEDO_SRGB`).
@@ -202,19 +213,46 @@ fn triple<T: Copy + Into<f64>>(v: &[T; 3]) -> String {
     format!("({x}, {y}, {z})")
 }
 
-/// An entry's transform, for messages.
-fn transform(translate: &[f64; 3], rotate_y: f32, scale: f32) -> String {
-    format!(
-        "translate {}, rotate_y {}, scale {}",
-        triple(translate),
-        hair::short_number(rotate_y.into()),
-        hair::short_number(scale.into())
-    )
+/// An entry's rotation: about Z, then X, then Y (degrees).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rotation {
+    pub y: f32,
+    pub x: f32,
+    pub z: f32,
+}
+
+impl Rotation {
+    pub fn quat(self) -> Quat {
+        Quat::from_rotation_y(self.y.to_radians()) * Quat::from_rotation_x(self.x.to_radians()) * Quat::from_rotation_z(self.z.to_radians())
+    }
+}
+
+impl HairEntry {
+    pub fn rotation(&self) -> Rotation {
+        Rotation { y: self.rotate_y, x: self.rotate_x, z: self.rotate_z }
+    }
+}
+
+impl MeshEntry {
+    pub fn rotation(&self) -> Rotation {
+        Rotation { y: self.rotate_y, x: self.rotate_x, z: self.rotate_z }
+    }
+}
+
+/// An entry's transform, for messages (`rotate_x`/`rotate_z` only when set).
+fn transform(translate: &[f64; 3], rotation: Rotation, scale: f32) -> String {
+    let mut turn = format!("rotate_y {}", hair::short_number(rotation.y.into()));
+    for (name, value) in [("rotate_x", rotation.x), ("rotate_z", rotation.z)] {
+        if value != 0.0 {
+            turn.push_str(&format!(", {name} {}", hair::short_number(value.into())));
+        }
+    }
+    format!("translate {}, {turn}, scale {}", triple(translate), hair::short_number(scale.into()))
 }
 
 /// What is wrong with an entry's transform, if anything: the translation finite and within
-/// `hair::MAX_COORDINATE`, the rotation finite, the scale finite and positive.
-fn check_transform(translate: &[f64; 3], rotate_y: f32, scale: f32) -> Result<(), String> {
+/// `hair::MAX_COORDINATE`, the rotations finite, the scale finite and positive.
+fn check_transform(translate: &[f64; 3], rotation: Rotation, scale: f32) -> Result<(), String> {
     if !translate.iter().all(|t| t.is_finite() && t.abs() <= hair::MAX_COORDINATE) {
         return Err(format!(
             "translate must be finite and within ±{:e}, got {}",
@@ -222,8 +260,10 @@ fn check_transform(translate: &[f64; 3], rotate_y: f32, scale: f32) -> Result<()
             triple(translate)
         ));
     }
-    if !rotate_y.is_finite() {
-        return Err(format!("rotate_y must be a finite number of degrees, got {}", hair::short_number(rotate_y.into())));
+    for (name, value) in [("rotate_y", rotation.y), ("rotate_x", rotation.x), ("rotate_z", rotation.z)] {
+        if !value.is_finite() {
+            return Err(format!("{name} must be a finite number of degrees, got {}", hair::short_number(value.into())));
+        }
     }
     if !(scale.is_finite() && scale > 0.0) {
         return Err(format!("scale must be a positive number, got {}", hair::short_number(scale.into())));
@@ -244,7 +284,7 @@ pub fn parse(path: &Path, text: &str) -> Result<SceneFile, LoadError> {
     }
     for (i, mesh) in file.meshes.iter().enumerate() {
         let fail = |problem: String| LoadError::new(path, format!("meshes[{i}] {}: {problem}", mesh.path));
-        check_transform(&mesh.translate, mesh.rotate_y, mesh.scale).map_err(fail)?;
+        check_transform(&mesh.translate, mesh.rotation(), mesh.scale).map_err(fail)?;
         if let Some(c) = mesh.color {
             if !c.iter().all(|v| (0.0..=1.0).contains(v)) {
                 return Err(fail(format!("color components must lie between 0 and 1, got {}", triple(&c))));
@@ -253,7 +293,7 @@ pub fn parse(path: &Path, text: &str) -> Result<SceneFile, LoadError> {
     }
     for (i, entry) in file.hair.iter().enumerate() {
         let fail = |problem: String| LoadError::new(path, format!("hair[{i}] {}: {problem}", entry.path));
-        check_transform(&entry.translate, entry.rotate_y, entry.scale).map_err(fail)?;
+        check_transform(&entry.translate, entry.rotation(), entry.scale).map_err(fail)?;
         let m = &entry.material;
         if let Some(c) = m.color {
             if !c.iter().all(|v| (0.0..=1.0).contains(v)) {
@@ -344,7 +384,7 @@ pub fn assemble(path: &Path, file: &SceneFile, sources: &Sources) -> Result<Scen
         place(&mut style, entry);
         let origin = DVec3::from(entry.translate);
         let fail = |problem: String| {
-            LoadError::new(path, format!("{name}: {problem} ({})", transform(&entry.translate, entry.rotate_y, entry.scale)))
+            LoadError::new(path, format!("{name}: {problem} ({})", transform(&entry.translate, entry.rotation(), entry.scale)))
         };
         if drawable_before > 0 && style.segments() == hair::zero_length_segments(&style) {
             return Err(fail("the scale shrinks every segment to zero length".into()));
@@ -360,10 +400,10 @@ pub fn assemble(path: &Path, file: &SceneFile, sources: &Sources) -> Result<Scen
     let mut meshes = Vec::new();
     for (i, (entry, source)) in file.meshes.iter().zip(&sources.meshes).enumerate() {
         let mut mesh = source.clone();
-        mesh.place(Vec3::ZERO, entry.rotate_y, entry.scale);
+        mesh.place(Vec3::ZERO, entry.rotation().quat(), entry.scale);
         let origin = DVec3::from(entry.translate);
         mesh.check_placed(origin).map_err(|problem| {
-            let placed = transform(&entry.translate, entry.rotate_y, entry.scale);
+            let placed = transform(&entry.translate, entry.rotation(), entry.scale);
             LoadError::new(path, format!("meshes[{i}] {}: {problem} ({placed})", entry.path))
         })?;
         let srgb = entry.color.unwrap_or(crate::mesh::DEFAULT_ALBEDO_SRGB);
@@ -422,7 +462,7 @@ fn styles_centre(styles: &[SceneStyle]) -> DVec3 {
 /// Scale and rotate about +Y (in `f32`; the translation is the style's `origin`); the
 /// material's colour and alpha become per-point arrays.
 fn place(style: &mut HairStyle, entry: &HairEntry) {
-    let rotation = Quat::from_rotation_y(entry.rotate_y.to_radians());
+    let rotation = entry.rotation().quat();
     for p in &mut style.points {
         *p = rotation * (*p * entry.scale);
     }

@@ -23,7 +23,7 @@ pub struct EditableScene {
 
 /// A hair entry at the origin with the file's own look.
 pub fn plain_entry(path: &str) -> HairEntry {
-    HairEntry { path: path.to_string(), translate: [0.0; 3], rotate_y: 0.0, scale: 1.0, material: Material::default() }
+    HairEntry { path: path.to_string(), translate: [0.0; 3], rotate_y: 0.0, rotate_x: 0.0, rotate_z: 0.0, scale: 1.0, material: Material::default() }
 }
 
 impl EditableScene {
@@ -136,6 +136,7 @@ mod tests {
         let mut scene = EditableScene::load("builtin:curly").unwrap();
         scene.file.hair[0].translate = [1.5, -2.0, 0.25];
         scene.file.hair[0].rotate_y = 30.0;
+        scene.file.hair[0].rotate_x = -15.0;
         scene.file.hair[0].material.color = Some([0.5, 0.25, 0.125]);
         scene.file.hair[0].material.strand_ratio = Some(0.5);
         let settings = RenderSettings::default();

@@ -4,8 +4,10 @@
 
 mod common;
 
-use egui::accesskit::{Action, ActionData, ActionRequest, Role};
-use egui_kittest::kittest::{NodeT, Queryable};
+use common::kittest::set_value;
+
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use vkhr::hair;
 use vkhr::settings::{RenderSettings, RendererKind, ShadowMode};
@@ -27,18 +29,6 @@ fn harness(settings: RenderSettings) -> Harness<'static, State> {
         },
         state,
     )
-}
-
-/// Set a slider's value as a screen reader would (the AccessKit SetValue action).
-fn set_value(h: &mut Harness<'static, State>, label: &str, value: f64) {
-    let (target_node, target_tree) = h.get_by_role_and_label(Role::Slider, label).accesskit_node().locate();
-    h.event(egui::Event::AccessKitActionRequest(ActionRequest {
-        action: Action::SetValue,
-        target_node,
-        target_tree,
-        data: Some(ActionData::NumericValue(value)),
-    }));
-    h.run();
 }
 
 #[test]

@@ -62,6 +62,31 @@ fn transforms_and_materials_apply_to_each_entry() {
 }
 
 #[test]
+fn rotations_turn_about_z_then_x_then_y() {
+    let path = scratch("rotated.ron");
+    let head_path = scenes_dir().join("../meshes/head.obj");
+    let text = format!(
+        "(hair: [(path: \"builtin:curly\"), (path: \"builtin:curly\", rotate_z: 90.0, rotate_x: 90.0, rotate_y: 90.0)], meshes: [(path: {:?}, rotate_x: 90.0)])",
+        head_path.display().to_string()
+    );
+    std::fs::write(&path, text).unwrap();
+    let s = scene::load(&path).unwrap();
+    let (plain, turned) = (&s.styles[0].style.points, &s.styles[1].style.points);
+    // Z then X then Y, each a quarter turn: (x, y, z) -> (-y, x, z) -> (-y, -z, x) -> (x, -z, y).
+    for (p, q) in plain.iter().zip(turned).step_by(997) {
+        let expected = glam::Vec3::new(p.x, -p.z, p.y);
+        assert!((*q - expected).length() < 1e-3 * (1.0 + p.length()), "{p} turned to {q}, not {expected}");
+    }
+    // Meshes turn the same way, their normals with them.
+    let head = vkhr::mesh::load(&head_path).unwrap();
+    let (m, n) = (&s.meshes[0].mesh, &head);
+    let i = n.positions.len() / 2;
+    let expected = glam::Vec3::new(n.positions[i].x, -n.positions[i].z, n.positions[i].y);
+    assert!((m.positions[i] - expected).length() < 1e-3, "{} against {expected}", m.positions[i]);
+    assert_bad_scene("(hair: [(path: \"builtin:curly\", rotate_x: inf)])", "rotate_x must be a finite number");
+}
+
+#[test]
 fn relative_paths_resolve_against_the_scene_file() {
     let dir = scratch("relative");
     std::fs::create_dir_all(&dir).unwrap();

@@ -5,8 +5,10 @@
 
 mod common;
 
-use egui::accesskit::{Action, ActionData, ActionRequest, Role};
-use egui_kittest::kittest::{NodeT, Queryable};
+use common::kittest::set_value;
+
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use vkhr::render::SceneContent;
 use vkhr::scene_edit::EditableScene;
@@ -21,17 +23,6 @@ struct State {
     camera: CameraView,
     facts: Vec<StyleFacts>,
     edits: Vec<SceneEdits>,
-}
-
-fn set_value<S>(h: &mut Harness<'static, S>, label: &str, value: f64) {
-    let (target_node, target_tree) = h.get_by_role_and_label(Role::Slider, label).accesskit_node().locate();
-    h.event(egui::Event::AccessKitActionRequest(ActionRequest {
-        action: Action::SetValue,
-        target_node,
-        target_tree,
-        data: Some(ActionData::NumericValue(value)),
-    }));
-    h.run();
 }
 
 fn harness(scene: EditableScene, content: &SceneContent) -> Harness<'static, State> {

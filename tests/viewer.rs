@@ -2,6 +2,9 @@
 //! checked, a clean exit with no validation errors. Xvfb and xdotool are required
 //! (scripts/setup.sh installs them): without them these tests fail, they do not skip.
 
+mod common;
+
+use common::processes::Reaper;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -10,34 +13,7 @@ use std::time::{Duration, Instant};
 const BACKGROUND: [u8; 3] = [20, 20, 23];
 
 fn require(tool: &str) {
-    let found = Command::new("sh")
-        .args(["-c", &format!("command -v {tool}")])
-        .stdout(Stdio::null())
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    assert!(found, "{tool} is not installed; the viewer tests need it (run scripts/setup.sh: apt-get install xvfb xdotool)");
-}
-
-/// Ends its child processes on drop, panics included: SIGTERM first (Xvfb then removes its
-/// socket and lock file), SIGKILL after 3 s.
-struct Reaper(Vec<Child>);
-
-impl Drop for Reaper {
-    fn drop(&mut self) {
-        for child in self.0.iter_mut().rev() {
-            if matches!(child.try_wait(), Ok(Some(_))) {
-                continue;
-            }
-            let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
-            let deadline = Instant::now() + Duration::from_secs(3);
-            while Instant::now() < deadline && matches!(child.try_wait(), Ok(None)) {
-                std::thread::sleep(Duration::from_millis(20));
-            }
-            let _ = child.kill();
-            let _ = child.wait();
-        }
-    }
+    common::processes::require(tool, "apt-get install xvfb xdotool imagemagick");
 }
 
 /// Start Xvfb on a free display number (it picks one and reports it): returns ":N".
@@ -332,10 +308,12 @@ fn readme_screenshot_of_the_viewer_with_the_panel() {
     let session = launch(&mut reaper, "readme", &["builtin:curly", "--width", "900", "--height", "640"]);
     session.key("u");
     wait_for(&session, &mut reaper.0[1], "stderr.txt", "settings panel shown");
-    // The frame without the panel (S never includes it), then the window as shown.
+    // The frame without the panel (S never includes it), then the window as shown. Two frames
+    // first (each S waits for its own): egui lays a new window out unseen in its first frame.
+    session.screenshot(&mut reaper.0[1]);
     let (_, frame) = session.screenshot(&mut reaper.0[1]);
     assert_eq!(frame.dimensions(), (900, 640));
-    std::thread::sleep(Duration::from_secs(3));
+    std::thread::sleep(Duration::from_secs(1));
     let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/docs");
     std::fs::create_dir_all(&out).unwrap();
     let path = out.join("viewer.png");

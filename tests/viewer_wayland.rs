@@ -5,38 +5,14 @@
 //! screenshot, a clean exit (0) with no validation error. sway and
 //! wtype are required (scripts/setup.sh installs them): without them this test fails.
 
+mod common;
+
+use common::processes::{require, Reaper, RemoveOnDrop};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 const BACKGROUND: [u8; 3] = [20, 20, 23];
-
-fn require(tool: &str) {
-    let found = Command::new("sh").args(["-c", &format!("command -v {tool}")]).stdout(Stdio::null()).status().is_ok_and(|s| s.success());
-    assert!(found, "{tool} is not installed; the Wayland viewer test needs it (run scripts/setup.sh: apt-get install sway wtype)");
-}
-
-/// Ends its child processes on drop, panics included (SIGTERM, then SIGKILL after 3 s), and
-/// removes the compositor's runtime folder.
-struct Reaper(Vec<Child>, PathBuf);
-
-impl Drop for Reaper {
-    fn drop(&mut self) {
-        for child in self.0.iter_mut().rev() {
-            if matches!(child.try_wait(), Ok(Some(_))) {
-                continue;
-            }
-            let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
-            let deadline = Instant::now() + Duration::from_secs(3);
-            while Instant::now() < deadline && matches!(child.try_wait(), Ok(None)) {
-                std::thread::sleep(Duration::from_millis(20));
-            }
-            let _ = child.kill();
-            let _ = child.wait();
-        }
-        let _ = std::fs::remove_dir_all(&self.1);
-    }
-}
 
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_default()
@@ -65,13 +41,14 @@ fn find_focused(node: &serde_json::Value, pid: u64) -> bool {
 
 #[test]
 fn viewer_on_a_headless_wayland_compositor_takes_a_screenshot_with_s_and_quits_with_q() {
-    require("sway");
-    require("wtype");
+    require("sway", "apt-get install sway wtype");
+    require("wtype", "apt-get install sway wtype");
     // The runtime folder holds the sockets: short (a socket path has at most 107 bytes) and private.
     let runtime = std::env::temp_dir().join(format!("vkhr-wl-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&runtime);
     std::fs::create_dir_all(&runtime).unwrap();
-    let mut reaper = Reaper(Vec::new(), runtime.clone());
+    let _remove = RemoveOnDrop(runtime.clone());
+    let mut reaper = Reaper(Vec::new());
     let config = runtime.join("sway.conf");
     std::fs::write(&config, "output HEADLESS-1 resolution 640x400\nxwayland disable\ndefault_border none\n").unwrap();
     let mut sway = Command::new("sway");

@@ -28,9 +28,8 @@ impl Mesh {
         self.indices.len() / 3
     }
 
-    /// Scale, rotate about +Y by `rotate_y` degrees, translate (normals rotate with it).
-    pub fn place(&mut self, translate: Vec3, rotate_y: f32, scale: f32) {
-        let rotation = Quat::from_rotation_y(rotate_y.to_radians());
+    /// Scale, rotate, translate (normals rotate with it).
+    pub fn place(&mut self, translate: Vec3, rotation: Quat, scale: f32) {
         for p in &mut self.positions {
             *p = rotation * (*p * scale) + translate;
         }

@@ -80,6 +80,8 @@ pub fn scene_panel(ui: &mut Ui, file: &mut SceneFile, camera: &mut CameraView, f
                 edits.content = true;
             }
             edits.content |= slider(ui, &mut entry.rotate_y, -180.0..=180.0, &format!("{name} rotate_y"));
+            edits.content |= slider(ui, &mut entry.rotate_x, -180.0..=180.0, &format!("{name} rotate_x"));
+            edits.content |= slider(ui, &mut entry.rotate_z, -180.0..=180.0, &format!("{name} rotate_z"));
             edits.content |= log_slider(ui, &mut entry.scale, 0.01..=100.0, &format!("{name} scale"));
             let m = &mut entry.material;
             edits.content |= optional_colour(ui, &mut m.color, &format!("{name} color"));
@@ -105,6 +107,8 @@ fn mesh_controls(ui: &mut Ui, i: usize, entry: &mut MeshEntry, reach: f32) -> bo
             changed = true;
         }
         changed |= slider(ui, &mut entry.rotate_y, -180.0..=180.0, &format!("{name} rotate_y"));
+        changed |= slider(ui, &mut entry.rotate_x, -180.0..=180.0, &format!("{name} rotate_x"));
+        changed |= slider(ui, &mut entry.rotate_z, -180.0..=180.0, &format!("{name} rotate_z"));
         changed |= log_slider(ui, &mut entry.scale, 0.01..=100.0, &format!("{name} scale"));
         changed |= optional_colour(ui, &mut entry.color, &format!("{name} color"));
     });

@@ -2,6 +2,9 @@
 //! validation layer on, and fails on any validation error (teardown included).
 #![allow(dead_code)]
 
+pub mod kittest;
+pub mod processes;
+
 use glam::Vec3;
 use std::path::PathBuf;
 use std::sync::Arc;
