@@ -60,12 +60,6 @@ impl LoadedInput {
         crate::scene::merge(Path::new(input), self.styles.iter().map(SceneStyle::absolute).collect())
     }
 
-    /// The centre of the bounds of every style's points (absolute): where a scene's point
-    /// light is seen from.
-    pub fn styles_centre(&self) -> DVec3 {
-        LoadedInput { styles: self.styles.clone(), meshes: Vec::new(), report: LoadReport::default(), scene: None }.centre()
-    }
-
     /// The centre of the bounds of every style and mesh, in absolute `f64` coordinates.
     pub fn centre(&self) -> DVec3 {
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));

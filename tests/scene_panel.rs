@@ -212,3 +212,41 @@ fn the_default_window_layout_shows_the_whole_per_pass_plot() {
     let frame = h.get_by_label("frame: 0.00 ms GPU").rect();
     assert!(screen.contains_rect(frame));
 }
+
+#[test]
+fn camera_and_light_edits_move_the_orbit_and_the_shaded_light_as_the_loader_would() {
+    let mut scene = EditableScene::load(PAIR).unwrap();
+    let loaded = scene.loaded().unwrap();
+    let mut settings = loaded.scene.as_ref().unwrap().settings.clone().validate().unwrap();
+    let content = loaded.prepare();
+    let mut orbit = scene_view::orbit_for(&content, &settings, None, 1.6);
+    let camera_edit = SceneEdits { camera: true, ..Default::default() };
+    let before = scene_view::camera_view(&orbit, &content, &settings);
+    // A new eye: the orbit turns and zooms to put it there, about the same look-at point.
+    let mut now = before;
+    now.position = [before.look_at[0] + 30.0, before.look_at[1] + 12.0, before.look_at[2] - 40.0];
+    scene_view::apply_camera(&mut orbit, &mut settings, &content, &before, &now, &camera_edit);
+    let after = scene_view::camera_view(&orbit, &content, &settings);
+    for i in 0..3 {
+        assert!((after.position[i] - now.position[i]).abs() < 1e-3, "{:?} against {:?}", after.position, now.position);
+        assert!((after.look_at[i] - before.look_at[i]).abs() < 1e-4);
+    }
+    assert_eq!((settings.camera_yaw, settings.camera_pitch), (orbit.yaw, orbit.pitch));
+    // A new look-at point: the target moves there.
+    let before = after;
+    let mut now = before;
+    now.look_at[0] += 3.0;
+    scene_view::apply_camera(&mut orbit, &mut settings, &content, &before, &now, &camera_edit);
+    let after = scene_view::camera_view(&orbit, &content, &settings);
+    assert!((after.look_at[0] - now.look_at[0]).abs() < 1e-4);
+
+    // The point light moved: the shaded direction is the one the scene loader gives it.
+    if let vkhr::scene::Light::Point { position, .. } = &mut scene.file.lights[0] {
+        *position = [-20.0, 90.0, 35.0];
+    }
+    scene_view::apply_light(&scene, &content, &mut settings);
+    let loader = scene.loaded().unwrap().scene.unwrap().settings.light_direction;
+    for i in 0..3 {
+        assert!((settings.light_direction[i] - loader[i]).abs() < 1e-3, "{:?} against {loader:?}", settings.light_direction);
+    }
+}

@@ -347,8 +347,11 @@ impl Viewer {
                     let camera = scene_view::camera_desc(&live.orbit, &self.content, &self.settings);
                     let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
                     let path = PathBuf::from(crate::scene_edit::saved_scene_name(now.as_millis() as u64));
-                    std::fs::write(&path, self.scene.to_ron(&self.settings, camera)).with_context(|| format!("{}: cannot write", path.display()))?;
-                    println!("vkhr: saved {}", path.display());
+                    // A folder that cannot be written is the user's to fix: say so, keep running.
+                    match std::fs::write(&path, self.scene.to_ron(&self.settings, camera)) {
+                        Ok(()) => println!("vkhr: saved {}", path.display()),
+                        Err(e) => self.show_message(format!("Save scene: {}: cannot write: {e}", path.display())),
+                    }
                 }
                 actions::PanelAction::FullscreenChanged => {
                     if let Some(live) = self.live.as_mut() {
@@ -519,7 +522,7 @@ impl Viewer {
             let edits = out.scene;
             scene_view::apply_camera(&mut live.orbit, &mut self.settings, &self.content, &before, &camera_view, &edits);
             if edits.light {
-                scene_view::apply_light(&self.scene, &mut self.settings);
+                scene_view::apply_light(&self.scene, &self.content, &mut self.settings);
             }
             live.scene_dirty |= edits.content;
             if edits.save {

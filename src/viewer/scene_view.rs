@@ -88,15 +88,26 @@ pub fn apply_camera(orbit: &mut Orbit, settings: &mut RenderSettings, content: &
     }
 }
 
+/// The centre of the drawn styles' bounds (scene coordinates): where a point light is seen
+/// from (the loader takes every point's bounds; a style's `strand_ratio` may leave a few out).
+fn styles_centre(content: &SceneContent) -> DVec3 {
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for s in &content.styles {
+        lo = lo.min(s.hair.bounds_min);
+        hi = hi.max(s.hair.bounds_max);
+    }
+    if lo.x > hi.x {
+        return content.origin;
+    }
+    content.origin + ((lo + hi) * 0.5).as_dvec3()
+}
+
 /// The scene's first light into the settings, as the scene loader shades it.
-pub fn apply_light(scene: &crate::scene_edit::EditableScene, settings: &mut RenderSettings) {
+pub fn apply_light(scene: &crate::scene_edit::EditableScene, content: &SceneContent, settings: &mut RenderSettings) {
     let Some(light) = scene.file.lights.first() else { return };
     let (direction, intensity) = match light {
         Light::Directional { direction, intensity } => (*direction, *intensity),
-        Light::Point { position, intensity } => {
-            let centre = scene.loaded().map(|l| l.styles_centre()).unwrap_or(DVec3::ZERO);
-            ((DVec3::from(*position) - centre).as_vec3().to_array(), *intensity)
-        }
+        Light::Point { position, intensity } => ((DVec3::from(*position) - styles_centre(content)).as_vec3().to_array(), *intensity),
     };
     if let Err(e) = settings.edit(|d| (d.light_direction, d.light_intensity) = (direction, intensity)) {
         log::warn!("light: {e}");
