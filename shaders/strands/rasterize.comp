@@ -35,6 +35,8 @@ layout(push_constant) uniform Push {
     // Instance entry of the first rasterized copy's own level: x its strands (a whole number),
     // y the opacity of one of them.
     uint copy_lods_at;
+    // 1 when the frame draws meshes: test against their depth (0: it would always pass).
+    uint depth_test;
 } push;
 
 // Fragments too faint to change an 8-bit pixel (as the line pipeline's).
@@ -121,7 +123,7 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
             float distance = abs(offset.x * dir.y - offset.y * dir.x);
             if (t < 0.0 || t >= 1.0 || distance >= reach) continue;
             float z = mix(z0, z1, t);
-            if (z >= texelFetch(scene_depth, pixel, 0).r) continue;
+            if (push.depth_test != 0u && z >= texelFetch(scene_depth, pixel, 0).r) continue;
             // Perspective-correct position along the clipped part, then the segment.
             float s = t * iw1 / mix(iw0, iw1, t);
             float u = mix(t0, t1, s);

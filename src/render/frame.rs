@@ -176,6 +176,7 @@ impl Renderer {
                         transparent: settings.transparency,
                         compute: compute_strands,
                         copy_lods_at: (super::style::COPY_LODS_AT * self.offsets.len()) as u32,
+                        depth_test: plan.meshes,
                         line_width,
                         indices: counts.indices,
                         strands: counts.strands,

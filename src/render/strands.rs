@@ -40,6 +40,8 @@ struct RasterizePush {
     strands: u32,
     /// Entry of the first rasterized copy's own level in the instance buffer.
     copy_lods_at: u32,
+    /// 1: test against the meshes' depth; 0: no meshes (the fetch costs a third of the pass).
+    depth_test: u32,
 }
 
 /// What one strand draw reads, besides the pass's own bindings.
@@ -55,6 +57,8 @@ pub struct StrandDraw<'a> {
     pub compute: bool,
     /// Where the rasterized copies' own strand levels start in the instance buffer (entries).
     pub copy_lods_at: u32,
+    /// The frame draws meshes: the compute rasterizer tests against their depth.
+    pub depth_test: bool,
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).
     pub indices: u32,
@@ -229,6 +233,7 @@ impl StrandPass {
             ],
             strands,
             copy_lods_at: draw.copy_lods_at,
+            depth_test: draw.depth_test as u32,
         };
         frame.pass("strands", &uses, |ctx, cmd| {
             if strands == 0 || instance_count == 0 {
