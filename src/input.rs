@@ -91,12 +91,7 @@ impl LoadedInput {
             .map(|(i, s)| {
                 let mut hints = s.style.shading.clone();
                 hints.specular_exponent = s.exponent.or(hints.specular_exponent);
-                // Shuffled once, so that a prefix of the strands is a random subset of them.
-                let mut shuffled = hair::shuffle::shuffle_strands(&s.style, STRAND_ORDER_SEED + i as u64);
-                if let Some(ratio) = s.strand_ratio {
-                    shuffled = hair::shuffle::keep_strand_prefix(&shuffled, ratio);
-                }
-                let hair = hair::prepare::prepare_at(&shuffled, s.origin - centre);
+                let hair = hair::prepare::prepare_for_drawing(&s.style, STRAND_ORDER_SEED + i as u64, s.strand_ratio, s.origin - centre);
                 PreparedStyle { hair, hints, width: s.width }
             })
             .collect();

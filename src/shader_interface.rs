@@ -115,6 +115,11 @@ pub const OCCUPANCY_CELL: u32 = 8;
 /// Most workgroups (one brick at a time each) the volume build dispatches.
 pub const BUILD_GROUPS: u32 = 1024;
 
+/// The strand level of detail never keeps fewer than 1 / this of a style's strands (a subset
+/// that sparse is already opaque): `STRAND_LOD_MIN_RATIO`.
+pub const STRAND_LOD_MIN_DIVISOR: u32 = 64;
+pub const STRAND_LOD_MIN_RATIO: f32 = 1.0 / STRAND_LOD_MIN_DIVISOR as f32;
+
 /// Slots of the linked list's counter buffer.
 pub mod ppll_counter {
     pub const FRAGMENTS: u32 = 0;
@@ -214,9 +219,10 @@ frame_block! {
     animation: vec4,
     /// xyz VOXEL_FIXED_ONE / voxel size: world offset → fixed-point voxel units.
     voxel_scale: vec4,
-    /// Strand level of detail (render/strand_lod.rs): x the opacity of one drawn strand (hair
-    /// alpha raised so that the drawn subset stops the light the whole set would), y the
-    /// fraction of the strands drawn, zw unused.
+    /// Strand level of detail (render/strand_lod.rs) for the line pipeline's one draw: x the
+    /// hair alpha, y the target ratio (kept layers over the mean layers; 1e30 when every
+    /// strand is drawn), from which common/strand_lod.glsl raises each drawn strand's
+    /// opacity by its density factor; zw unused.
     lod: vec4,
 }
 
@@ -238,6 +244,7 @@ pub fn glsl_header() -> String {
         ("MOMENT_FIXED_ONE", MOMENT_FIXED_ONE),
         ("AO_DIRECTIONS", AO_DIRECTIONS),
         ("AO_STEPS", AO_STEPS),
+        ("STRAND_LOD_MIN_DIVISOR", STRAND_LOD_MIN_DIVISOR),
         ("PPLL_COUNTER_FRAGMENTS", ppll_counter::FRAGMENTS),
         ("PPLL_COUNTER_RAYMARCH_RAYS", ppll_counter::RAYMARCH_RAYS),
         ("PPLL_COUNTER_RAYMARCH_SAMPLES", ppll_counter::RAYMARCH_SAMPLES),

@@ -31,7 +31,7 @@ fn mean_linear_difference(a: &[u8], b: &[u8]) -> f64 {
 /// frame's pixels and its drawn strand ratio.
 fn zoom(s: &RenderSettings, near: f32, far: f32, frames: usize) -> Vec<(Vec<u8>, f32)> {
     let (style, _) = vkhr::hair::load("builtin:straight").unwrap();
-    let prepared = vkhr::hair::prepare::prepare(&style);
+    let prepared = drawn(&style);
     let (w, h) = SIZE;
     let (center, radius) = vkhr::render::framing_sphere(&prepared, s);
     let at = |k: usize| near * (far / near).powf(k as f32 / (frames - 1) as f32);
@@ -72,24 +72,26 @@ fn a_zoom_changes_the_image_as_smoothly_as_with_every_strand() {
     let (full_step, lod_step) = (largest_step(&full), largest_step(&lod));
     let ratios: Vec<f32> = lod.iter().map(|f| f.1).collect();
     eprintln!("largest frame-to-frame change: all strands {full_step:.5}, LOD {lod_step:.5}; ratios {ratios:?}");
-    assert!(ratios.windows(2).all(|w| w[1] < w[0]), "the ratio did not fall along the zoom: {ratios:?}");
+    // Near its floor (MIN_RATIO at this small view) the ratio may hold for a frame or two.
+    assert!(ratios.windows(2).all(|w| w[1] <= w[0]) && ratios[frames - 1] < ratios[0], "the ratio did not fall along the zoom: {ratios:?}");
     assert!(lod_step <= 1.5 * full_step + 1e-4, "the LOD pops: {lod_step} against {full_step}");
 }
 
 #[test]
 fn the_stats_report_what_each_style_drew() {
     let (style, _) = vkhr::hair::load("builtin:straight").unwrap();
-    let prepared = vkhr::hair::prepare::prepare(&style);
+    let prepared = drawn(&style);
     let s = settings(&["strand_ratio=0.5", "strand_lod=on"]);
     let (center, radius) = vkhr::render::framing_sphere(&prepared, &s);
     let near = Camera { eye: center + Vec3::new(0.0, 0.0, radius * 1.5), target: center, ..Camera::framing(center, radius, Some(1.5), &s, 1.0) };
     let ctx = context();
     let mut renderer = Renderer::new(ctx.clone(), &prepared, &style.shading, &s, &near, 32, 32).expect("renderer");
     let out = renderer.render(&s, &near, Submission::Single, false).expect("frame");
-    // At 32x32 every pixel holds thousands of layers: the subset is the smallest, times the
-    // strand ratio.
+    // At 32x32 every pixel holds thousands of layers: the subset is the smallest (within the
+    // strand ratio's half).
     let drawn = out.lod.strand_ratios[0];
-    assert!(drawn <= 0.5 * vkhr::render::strand_lod::MIN_RATIO + 1e-3, "{drawn}");
+    let smallest = vkhr::render::strand_lod::MIN_RATIO;
+    assert!((drawn - smallest).abs() < 1e-3, "{drawn}");
     assert!(out.lod.strand_layers[0] > 100.0, "{:?}", out.lod.strand_layers);
     drop(renderer);
     assert_no_validation_errors(&ctx.validation);

@@ -7,7 +7,8 @@ layout(local_size_x = 64) in;
 #include "common/linear.glsl"
 
 layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) writeonly buffer Positions { vec4 positions[]; };
-layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) writeonly buffer Tangents { vec4 tangents[]; };
+// w holds the strand's density factor (hair/lod_order.rs), kept as it is.
+layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) buffer Tangents { vec4 tangents[]; };
 layout(set = 0, binding = BINDING_REST_POSITIONS, std430) readonly buffer Rest { vec4 rest[]; };
 layout(set = 0, binding = BINDING_STRAND_TABLE, std430) readonly buffer Strands { uvec2 strand_of[]; };  // first vertex, count
 layout(push_constant) uniform Push { uint vertices; } push;
@@ -31,5 +32,5 @@ void main() {
     vec3 after = v < last ? moved(v + 1u, first, strand.y) : p;
     vec3 d = after - before;
     positions[v] = vec4(p, rest[v].w);
-    if (dot(d, d) > 0.0) tangents[v] = vec4(normalize(d), 0.0);
+    if (dot(d, d) > 0.0) tangents[v] = vec4(normalize(d), tangents[v].w);
 }

@@ -9,8 +9,8 @@ layout(early_fragment_tests) in;
 
 void main() {
     // The opacity of one drawn strand: the hair alpha, raised where the level of detail
-    // draws a subset (frame.lod).
-    vec4 c = strand_fragment(frame.lod.x);
+    // draws a subset (the vertex stage's, from frame.lod and the strand's density).
+    vec4 c = strand_fragment(lod_strand_alpha);
     // Below one 8-bit step the fragment cannot change the image.
     if (c.a < 0.5 / 255.0) return;
     ppll_insert(ivec2(gl_FragCoord.xy), c, gl_FragCoord.z);

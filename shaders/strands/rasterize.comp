@@ -22,6 +22,7 @@ layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "strand_vertex.glsl"
 #include "strand_surface.glsl"
 #include "ppll/ppll.glsl"
+#include "common/strand_lod.glsl"
 
 layout(set = 0, binding = BINDING_HAIR_INDICES, std430) readonly buffer Indices { uint indices[]; };
 layout(set = 0, binding = BINDING_STRAND_SEGMENT_ENDS, std430) readonly buffer StrandEnds { uint strand_segment_ends[]; };
@@ -152,13 +153,15 @@ void main() {
     // One row of workgroups per rasterized copy (they come first in the instance list), each
     // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];
+    // x strands drawn, y hair alpha, z target ratio (common/strand_lod.glsl).
     vec4 copy_lod = instances[push.copy_lods_at + gl_WorkGroupID.y];
     uint strands = min(uint(copy_lod.x + 0.5), push.strands);
-    float strand_alpha = copy_lod.y;
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
     for (uint strand = gl_GlobalInvocationID.x; strand < strands; strand += stride) {
         uint first = strand == 0u ? 0u : strand_segment_ends[strand - 1u];
         uint last = strand_segment_ends[strand];
+        if (first == last) continue;
+        float strand_alpha = strand_lod_alpha(copy_lod.y, copy_lod.z, tangents[indices[2u * first]].w);
         uint shaded = 0xffffffffu;
         StrandVertex b;
         for (uint segment = first; segment < last; ++segment) {

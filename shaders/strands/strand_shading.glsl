@@ -11,6 +11,7 @@ layout(location = 2) in vec4 base_color;
 layout(location = 3) in float thickness;
 layout(location = 4) in vec2 light_visibility;  // shadow and AO, evaluated per vertex
 layout(location = 5) flat in float strand_level;
+layout(location = 6) flat in float lod_strand_alpha;  // transparent strands' opacity
 
 // Fraction of this pixel covered by a line of `width` pixels through the projected strand
 // centre.

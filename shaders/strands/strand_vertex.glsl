@@ -18,6 +18,8 @@ struct StrandVertex {
     float thickness;
     // x shadow, y ambient occlusion.
     vec2 visibility;
+    // The strand's density factor (hair/lod_order.rs), the same at each of its vertices.
+    float lod_factor;
 };
 
 StrandVertex strand_vertex(uint index, vec4 instance) {
@@ -26,7 +28,9 @@ StrandVertex strand_vertex(uint index, vec4 instance) {
     vec3 srgb = frame.hair_tint.w > 0.5 ? frame.hair_tint.rgb : packed.rgb;
     StrandVertex v;
     v.world = p.xyz + instance.xyz;
-    v.tangent = tangents[index].xyz;
+    vec4 t = tangents[index];
+    v.tangent = t.xyz;
+    v.lod_factor = t.w;
     v.color = vec4(srgb_to_linear(srgb), packed.a);
     v.thickness = frame.widths.x > 0.5 ? p.w * frame.widths.z * frame.shading.w : min(p.w * frame.shading.w, 1.0);
     // Shadows and occlusion per vertex: they vary slowly along a strand.

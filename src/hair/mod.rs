@@ -4,6 +4,7 @@
 
 pub mod prepare;
 pub mod shuffle;
+pub mod lod_order;
 pub mod procedural;
 pub mod tfx;
 pub mod tfxproj;

@@ -1,7 +1,9 @@
 //! Derives what the renderer uploads from a `HairStyle`: per-point positions with the
 //! tip-faded thickness, unit tangents, packed colours, line-list indices and bounds.
 
+use super::lod_order::{self, LodOrder};
 use super::HairStyle;
+use crate::shader_interface::STRAND_LOD_MIN_RATIO;
 use glam::{DVec3, Vec3};
 
 /// GPU-ready hair: one entry per point in every per-point vector.
@@ -9,7 +11,8 @@ use glam::{DVec3, Vec3};
 pub struct PreparedHair {
     /// xyz; w = thickness after tip fade.
     pub positions: Vec<[f32; 4]>,
-    /// Unit tangent xyz; w = 0.
+    /// Unit tangent xyz; w = the strand's density factor (`lod_order.rs`; 1 in the shuffle's
+    /// own order).
     pub tangents: Vec<[f32; 4]>,
     /// RGBA8 packed, r in the low byte: the colour as stored (sRGB-encoded 0..1 → 0..255
     /// rounded), alpha = 1 - transparency.
@@ -29,6 +32,8 @@ pub struct PreparedHair {
     /// Per strand, where it ends: (points before the next strand, indices before it). A
     /// prefix of the strands is a prefix of every array (`strand_ratio`).
     pub strand_ends: Vec<[u32; 2]>,
+    /// The strand level of detail's keys and density factors, per strand in this order.
+    pub lod: LodOrder,
 }
 
 /// The bounding radius of a degenerate style (one point, or all points equal), so that
@@ -37,6 +42,33 @@ const MIN_RADIUS: f32 = 1e-6;
 
 /// Fallback tangent for a strand whose first differences all have zero length.
 const FALLBACK_TANGENT: Vec3 = Vec3::Y;
+
+/// What the renderer draws of `style`, as the viewer, `--headless` and the benchmark prepare
+/// it: the strands shuffled by `seed` (a prefix is a random subset), the first `strand_ratio`
+/// of them kept, then in the level of detail's order, moved by `offset`.
+pub fn prepare_for_drawing(style: &HairStyle, seed: u64, strand_ratio: Option<f32>, offset: DVec3) -> PreparedHair {
+    let mut shuffled = super::shuffle::shuffle_strands(style, seed);
+    if let Some(ratio) = strand_ratio {
+        shuffled = super::shuffle::keep_strand_prefix(&shuffled, ratio);
+    }
+    prepare_in_lod_order(&shuffled, offset)
+}
+
+/// `prepare_at` with the strands in the level of detail's order (`lod_order.rs`): sorted by
+/// key, each strand's density factor in its tangents' w. `style` must be shuffled already.
+pub fn prepare_in_lod_order(style: &HairStyle, offset: DVec3) -> PreparedHair {
+    let (sorted, lod) = lod_order::order_by_density(style, STRAND_LOD_MIN_RATIO);
+    let mut hair = prepare_at(&sorted, offset);
+    let mut first = 0usize;
+    for (end, &factor) in hair.strand_ends.iter().zip(&lod.factors) {
+        for t in &mut hair.tangents[first..end[0] as usize] {
+            t[3] = factor;
+        }
+        first = end[0] as usize;
+    }
+    hair.lod = lod;
+    hair
+}
 
 /// Prepares `style` for drawing. The style must satisfy the `HairStyle` invariants (every
 /// loader guarantees them; see `validate`), otherwise this may panic on a short array.
@@ -69,6 +101,7 @@ pub fn prepare_at(style: &HairStyle, offset: DVec3) -> PreparedHair {
         strands: style.strands(),
         segments,
         strand_ends: Vec::with_capacity(style.strands()),
+        lod: lod_order::uniform(style.strands(), STRAND_LOD_MIN_RATIO),
     };
     let default_color = pack_color(style.default_color, 1.0 - style.default_transparency);
     let mut first = 0usize;
@@ -89,7 +122,7 @@ pub fn prepare_at(style: &HairStyle, offset: DVec3) -> PreparedHair {
                 None => style.default_thickness,
             };
             out.positions.push([p.x, p.y, p.z, thickness]);
-            out.tangents.push([tangent.x, tangent.y, tangent.z, 0.0]);
+            out.tangents.push([tangent.x, tangent.y, tangent.z, 1.0]);
             out.colors.push(point_color(style, global, default_color));
             if k > 0 && points[k - 1] != own {
                 out.indices.push(global as u32 - 1);
@@ -213,11 +246,11 @@ mod tests {
         assert_eq!(p.strands, 2);
         assert_eq!(p.segments, 3);
         assert_eq!(p.indices, vec![0, 1, 1, 2, 3, 4]);
-        assert_eq!(p.tangents[0], [1.0, 0.0, 0.0, 0.0]); // forward at the root
+        assert_eq!(p.tangents[0], [1.0, 0.0, 0.0, 1.0]); // forward at the root
         let c = v(1., 2., 0.).normalize(); // central: p2 - p0
-        assert_eq!(p.tangents[1], [c.x, c.y, c.z, 0.0]);
-        assert_eq!(p.tangents[2], [0.0, 1.0, 0.0, 0.0]); // backward at the tip
-        assert_eq!(p.tangents[4], [0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(p.tangents[1], [c.x, c.y, c.z, 1.0]);
+        assert_eq!(p.tangents[2], [0.0, 1.0, 0.0, 1.0]); // backward at the tip
+        assert_eq!(p.tangents[4], [0.0, 0.0, 1.0, 1.0]);
         let w: Vec<f32> = p.positions.iter().map(|q| q[3]).collect();
         assert_eq!(w, vec![0.5, 0.5, 0.0, 0.5, 0.0]);
         assert_eq!(p.bounds_min, v(0., 0., 0.));
@@ -250,12 +283,12 @@ mod tests {
         assert_eq!(p.indices, vec![1, 2]);
         assert_eq!(p.segments, 1);
         assert_eq!(crate::hair::zero_length_segments(&s), 2);
-        assert_eq!(p.tangents[0], [0.0, 1.0, 0.0, 0.0]);
-        assert_eq!(p.tangents[1], [0.0, 0.0, 1.0, 0.0]);
-        assert_eq!(p.tangents[2], [0.0, 0.0, 1.0, 0.0]);
-        assert_eq!(p.tangents[3], [0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(p.tangents[0], [0.0, 1.0, 0.0, 1.0]);
+        assert_eq!(p.tangents[1], [0.0, 0.0, 1.0, 1.0]);
+        assert_eq!(p.tangents[2], [0.0, 0.0, 1.0, 1.0]);
+        assert_eq!(p.tangents[3], [0.0, 0.0, 1.0, 1.0]);
         let single = prepare(&style(vec![0], vec![v(1., 1., 1.)]));
-        assert_eq!(single.tangents[0], [0.0, 1.0, 0.0, 0.0]);
+        assert_eq!(single.tangents[0], [0.0, 1.0, 0.0, 1.0]);
         assert!(single.indices.is_empty());
         assert!(single.radius > 0.0);
     }

@@ -15,14 +15,19 @@ pub fn shuffle_strands(style: &HairStyle, seed: u64) -> HairStyle {
         let j = (rng.next_u64() % (i as u64 + 1)) as usize;
         order.swap(i, j);
     }
+    reorder_strands(style, &order)
+}
+
+/// `style` with strand `order[i]` in place `i`; every per-point array moves with its strand.
+pub fn reorder_strands(style: &HairStyle, order: &[usize]) -> HairStyle {
     let offsets = style.strand_offsets();
     let gather = |values: &[_]| -> Vec<_> { order.iter().flat_map(|&s| values[offsets[s]..offsets[s + 1]].iter().copied()).collect() };
     HairStyle {
         strand_segments: order.iter().map(|&s| style.strand_segments[s]).collect(),
-        points: gather_points(&style.points, &order, &offsets),
+        points: gather_points(&style.points, order, &offsets),
         thickness: style.thickness.as_ref().map(|t| gather(t)),
         transparency: style.transparency.as_ref().map(|t| gather(t)),
-        colors: style.colors.as_ref().map(|c| gather_points(c, &order, &offsets)),
+        colors: style.colors.as_ref().map(|c| gather_points(c, order, &offsets)),
         ..style.clone()
     }
 }

@@ -48,12 +48,12 @@ impl Renderer {
                 .min_by(|a, b| (*a - camera.eye).length_squared().total_cmp(&(*b - camera.eye).length_squared()));
             let level = match nearest {
                 Some(center) => strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness),
-                None => StrandLod { ratio: 1.0, alpha: settings.hair_alpha, layers: 0.0 },
+                None => StrandLod::ALL,
             };
-            frame_uniforms.lod = [level.alpha, level.ratio, 0.0, 0.0];
+            frame_uniforms.lod = [settings.hair_alpha, level.target, 0.0, 0.0];
             // The compute rasterizer gives each rasterized copy its own level (the line
             // pipeline's one instanced draw takes the nearest copy's for all): strands drawn
-            // (exact in an f32 below 2^24) and the opacity of one.
+            // (exact in an f32 below 2^24), the hair alpha and the target ratio.
             let copies = self.offsets.len();
             let mut copy_lods = Vec::with_capacity(list.raster as usize);
             let mut drawn = 0u64;
@@ -62,9 +62,9 @@ impl Renderer {
             for e in &list.entries[..rasterized] {
                 let center = slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]);
                 let own = strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness);
-                let strands = slot.geometry.counts(settings.strand_ratio * own.ratio).strands;
+                let strands = slot.geometry.lod_counts(settings.strand_ratio, own.target).strands;
                 drawn += strands as u64;
-                copy_lods.push([strands as f32, own.alpha, own.ratio, 0.0]);
+                copy_lods.push([strands as f32, settings.hair_alpha, own.target, 0.0]);
             }
             let at = super::style::COPY_LODS_AT * copies * 16;
             slot.instances.mapped_mut()?[at..at + copy_lods.len() * 16].copy_from_slice(bytemuck::cast_slice(&copy_lods));
@@ -115,7 +115,7 @@ impl Renderer {
             for ((slot, style), level) in self.slots.iter().zip(&plan.styles).zip(&strand_lods) {
                 if style.shadow_map {
                     let n = style.raster_instances + style.volume_instances;
-                    let indices = slot.geometry.counts(settings.strand_ratio * level.ratio).indices;
+                    let indices = slot.geometry.lod_counts(settings.strand_ratio, level.target).indices;
                     let line = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
                     slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, n), indices, line, first)?;
                     first = false;
@@ -166,7 +166,7 @@ impl Renderer {
                     if style.raster_instances == 0 {
                         continue;
                     }
-                    let counts = slot.geometry.counts(settings.strand_ratio * level.ratio);
+                    let counts = slot.geometry.lod_counts(settings.strand_ratio, level.target);
                     let draw = StrandDraw {
                         geometry: &slot.geometry,
                         uniforms: &slot.uniforms,
@@ -260,7 +260,7 @@ impl Renderer {
             let drawn = if compute_strands && copies > 0 {
                 copies_drawn as f32 / copies as f32
             } else {
-                slot.geometry.counts(settings.strand_ratio * level.ratio).strands as f32
+                slot.geometry.lod_counts(settings.strand_ratio, level.target).strands as f32
             };
             lod.strand_ratios.push(drawn / all);
             lod.strand_layers.push(level.layers);

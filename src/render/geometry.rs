@@ -17,6 +17,8 @@ pub struct HairGeometry {
     pub segments: usize,
     /// Per strand: (points, indices) before the next one (`PreparedHair::strand_ends`).
     strand_ends: Vec<[u32; 2]>,
+    /// The strand level of detail's keys, ascending (`PreparedHair::lod`).
+    lod_keys: Vec<f32>,
 }
 
 /// What a frame draws of a style: the first `strands` strands.
@@ -67,12 +69,26 @@ impl HairGeometry {
             strands: hair.strands,
             segments: hair.segments,
             strand_ends: hair.strand_ends.clone(),
+            lod_keys: hair.lod.keys.clone(),
         })
     }
 
     /// The first round(ratio · strands) strands (at least one).
     pub fn counts(&self, ratio: f32) -> DrawCounts {
         let (strands, points, indices) = crate::hair::prepare::strand_prefix(&self.strand_ends, ratio);
+        DrawCounts { strands, points, indices }
+    }
+
+    /// What the strand level of detail draws at target ratio `target` (`strand_lod.rs`),
+    /// within the first `strand_ratio` of the strands (at least one).
+    pub fn lod_counts(&self, strand_ratio: f32, target: f32) -> DrawCounts {
+        let by_ratio = self.counts(strand_ratio);
+        let kept = self.lod_keys.partition_point(|&k| k < target) as u32;
+        if kept >= by_ratio.strands || self.strand_ends.is_empty() {
+            return by_ratio;
+        }
+        let strands = kept.max(1);
+        let [points, indices] = self.strand_ends[strands as usize - 1];
         DrawCounts { strands, points, indices }
     }
 

@@ -1,31 +1,50 @@
-//! Strand level of detail (`strand_lod`, off by default for now: at small views it thins the
-//! silhouette, see the README): per style and frame, draw the subset of strands a
+//! Strand level of detail (`strand_lod`): per style and frame, draw the subset of strands a
 //! pixel can show. Far away a pixel of dense hair holds hundreds of layers although after a
 //! few dozen of alpha 0.5 it no longer changes; the mean layers per covered pixel are
 //! estimated from the strands (`crossings.rs`: crossings per length × the hair's depth, with
-//! the strands' width where the hair is), and a prefix of the load-time shuffle is drawn so
-//! that about `lod_layers` remain. The kept strands are made more opaque so the subset stops
-//! the light the whole set would: n·r layers of α' pass (1 − α')^(n·r) = (1 − α)^n of it when
-//! 1 − α' = (1 − α)^(1/r). Strands leave one at a time as the camera recedes (a prefix of a
-//! random order), and α' follows the ratio continuously, so nothing pops.
+//! the strands' width where the hair is), and the target ratio `lod_layers / layers` picks a
+//! prefix of the load-time LOD order (`hair/lod_order.rs`): each strand is kept with
+//! probability r = target / f, f its density factor (how much deeper than the mean the hair is
+//! where it lies), so dense parts thin and a thin part (a tip, an edge) keeps its strands.
+//! Each kept strand is made more opaque so the subset stops the light the whole set would:
+//! n·r layers of α' pass (1 − α')^(n·r) = (1 − α)^n of it when 1 − α' = (1 − α)^(1/r).
+//! Strands leave one at a time as the camera recedes (a prefix of a fixed order), and α'
+//! follows the target continuously, so nothing pops.
 
 use super::camera::Camera;
 use super::crossings::StrandCrossings;
 use crate::settings::RenderSettings;
 use glam::Vec3;
 
-/// Never fewer than this fraction of the strands: a subset this sparse is already opaque.
-pub const MIN_RATIO: f32 = 1.0 / 64.0;
+pub use crate::shader_interface::STRAND_LOD_MIN_RATIO as MIN_RATIO;
+
+/// The target the shaders read where every strand is drawn (a finite stand-in for infinity:
+/// target / factor stays finite in f32).
+pub const ALL_STRANDS: f32 = 1e30;
 
 /// What a style draws this frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StrandLod {
-    /// Fraction of the style's strands (before `strand_ratio`) drawn.
-    pub ratio: f32,
-    /// Opacity of one drawn strand.
-    pub alpha: f32,
+    /// Kept layers over the estimated mean layers per covered pixel: a strand of density
+    /// factor f keeps with probability clamp(target / f, MIN_RATIO, 1) (`ALL_STRANDS`: off).
+    pub target: f32,
     /// The estimated mean layers per covered pixel with every strand.
     pub layers: f32,
+}
+
+impl StrandLod {
+    pub const ALL: StrandLod = StrandLod { target: ALL_STRANDS, layers: 0.0 };
+
+    /// The opacity of one drawn strand of density factor `factor` (as
+    /// shaders/common/strand_lod.glsl computes it).
+    pub fn alpha(&self, hair_alpha: f32, factor: f32) -> f32 {
+        let kept = (self.target / factor.max(1e-3)).clamp(MIN_RATIO, 1.0);
+        if kept >= 1.0 {
+            hair_alpha
+        } else {
+            1.0 - (1.0 - hair_alpha).max(0.0).powf(1.0 / kept)
+        }
+    }
 }
 
 /// The level for a style whose nearest rasterized copy is centred at `center`; `pixel_width`
@@ -34,12 +53,10 @@ pub fn choose(settings: &RenderSettings, crossings: &StrandCrossings, camera: &C
     let to_hair = center - camera.eye;
     let width = super::renderer::strand_world_width(settings, camera, height, center, pixel_width, thickness);
     let layers = crossings.layers(to_hair.normalize_or(Vec3::NEG_Z), width);
-    let alpha = settings.hair_alpha;
-    if !settings.strand_lod || layers <= settings.lod_layers {
-        return StrandLod { ratio: 1.0, alpha, layers };
+    if !settings.strand_lod || !(layers > 0.0) {
+        return StrandLod { target: ALL_STRANDS, layers };
     }
-    let ratio = (settings.lod_layers / layers).clamp(MIN_RATIO, 1.0);
-    StrandLod { ratio, alpha: 1.0 - (1.0 - alpha).powf(1.0 / ratio), layers }
+    StrandLod { target: (settings.lod_layers / layers).min(ALL_STRANDS), layers }
 }
 
 #[cfg(test)]
@@ -68,26 +85,41 @@ mod tests {
     #[test]
     fn far_hair_draws_fewer_more_opaque_strands_that_stop_the_same_light() {
         let near = lod(5.0, &[]);
-        assert_eq!(near.ratio, 1.0, "{near:?}");
+        assert!(near.target >= 1.0, "{near:?}");
+        assert_eq!(near.alpha(0.5, 1.0), 0.5);
         let far = lod(200.0, &[]);
-        assert!(far.ratio < 0.5 && far.ratio >= MIN_RATIO, "{far:?}");
+        assert!(far.target < 0.5 && far.target >= MIN_RATIO, "{far:?}");
         // Pixel widths: a pixel's world size grows with distance, and with it the layers.
         assert!((far.layers / lod(100.0, &[]).layers - 2.0).abs() < 1e-3);
-        // The kept layers stop what all of them would: (1 - α')^(n r) = (1 - α)^n.
+        // Where the hair is as deep as its mean (factor 1) a share `target` of the n layers
+        // is kept, and they stop what all of them would: (1 - α')^(n r) = (1 - α)^n.
         let n = far.layers;
-        let kept = (1.0 - far.alpha).powf(n * far.ratio);
+        let kept = (1.0 - far.alpha(0.5, 1.0)).powf(n * far.target);
         assert!((kept - 0.5f32.powf(n)).abs() < 1e-4, "{kept}");
-        assert_eq!(lod(200.0, &["strand_lod=off"]).ratio, 1.0);
+        // Where it is twice as deep, half as many are kept, each more opaque still; where
+        // it is far thinner than the mean, every strand, at the hair's own alpha.
+        assert!(far.target / 2.0 > MIN_RATIO);
+        let dense = far.alpha(0.5, 2.0);
+        assert!((((1.0 - dense).powf(2.0 * n * far.target / 2.0)) - 0.5f32.powf(2.0 * n)).abs() < 1e-4);
+        assert_eq!(far.alpha(0.5, far.target / 2.0), 0.5);
+        assert_eq!(lod(200.0, &["strand_lod=off"]).target, ALL_STRANDS);
     }
 
     #[test]
-    fn the_ratio_falls_smoothly_with_distance() {
-        let mut last = lod(1.0, &[]).ratio;
+    fn the_target_falls_smoothly_with_distance() {
+        // The share kept where the hair is as deep as its mean (and at twice that depth).
+        let shares = |d: f32| {
+            let t = lod(d, &[]).target;
+            [t.min(1.0), (t / 2.0).clamp(MIN_RATIO, 1.0)]
+        };
+        let mut last = shares(1.0);
         for step in 1..400 {
-            let r = lod(1.0 + step as f32, &[]).ratio;
-            assert!(r <= last + 1e-6, "the ratio rose at {step}");
-            assert!(last - r < 0.05, "a jump of {} at {step}", last - r);
-            last = r;
+            let now = shares(1.0 + step as f32);
+            for (n, l) in now.iter().zip(&last) {
+                assert!(n <= l, "the share rose at {step}");
+                assert!(l - n < 0.05, "a jump of {} at {step}", l - n);
+            }
+            last = now;
         }
     }
 }

@@ -9,7 +9,7 @@ use glam::Vec3;
 use std::path::PathBuf;
 use std::sync::Arc;
 use vkhr::gpu::{ContextOptions, GpuContext, ValidationCounts};
-use vkhr::hair::{prepare::prepare, HairStyle, PreparedHair};
+use vkhr::hair::{HairStyle, PreparedHair};
 use vkhr::render::camera::Camera;
 use vkhr::render::{FrameOutput, Renderer, Submission};
 use vkhr::settings::RenderSettings;
@@ -58,7 +58,7 @@ pub fn render_many(
 ) -> Vec<Rendered> {
     let ctx = context();
     let validation: Arc<ValidationCounts> = ctx.validation.clone();
-    let prepared = prepare(style);
+    let prepared = drawn(style);
     let mut results = Vec::new();
     {
         let aspect = width as f32 / height as f32;
@@ -76,6 +76,12 @@ pub fn render_many(
     }
     assert_no_validation_errors(&validation);
     results
+}
+
+/// `style` prepared as the viewer and `--headless` draw it: shuffled, in the strand level of
+/// detail's order.
+pub fn drawn(style: &HairStyle) -> PreparedHair {
+    vkhr::hair::prepare::prepare_for_drawing(style, vkhr::input::STRAND_ORDER_SEED, None, glam::DVec3::ZERO)
 }
 
 pub fn render(style: &HairStyle, settings: &RenderSettings, width: u32, height: u32) -> Rendered {

@@ -1,0 +1,247 @@
+//! The strand level of detail's order, fixed once at load after the shuffle: strands sorted
+//! so that every prefix thins dense hair more than sparse hair (a ponytail's tips, a
+//! fringe's edge), and with each strand its local density, which the shaders turn into that
+//! strand's own opacity.
+//!
+//! A strand's density factor `f` is how many layers a pixel over it holds relative to the
+//! hair's mean over covered pixels, measured on a coarse grid along x, y and z (projected
+//! strand length per column, relative to the mean over covered columns) and averaged over
+//! the three views, so it does not depend on the camera. With the frame's target ratio `R`
+//! (the kept layers over the mean layers) a strand keeps with probability
+//! `r = clamp(R / f, MIN, 1)`: where the hair is `f` times as deep, `1 / f` as many strands
+//! are kept, so every part keeps about the target layers, and a thin part far below the mean
+//! keeps all of its strands. With `u` the strand's place in the shuffle (uniform in (0, 1)),
+//! it is drawn when `u < r`, that is when its key `u · f` (0 below `MIN`) is below `R`: the
+//! drawn strands are the prefix of the key order whose keys are below `R`, and as the camera
+//! recedes (R falls) they leave one at a time.
+
+use super::HairStyle;
+use glam::Vec3;
+
+/// Cells along the longest side of the grid the densities are measured on (as the crossing
+/// estimate's occupancy grid, so that "covered" means the same to both).
+const GRID_CELLS: f32 = 32.0;
+
+/// Per strand of a style in its LOD order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LodOrder {
+    /// The strands' density factors `f` (> 0).
+    pub factors: Vec<f32>,
+    /// Their keys, ascending: the prefix drawn at target ratio `R` is the keys below `R`.
+    pub keys: Vec<f32>,
+}
+
+/// The uniform order (every factor 1): a prefix is the shuffle's.
+pub fn uniform(strands: usize, min_ratio: f32) -> LodOrder {
+    let keys = (0..strands).map(|i| key(place(i, strands), 1.0, min_ratio)).collect();
+    LodOrder { factors: vec![1.0; strands], keys }
+}
+
+/// `style` (already shuffled) with its strands sorted by key, and their order.
+pub fn order_by_density(style: &HairStyle, min_ratio: f32) -> (HairStyle, LodOrder) {
+    let n = style.strand_segments.len();
+    let density = density_factors(style);
+    let keys: Vec<f32> = (0..n).map(|i| key(place(i, n), density[i], min_ratio)).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]));
+    let sorted = super::shuffle::reorder_strands(style, &order);
+    let lod = LodOrder { factors: order.iter().map(|&s| density[s]).collect(), keys: order.iter().map(|&s| keys[s]).collect() };
+    (sorted, lod)
+}
+
+impl LodOrder {
+    /// Strands drawn at target ratio `target` (`f32::INFINITY`: all).
+    pub fn drawn(&self, target: f32) -> usize {
+        self.keys.partition_point(|&k| k < target)
+    }
+}
+
+/// Strand `i` of `n`'s place in the shuffle, in (0, 1).
+fn place(i: usize, n: usize) -> f32 {
+    ((i as f64 + 0.5) / n as f64) as f32
+}
+
+fn key(place: f32, factor: f32, min_ratio: f32) -> f32 {
+    if place < min_ratio {
+        0.0
+    } else {
+        place * factor
+    }
+}
+
+/// Per strand: its density factor (1 for a strand without length).
+pub fn density_factors(style: &HairStyle) -> Vec<f32> {
+    let n = style.strand_segments.len();
+    let (lo, hi) = style.points.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    let extent = hi - lo;
+    let longest = extent.max_element();
+    if n == 0 || !(longest > 0.0) {
+        return vec![1.0; n];
+    }
+    let cell = longest / GRID_CELLS;
+    let dims = (extent / cell).ceil().as_uvec3().max(glam::UVec3::ONE);
+    let cell_of = |p: Vec3| ((p - lo) / cell).floor().as_ivec3().clamp(glam::IVec3::ZERO, dims.as_ivec3() - 1).as_uvec3();
+    // Columns along axis a are indexed by the other two cell coordinates.
+    let column = |a: usize, c: glam::UVec3| -> usize {
+        match a {
+            0 => (c.y + dims.y * c.z) as usize,
+            1 => (c.x + dims.x * c.z) as usize,
+            _ => (c.x + dims.x * c.y) as usize,
+        }
+    };
+    let sizes = [(dims.y * dims.z) as usize, (dims.x * dims.z) as usize, (dims.x * dims.y) as usize];
+    let mut columns: [Vec<f64>; 3] = [vec![0.0; sizes[0]], vec![0.0; sizes[1]], vec![0.0; sizes[2]]];
+    // Each segment in pieces under a cell long, each piece's length as the column along each
+    // axis sees it (projected on the column's cross-section).
+    let pieces = |visit: &mut dyn FnMut(usize, glam::UVec3, Vec3)| {
+        let offsets = style.strand_offsets();
+        for s in 0..n {
+            for w in style.points[offsets[s]..offsets[s + 1]].windows(2) {
+                let d = w[1] - w[0];
+                let steps = (d.length() / cell).ceil().max(1.0) as u32;
+                for k in 0..steps {
+                    let mid = w[0] + d * ((k as f32 + 0.5) / steps as f32);
+                    visit(s, cell_of(mid), d / steps as f32);
+                }
+            }
+        }
+    };
+    pieces(&mut |_, c, d| {
+        for (a, col) in columns.iter_mut().enumerate() {
+            col[column(a, c)] += projected(d, a) as f64;
+        }
+    });
+    let means: Vec<f64> = columns
+        .iter()
+        .map(|col| {
+            let covered = col.iter().filter(|&&v| v > 0.0).count().max(1);
+            col.iter().sum::<f64>() / covered as f64
+        })
+        .collect();
+    // Per strand and axis: its pieces' columns relative to the mean, weighted by the length
+    // that view sees.
+    let mut sums = vec![[0.0f64; 3]; n];
+    let mut lengths = vec![[0.0f64; 3]; n];
+    pieces(&mut |s, c, d| {
+        for a in 0..3 {
+            // No view of the whole hair sees length along an axis its strands all follow.
+            if means[a] > 0.0 {
+                let l = projected(d, a) as f64;
+                sums[s][a] += l * columns[a][column(a, c)] / means[a];
+                lengths[s][a] += l;
+            }
+        }
+    });
+    // The views weighted by the length each sees: one that sees the strand end on (a point)
+    // hardly counts.
+    (0..n)
+        .map(|s| {
+            let length: f64 = lengths[s].iter().sum();
+            if length > 0.0 {
+                ((sums[s].iter().sum::<f64>() / length) as f32).max(1e-3)
+            } else {
+                1.0
+            }
+        })
+        .collect()
+}
+
+/// The length of `d` seen along axis `a`.
+fn projected(d: Vec3, a: usize) -> f32 {
+    let along = d[a];
+    (d.length_squared() - along * along).max(0.0).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hair::ShadingHints;
+
+    /// An even spread over the unit square (the R2 sequence).
+    fn r2(i: u32) -> (f32, f32) {
+        ((0.5 + i as f64 * 0.754_877_666).fract() as f32, (0.5 + i as f64 * 0.569_840_291).fract() as f32)
+    }
+
+    /// Straight strands along y: `dense` in a 1×1 block at x in [0, 1), `sparse` spread over
+    /// x in [3, 4), each one unit long, all at z in [0, 1).
+    fn two_blocks(dense: u32, sparse: u32) -> HairStyle {
+        let mut points = Vec::new();
+        let mut place = |x: f32, z: f32| {
+            points.push(Vec3::new(x, 0.0, z));
+            points.push(Vec3::new(x, 1.0, z));
+        };
+        for i in 0..dense {
+            place(r2(i).0, r2(i).1);
+        }
+        for i in 0..sparse {
+            place(3.0 + r2(i).0, r2(i).1);
+        }
+        HairStyle {
+            name: "t".into(),
+            strand_segments: vec![1; (dense + sparse) as usize],
+            points,
+            thickness: None,
+            transparency: None,
+            colors: None,
+            default_thickness: 1.0,
+            default_transparency: 0.0,
+            default_color: Vec3::ONE,
+            info: String::new(),
+            shading: ShadingHints::default(),
+        }
+    }
+
+    #[test]
+    fn dense_strands_get_larger_factors_in_proportion() {
+        let style = two_blocks(900, 100);
+        let f = density_factors(&style);
+        let dense = f[..900].iter().sum::<f32>() / 900.0;
+        let sparse = f[900..].iter().sum::<f32>() / 100.0;
+        // Each view's covered columns average to 1. Along z the two blocks cover as many
+        // columns, the dense one's holding 0.9 of the length (1.8), the sparse one's 0.1
+        // (0.2); along x the blocks share their columns (both span the same y and z), so
+        // every strand sees 1; along y the strands are seen end on (no length), so that view
+        // has no weight: dense (1.8 + 1) / 2, sparse (0.2 + 1) / 2, each a little more as a
+        // strand sits, on average, in columns fuller than the mean (the spread is not
+        // perfectly even: measured 1.10 and 1.07 along x, 1.91 and 0.23 along z).
+        assert!((dense - 1.5).abs() < 0.1, "{dense}");
+        assert!((sparse - 0.65).abs() < 0.1, "{sparse}");
+    }
+
+    #[test]
+    fn the_drawn_prefix_keeps_sparse_strands_longer() {
+        let style = two_blocks(900, 100);
+        let (sorted, lod) = order_by_density(&shuffled(&style), 1.0 / 64.0);
+        assert!(lod.keys.windows(2).all(|k| k[0] <= k[1]));
+        assert_eq!(sorted.strand_segments.len(), 1000);
+        // At a target ratio of 0.2 a strand is kept with probability clamp(0.2 / f): about a
+        // third of the sparse ones (f ≈ 0.6), a seventh of the dense ones (f ≈ 1.4).
+        let drawn = lod.drawn(0.2);
+        let sparse_kept = (0..drawn).filter(|&i| sorted.points[2 * i].x >= 3.0).count();
+        let dense_kept = drawn - sparse_kept;
+        let (sparse_share, dense_share) = (sparse_kept as f32 / 100.0, dense_kept as f32 / 900.0);
+        assert!(dense_share > 0.1 && dense_share < 0.19, "{dense_kept} of 900 dense strands");
+        assert!(sparse_share > 1.6 * dense_share, "{sparse_kept} of 100 sparse strands, {dense_kept} of 900 dense");
+        // Everything at an infinite target, the MIN share at zero.
+        assert_eq!(lod.drawn(f32::INFINITY), 1000);
+        assert_eq!(lod.drawn(0.0), 0);
+        assert_eq!(lod.drawn(1e-9), (1000.0f32 / 64.0).round() as usize);
+        // The factors moved with their strands.
+        let again = density_factors(&sorted);
+        for (a, b) in again.iter().zip(&lod.factors) {
+            assert!((a - b).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn the_uniform_order_is_the_shuffle() {
+        let lod = uniform(100, 1.0 / 64.0);
+        assert_eq!(lod.drawn(0.5), 50);
+        assert_eq!(lod.drawn(f32::INFINITY), 100);
+        assert!(lod.factors.iter().all(|&f| f == 1.0));
+    }
+
+    fn shuffled(style: &HairStyle) -> HairStyle {
+        crate::hair::shuffle::shuffle_strands(style, 3)
+    }
+}
