@@ -654,13 +654,14 @@ render_settings! {
     strand_rasterizer: StrandRasterizer = StrandRasterizer::Compute,
     /// Opacity of one strand (multiplied by coverage and the tip fade).
     hair_alpha: f32 = 0.5 => Bounds::between(0.0, 1.0),
-    /// Fraction of each style's strands drawn (and voxelized): a random subset, the same one
-    /// every frame (the strands are shuffled once at load).
+    /// Fraction of each style's strands drawn (and voxelized): the first of the load-time
+    /// order (shuffled, then sorted so that dense parts thin first), the same every frame.
     strand_ratio: f32 = 1.0 => Bounds::above(0.0, 1.0),
     /// Strand level of detail: draw only the strands a pixel can show (about lod_layers
-    /// layers per covered pixel), the kept ones more opaque so the hair stops as much light.
-    strand_lod: bool = false,
-    /// Strand level of detail: the mean strand layers per covered pixel it keeps (16, as the
+    /// layers per covered pixel wherever the hair is, dense parts thinned more than sparse
+    /// ones), the kept ones more opaque so the hair stops as much light.
+    strand_lod: bool = true,
+    /// Strand level of detail: the strand layers per covered pixel it keeps (16, as the
     /// k-buffer: deeper layers are merged without order anyway).
     lod_layers: f32 = 16.0 => Bounds::between(1.0, 1000.0),
     /// Fragments per pixel kept and sorted exactly; the rest are merged order-independently.

@@ -222,7 +222,8 @@ frame_block! {
     /// Strand level of detail (render/strand_lod.rs) for the line pipeline's one draw: x the
     /// hair alpha, y the target ratio (kept layers over the mean layers; 1e30 when every
     /// strand is drawn), from which common/strand_lod.glsl raises each drawn strand's
-    /// opacity by its density factor; zw unused.
+    /// opacity by its density factor; z how much deeper (light depth) the shadow map's first
+    /// strand lies than the whole set's would (ADSM counts from that much nearer); w unused.
     lod: vec4,
 }
 

@@ -37,7 +37,9 @@ fn a_view_whose_linked_list_exceeds_the_device_renders_in_tiles_and_matches_one_
     use vkhr::render::{camera::Camera, Renderer, Submission};
     let (style, _) = vkhr::hair::load("builtin:curly").unwrap();
     let prepared = vkhr::hair::prepare::prepare(&style);
-    let settings = vkhr::settings::RenderSettings::default();
+    // Every strand: the linked list must outgrow a quarter of the pool.
+    let mut settings = vkhr::settings::RenderSettings::default();
+    settings.apply("strand_lod=off").unwrap();
     let (w, h) = (160, 120);
     let (center, radius) = vkhr::render::framing_sphere(&prepared, &settings);
     let camera = Camera::framing(center, radius, None, &settings, w as f32 / h as f32);

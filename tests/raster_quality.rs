@@ -240,7 +240,8 @@ fn strands_in_the_shadow_of_others_are_darker_only_with_shadows_on() {
 #[test]
 fn larger_k_buffers_change_dense_regions_and_converge() {
     let (style, _) = hair::load("builtin:straight").unwrap();
-    let ks: Vec<_> = [1, 4, 16, 32, 64].iter().map(|k| settings(&[&format!("k_buffer={k}"), "hair_alpha=0.35"])).collect();
+    // Every strand (the level of detail keeps 16 layers, so k ≥ 16 would sort them all).
+    let ks: Vec<_> = [1, 4, 16, 32, 64].iter().map(|k| settings(&[&format!("k_buffer={k}"), "hair_alpha=0.35", "strand_lod=off"])).collect();
     let r = render_many(&style, &ks, 160, 90, None);
     let d = |a: usize| mae(&r[a].pixels, &r[4].pixels);
     let (d1, d4, d16, d32) = (d(0), d(1), d(2), d(3));

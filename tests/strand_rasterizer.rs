@@ -34,7 +34,9 @@ fn the_compute_rasterizer_draws_the_line_pipelines_image() {
         ("world widths", &["width_mode=world", "thickness_scale=3"], None),
         ("wide strands", &["strand_width=5"], None),
         ("hybrid blend", &["renderer=hybrid", "lod_near=2", "lod_far=8"], Some(5.0)),
-        ("dithered hybrid, a crowd", &["renderer=hybrid", "lod_dither=on", "instances=4", "lod_near=1", "lod_far=8"], Some(1.5)),
+        // Every strand: the compute rasterizer gives each copy its own strand level of detail,
+        // the line pipeline's one draw the nearest copy's (tested apart below).
+        ("dithered hybrid, a crowd", &["renderer=hybrid", "lod_dither=on", "instances=4", "lod_near=1", "lod_far=8", "strand_lod=off"], Some(1.5)),
     ];
     for (name, extra, distance) in cases {
         let (lines, compute) = both(&curly, extra, 160, 120, distance);

@@ -19,6 +19,9 @@ float adsm_visibility(vec3 world, float alpha) {
         for (int x = -half_taps; x <= half_taps; ++x) {
             float w = exp(-float(x * x + y * y) / (2.0 * sigma * sigma));
             float occluder = textureLod(shadow_map, uv + vec2(x, y) * step_uv, 0.0).r;
+            // A map of the level of detail's subset finds its first strand deeper than the
+            // whole set would (frame.lod.z: the mean gap; 0 with every strand).
+            if (occluder < 1.0) occluder -= frame.lod.z;
             // Depth bias: a tap d texels away on a lit surface tilted up to 45 degrees lies up
             // to d texels of depth in front and is still this point's own layer, not a strand
             // over it (one texel of depth is 1 / map size: the light box is as deep as wide).

@@ -194,6 +194,20 @@ pub fn strand_prefix(strand_ends: &[[u32; 2]], ratio: f32) -> (u32, u32, u32) {
     (strands as u32, points, indices)
 }
 
+/// The strands the level of detail draws at target ratio `target` (`lod_order.rs`: those whose
+/// keys are below it) within the first `ratio` of them (at least one when there is any), as
+/// `strand_prefix` returns them.
+pub fn lod_prefix(strand_ends: &[[u32; 2]], keys: &[f32], ratio: f32, target: f32) -> (u32, u32, u32) {
+    let by_ratio = strand_prefix(strand_ends, ratio);
+    let kept = keys.partition_point(|&k| k < target) as u32;
+    if kept >= by_ratio.0 {
+        return by_ratio;
+    }
+    let strands = kept.max(1);
+    let [points, indices] = strand_ends[strands as usize - 1];
+    (strands, points, indices)
+}
+
 impl PreparedHair {
     /// Bytes the per-point and index buffers take on the GPU.
     pub fn gpu_bytes(&self) -> usize {

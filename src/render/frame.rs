@@ -28,6 +28,7 @@ impl Renderer {
         let mut line_widths = Vec::with_capacity(self.slots.len());
         let mut written = Vec::with_capacity(self.slots.len());
         let mut strand_lods = Vec::with_capacity(self.slots.len());
+        let mut shadow_lods = Vec::with_capacity(self.slots.len());
         // Per style: strands the compute rasterizer draws over its rasterized copies, and how
         // many copies.
         let mut copy_drawn = Vec::with_capacity(self.slots.len());
@@ -50,7 +51,13 @@ impl Renderer {
                 Some(center) => strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness),
                 None => StrandLod::ALL,
             };
-            frame_uniforms.lod = [settings.hair_alpha, level.target, 0.0, 0.0];
+            // The shadow map's own subset, chosen for its texels.
+            let line_texels = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
+            let texel = 2.0 * slot.scene.radius * super::camera::LIGHT_BOX_MARGIN / settings.shadow_map_size as f32;
+            let light = glam::Vec3::from(settings.light_direction);
+            let shadow_level = strand_lod::choose_for_shadow_map(settings, &slot.scene.crossings, light, line_texels * texel);
+            frame_uniforms.lod = [settings.hair_alpha, level.target, shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), 0.0];
+            shadow_lods.push(shadow_level);
             // The compute rasterizer gives each rasterized copy its own level (the line
             // pipeline's one instanced draw takes the nearest copy's for all): strands drawn
             // (exact in an f32 below 2^24), the hair alpha and the target ratio.
@@ -112,7 +119,7 @@ impl Renderer {
         if plan.shadow_map {
             frame.begin_pass("shadow_map")?;
             let mut first = true;
-            for ((slot, style), level) in self.slots.iter().zip(&plan.styles).zip(&strand_lods) {
+            for ((slot, style), level) in self.slots.iter().zip(&plan.styles).zip(&shadow_lods) {
                 if style.shadow_map {
                     let n = style.raster_instances + style.volume_instances;
                     let indices = slot.geometry.lod_counts(settings.strand_ratio, level.target).indices;
@@ -272,5 +279,18 @@ impl Renderer {
             lod.levels.extend(list.levels);
         }
         Ok(FrameOutput { passes, frame_ms, hair_pixels: count(frame_counter::HAIR_PIXELS), ppll, volume, lod, pixels })
+    }
+}
+
+/// How much deeper (in light depth) the first strand in the shadow map lies than the whole
+/// set's would, on average, where the map holds the level of detail's subset: strands cross
+/// a light ray `occluders_per_depth` per unit depth, so the first of a share r of them lies
+/// 1 / (r · density) in, not 1 / density. ADSM counts from that much nearer the light.
+fn shadow_map_gap(level: &StrandLod, occluders_per_depth: f32) -> f32 {
+    let kept = level.target.clamp(strand_lod::MIN_RATIO, 1.0);
+    if occluders_per_depth > 0.0 && kept < 1.0 {
+        (1.0 / kept - 1.0) / occluders_per_depth
+    } else {
+        0.0
     }
 }

@@ -82,13 +82,7 @@ impl HairGeometry {
     /// What the strand level of detail draws at target ratio `target` (`strand_lod.rs`),
     /// within the first `strand_ratio` of the strands (at least one).
     pub fn lod_counts(&self, strand_ratio: f32, target: f32) -> DrawCounts {
-        let by_ratio = self.counts(strand_ratio);
-        let kept = self.lod_keys.partition_point(|&k| k < target) as u32;
-        if kept >= by_ratio.strands || self.strand_ends.is_empty() {
-            return by_ratio;
-        }
-        let strands = kept.max(1);
-        let [points, indices] = self.strand_ends[strands as usize - 1];
+        let (strands, points, indices) = crate::hair::prepare::lod_prefix(&self.strand_ends, &self.lod_keys, strand_ratio, target);
         DrawCounts { strands, points, indices }
     }
 

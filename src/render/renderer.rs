@@ -113,7 +113,8 @@ pub fn strand_pixels(settings: &RenderSettings, style_width: Option<f32>, thicke
 }
 
 /// Fragments the first linked-list pool is sized for (later frames adapt it): per style, the
-/// strands' projected fragments where it is rasterized (level < 1), and one per pixel of its
+/// projected fragments of the strands it draws (the strand level of detail's subset) where it
+/// is rasterized (level < 1), and one per pixel of its
 /// bounding sphere on screen and copy where it is raymarched (level > 0).
 pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, camera: &Camera, width: u32, height: u32) -> u64 {
     if settings.ppll_nodes != 0 {
@@ -127,7 +128,11 @@ pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, came
             if level < 1.0 {
                 let thickest = s.hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
                 let w = strand_pixels(settings, s.width, thickest, (s.hair.center, s.hair.radius), camera, height, false);
-                let (_, _, indices) = crate::hair::prepare::strand_prefix(&s.hair.strand_ends, settings.strand_ratio);
+                let crossings = super::crossings::StrandCrossings::of(s.hair);
+                let pixel_width = s.width.unwrap_or(settings.strand_width);
+                let base = if thickest > 0.0 { thickest } else { 1.0 };
+                let strand_lod = super::strand_lod::choose(settings, &crossings, camera, height, s.hair.center, pixel_width, base);
+                let (_, _, indices) = crate::hair::prepare::lod_prefix(&s.hair.strand_ends, &s.hair.lod.keys, settings.strand_ratio, strand_lod.target);
                 let drawn = &s.hair.indices[..indices as usize];
                 nodes += ppll::estimate_fragments(&s.hair.positions, drawn, camera.view_projection(), width, height, w + 1.0);
             }

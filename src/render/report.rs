@@ -48,8 +48,8 @@ pub struct LodStats {
     pub style_levels: Vec<Vec<f32>>,
     pub raster_instances: u32,
     pub volume_instances: u32,
-    /// Per style, the fraction of its strands drawn this frame (`strand_ratio` × the strand
-    /// level of detail), and the mean layers per covered pixel all of them would make.
+    /// Per style, the fraction of its strands drawn this frame (the strand level of detail's,
+    /// within `strand_ratio`), and the mean layers per covered pixel all of them would make.
     pub strand_ratios: Vec<f32>,
     pub strand_layers: Vec<f32>,
 }

@@ -52,7 +52,18 @@ impl StrandLod {
 pub fn choose(settings: &RenderSettings, crossings: &StrandCrossings, camera: &Camera, height: u32, center: Vec3, pixel_width: f32, thickness: f32) -> StrandLod {
     let to_hair = center - camera.eye;
     let width = super::renderer::strand_world_width(settings, camera, height, center, pixel_width, thickness);
-    let layers = crossings.layers(to_hair.normalize_or(Vec3::NEG_Z), width);
+    from_layers(settings, crossings.layers(to_hair.normalize_or(Vec3::NEG_Z), width))
+}
+
+/// The level for a style's shadow map, the subset a texel of it can show (`lod_layers` layers
+/// per texel along the light): `line_width` is the strands' world width in the map. The map
+/// keeps only the first strand over each texel, so ADSM counts the rest from it; a sparser
+/// subset finds that first strand deeper (`frame.rs`'s `shadow_map_gap` corrects the mean).
+pub fn choose_for_shadow_map(settings: &RenderSettings, crossings: &StrandCrossings, light: Vec3, line_width: f32) -> StrandLod {
+    from_layers(settings, crossings.layers(light.normalize_or(Vec3::Y), line_width))
+}
+
+fn from_layers(settings: &RenderSettings, layers: f32) -> StrandLod {
     if !settings.strand_lod || !(layers > 0.0) {
         return StrandLod { target: ALL_STRANDS, layers };
     }
