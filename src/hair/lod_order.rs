@@ -75,7 +75,7 @@ pub fn density_factors(style: &HairStyle) -> Vec<f32> {
     let (lo, hi) = style.points.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), &p| (lo.min(p), hi.max(p)));
     let extent = hi - lo;
     let longest = extent.max_element();
-    if n == 0 || !(longest > 0.0) {
+    if n == 0 || longest.is_nan() || longest <= 0.0 {
         return vec![1.0; n];
     }
     let cell = longest / GRID_CELLS;
@@ -155,7 +155,6 @@ fn projected(d: Vec3, a: usize) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hair::ShadingHints;
 
     /// An even spread over the unit square (the R2 sequence).
     fn r2(i: u32) -> (f32, f32) {
@@ -176,19 +175,7 @@ mod tests {
         for i in 0..sparse {
             place(3.0 + r2(i).0, r2(i).1);
         }
-        HairStyle {
-            name: "t".into(),
-            strand_segments: vec![1; (dense + sparse) as usize],
-            points,
-            thickness: None,
-            transparency: None,
-            colors: None,
-            default_thickness: 1.0,
-            default_transparency: 0.0,
-            default_color: Vec3::ONE,
-            info: String::new(),
-            shading: ShadingHints::default(),
-        }
+        HairStyle::plain("t", vec![1; (dense + sparse) as usize], points)
     }
 
     #[test]

@@ -81,6 +81,23 @@ pub const DEFAULT_THICKNESS: f32 = 0.042;
 pub const DEFAULT_COLOR: Vec3 = Vec3::new(0.55, 0.38, 0.22);
 
 impl HairStyle {
+    /// Opaque white strands of thickness 1 with no per-point arrays (tests, synthetic hair).
+    pub fn plain(name: &str, strand_segments: Vec<u32>, points: Vec<Vec3>) -> HairStyle {
+        HairStyle {
+            name: name.into(),
+            strand_segments,
+            points,
+            thickness: None,
+            transparency: None,
+            colors: None,
+            default_thickness: 1.0,
+            default_transparency: 0.0,
+            default_color: Vec3::ONE,
+            info: String::new(),
+            shading: ShadingHints::default(),
+        }
+    }
+
     pub fn strands(&self) -> usize {
         self.strand_segments.len()
     }

@@ -335,4 +335,16 @@ mod tests {
         s.colors = None;
         assert_eq!(prepare(&s).colors[1], 255 | 128 << 8);
     }
+
+    #[test]
+    fn the_lod_prefix_is_the_keys_below_the_target_within_the_ratio() {
+        let ends = [[2, 2], [4, 4], [6, 6], [8, 8]];
+        let keys = [0.0, 0.1, 0.2, 0.5];
+        assert_eq!(lod_prefix(&ends, &keys, 1.0, 0.15), (2, 4, 4));
+        assert_eq!(lod_prefix(&ends, &keys, 1.0, f32::INFINITY), (4, 8, 8));
+        // Within the ratio's first strand; never none.
+        assert_eq!(lod_prefix(&ends, &keys, 0.25, 0.3), (1, 2, 2));
+        assert_eq!(lod_prefix(&ends, &keys, 1.0, -1.0), (1, 2, 2));
+        assert_eq!(lod_prefix(&[], &[], 1.0, 0.5), (0, 0, 0));
+    }
 }

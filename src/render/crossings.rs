@@ -122,19 +122,7 @@ mod tests {
 
     /// A slab of parallel straight strands along x, `n`×`n` of them `spacing` apart, opaque.
     fn slab(n: usize, spacing: f32, length: f32) -> PreparedHair {
-        let mut style = HairStyle {
-            name: "slab".into(),
-            strand_segments: Vec::new(),
-            points: Vec::new(),
-            thickness: None,
-            transparency: None,
-            colors: None,
-            default_thickness: 1.0,
-            default_transparency: 0.0,
-            default_color: Vec3::ONE,
-            info: String::new(),
-            shading: Default::default(),
-        };
+        let mut style = HairStyle::plain("slab", Vec::new(), Vec::new());
         for i in 0..n {
             for j in 0..n {
                 style.strand_segments.push(8);

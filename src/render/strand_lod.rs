@@ -64,7 +64,7 @@ pub fn choose_for_shadow_map(settings: &RenderSettings, crossings: &StrandCrossi
 }
 
 fn from_layers(settings: &RenderSettings, layers: f32) -> StrandLod {
-    if !settings.strand_lod || !(layers > 0.0) {
+    if !settings.strand_lod || layers.is_nan() || layers <= 0.0 {
         return StrandLod { target: ALL_STRANDS, layers };
     }
     StrandLod { target: (settings.lod_layers / layers).min(ALL_STRANDS), layers }
