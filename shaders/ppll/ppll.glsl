@@ -59,15 +59,17 @@ uvec3 ppll_load(uint node, uint chunk_nodes) {
     }
 }
 
-// Colour is stored as sqrt(rgb) (a cheap perceptual encoding: dark hair keeps its
-// precision in 8 bits) and alpha.
+// Colour and alpha are stored as their square roots in 8 bits each: dark hair keeps its
+// precision, and so does a faint fragment (alpha x coverage of a thin strand at a low hair
+// alpha is often below 1/255, which a linear 8-bit alpha rounds to nothing; hundreds of such
+// fragments behind the k nearest then lost most of their light).
 uint ppll_pack_color(vec4 c) {
-    return packUnorm4x8(vec4(sqrt(max(c.rgb, vec3(0.0))), c.a));
+    return packUnorm4x8(sqrt(clamp(c, vec4(0.0), vec4(1.0))));
 }
 
 vec4 ppll_unpack_color(uint packed) {
     vec4 c = unpackUnorm4x8(packed);
-    return vec4(c.rgb * c.rgb, c.a);
+    return c * c;
 }
 
 // Link node `node` (already counted in ppll_fragments) in at the head of `pixel`'s list.

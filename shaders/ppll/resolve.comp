@@ -13,8 +13,20 @@ layout(set = 0, binding = BINDING_COUNTERS, std430) buffer Counters { uint frame
 // The tile's corner (the whole view is one tile unless the list is rendered in tiles).
 layout(push_constant) uniform Tile { uvec2 origin; } tile;
 
-// Fixed-point scale of the summed -ln(1 - alpha): integer sums are associative.
-const float LOG_SCALE = 4096.0;
+// Fixed-point scale of the tail's sums (premultiplied colour, alpha, -ln(1 - alpha)):
+// integer sums are associative, and 64 bits hold any list the pool can.
+const float TAIL_SCALE = 65536.0;
+
+// A 64-bit sum as (low, high) words.
+void add_fixed(inout uvec2 sum, float value) {
+    uint carry;
+    sum.x = uaddCarry(sum.x, uint(round(value * TAIL_SCALE)), carry);
+    sum.y += carry;
+}
+
+float fixed_value(uvec2 sum) {
+    return (float(sum.y) * 4294967296.0 + float(sum.x)) / TAIL_SCALE;
+}
 
 // Strict order on (depth, packed colour): ties broken by colour make selection deterministic.
 bool nearer(float da, uint ca, float db, uint cb) {
@@ -39,9 +51,9 @@ void main() {
     int held = 0;
     // Fragments behind the k nearest: premultiplied colour and alpha sums, and the sum of
     // their optical depths, all in fixed point.
-    uvec3 tail_rgb = uvec3(0u);
-    uint tail_alpha = 0u;
-    uint tail_log = 0u;
+    uvec2 tail_r = uvec2(0u), tail_g = uvec2(0u), tail_b = uvec2(0u);
+    uvec2 tail_alpha = uvec2(0u);
+    uvec2 tail_log = uvec2(0u);
 
     // Index of the farthest kept fragment, rescanned only when it is replaced: most
     // fragments of a deep list lie behind it and cost one comparison.
@@ -75,10 +87,12 @@ void main() {
             far = -1;
         }
         vec4 c = ppll_unpack_color(color);
-        tail_rgb += uvec3(round(c.rgb * c.a * 255.0));
-        uint a8 = color >> 24;
-        tail_alpha += a8;
-        tail_log += uint(round(-log(1.0 - min(float(a8), 254.0) / 255.0) * LOG_SCALE));
+        add_fixed(tail_r, c.r * c.a);
+        add_fixed(tail_g, c.g * c.a);
+        add_fixed(tail_b, c.b * c.a);
+        add_fixed(tail_alpha, c.a);
+        // An opaque fragment counts as nearly so: its optical depth stays finite.
+        add_fixed(tail_log, -log(1.0 - min(c.a, 254.0 / 255.0)));
     }
 
     // Sort the kept fragments far to near (insertion sort; k is small).
@@ -96,10 +110,10 @@ void main() {
     }
 
     vec4 result = imageLoad(color_target, pixel);
-    if (tail_alpha > 0u) {
+    if (tail_alpha != uvec2(0u)) {
         // Weighted average colour, with the tail's total opacity 1 - prod(1 - alpha_i).
-        float opacity = 1.0 - exp(-float(tail_log) / LOG_SCALE);
-        vec3 average = vec3(tail_rgb) / float(tail_alpha);
+        float opacity = 1.0 - exp(-fixed_value(tail_log));
+        vec3 average = vec3(fixed_value(tail_r), fixed_value(tail_g), fixed_value(tail_b)) / fixed_value(tail_alpha);
         result = vec4(average * opacity, opacity) + result * (1.0 - opacity);
     }
     for (int i = 0; i < held; ++i) {
