@@ -96,3 +96,41 @@ fn the_stats_report_what_each_style_drew() {
     drop(renderer);
     assert_no_validation_errors(&ctx.validation);
 }
+
+/// Linear light summed over an RGBA8 sRGB image's colour channels.
+fn total_light(image: &[u8]) -> f64 {
+    image.chunks_exact(4).map(|p| (0..3).map(|c| vkhr::shading::srgb_to_linear(p[c] as f32 / 255.0) as f64).sum::<f64>()).sum()
+}
+
+#[test]
+fn faint_hair_sends_the_light_of_the_reference() {
+    // Nearly clear strands over black, lit only (no shadows, no occlusion): the image's light
+    // is the hair's opacity, so a subset that stops too little or too much light shows, and
+    // so does a linked list that loses faint fragments (each strand's alpha × coverage here
+    // is mostly below 1/255). Measured: the LOD 0.997 of the reference's light, every strand
+    // 0.993; with 8-bit linear alpha in the list every strand sent 0.349, and without the
+    // LOD's opacity raise the subset 0.360.
+    let content = vkhr::input::load_input("builtin:straight").expect("builtin").prepare();
+    let ctx = context();
+    let (w, h) = SIZE;
+    let base = settings(&["hair_alpha=0.03", "background=0,0,0", "shadows=none", "ambient_occlusion=off"]);
+    let camera = vkhr::bench::measure::camera(&content, &base, 4.0, w, h);
+    // The reference as `--renderer reference` traces it, with these settings' shading (the
+    // bench's ground truth would add shadows and occlusion).
+    use vkhr::reference::{Progress, ReferenceOptions, ReferenceScene};
+    let scene = ReferenceScene::new(&content, &base, &camera, w, h).expect("reference scene");
+    let mut options = ReferenceOptions::new(&base, vkhr::reference::gpu_ao_radius(&content, &base));
+    options.samples = 32;
+    options.progress = Progress::Hidden;
+    let reference = vkhr::reference::render(&scene, &base, &options).expect("reference");
+    let truth = total_light(&reference.srgb);
+    for (lod, bound) in [("strand_lod=on", 0.06), ("strand_lod=off", 0.06)] {
+        let mut s = base.clone();
+        s.apply(lod).unwrap();
+        let m = vkhr::bench::measure::measure(&ctx, &content, &s, &camera, w, h, 0, 1).expect("render");
+        let ratio = total_light(&m.image) / truth;
+        eprintln!("{lod}: {ratio:.3} of the reference's light, strands drawn {}", m.strands);
+        assert!((ratio - 1.0).abs() < bound, "{lod}: the hair sends {ratio:.3} of the reference's light");
+    }
+    assert_no_validation_errors(&ctx.validation);
+}
