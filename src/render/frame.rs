@@ -55,8 +55,15 @@ impl Renderer {
             let line_texels = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
             let texel = 2.0 * slot.scene.radius * super::camera::LIGHT_BOX_MARGIN / settings.shadow_map_size as f32;
             let light = glam::Vec3::from(settings.light_direction);
-            let shadow_level = strand_lod::choose_for_shadow_map(settings, &slot.scene.crossings, light, line_texels * texel);
-            frame_uniforms.lod = [settings.hair_alpha, level.target, shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), 0.0];
+            let own_shadow_level = strand_lod::choose_for_shadow_map(settings, &slot.scene.crossings, light, line_texels * texel);
+            // At least the strands the camera draws: a drawn strand the map lacks finds no
+            // first occluder at itself and is lit as if the strands nearer the light were
+            // a gap deeper.
+            let shadow_level = match nearest {
+                Some(_) => StrandLod { target: own_shadow_level.target.max(level.target), ..own_shadow_level },
+                None => own_shadow_level,
+            };
+            frame_uniforms.lod = [settings.hair_alpha, level.target, shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), level.crossings_per_depth];
             shadow_lods.push(shadow_level);
             // The compute rasterizer gives each rasterized copy its own level (the line
             // pipeline's one instanced draw takes the nearest copy's for all): strands drawn
@@ -71,7 +78,7 @@ impl Renderer {
                 let own = strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness);
                 let strands = slot.geometry.lod_counts(settings.strand_ratio, own.target).strands;
                 drawn += strands as u64;
-                copy_lods.push([strands as f32, settings.hair_alpha, own.target, 0.0]);
+                copy_lods.push(own.copy_uniforms(strands, settings.hair_alpha));
             }
             let at = super::style::COPY_LODS_AT * copies * 16;
             slot.instances.mapped_mut()?[at..at + copy_lods.len() * 16].copy_from_slice(bytemuck::cast_slice(&copy_lods));
