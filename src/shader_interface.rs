@@ -217,7 +217,9 @@ frame_block! {
     volume_color: vec4,
     /// x time (s), y sway amplitude (world), z enabled, w shading mode.
     animation: vec4,
-    /// xyz VOXEL_FIXED_ONE / voxel size: world offset → fixed-point voxel units.
+    /// xyz VOXEL_FIXED_ONE / voxel size: world offset → fixed-point voxel units; w the strand
+    /// level of detail's target ratio the volume is voxelized at (1e30: every strand; moving
+    /// hair voxelizes the nearest copy's subset, render/strand_lod.rs: choose_for_volume).
     voxel_scale: vec4,
     /// Strand level of detail (render/strand_lod.rs) for the line pipeline's one draw: x the
     /// hair alpha, y the target ratio (kept layers over the mean layers; 1e30 when every

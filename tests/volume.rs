@@ -341,3 +341,42 @@ fn the_raymarched_box_keeps_its_pixels_past_the_far_plane() {
     // at the far plane left a hole here.
     assert_eq!(march_empty, 0, "raymarch leaves {march_empty} of {inside} pixels empty in the middle");
 }
+
+/// Moving hair is voxelized every frame from the strand level of detail's subset, each kept
+/// strand weighted by its inverse kept share: the volume keeps its density. Still hair is
+/// built from every strand, once.
+#[test]
+fn moving_hair_is_voxelized_from_a_weighted_subset_that_keeps_its_density() {
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    // A coarse grid: a voxel holds hundreds of strands, so a share of them is enough.
+    let base = ["animate=on", "renderer=raymarch", "volume_resolution=12"];
+    let run = |extra: &str| {
+        let s = settings(&[&base[..], &[extra]].concat());
+        let ctx = context();
+        let prepared = drawn(&style);
+        let camera = Camera::framing(prepared.center, prepared.radius, None, &s, 16.0 / 9.0);
+        let mut renderer = Renderer::new(Arc::clone(&ctx), &prepared, &style.shading, &s, &camera, 160, 90).unwrap();
+        renderer.read_voxel_counts(true).unwrap();
+        let output = renderer.render(&s, &camera, Submission::PerPass, false).unwrap();
+        let counts = renderer.voxel_counts().unwrap().unwrap();
+        drop(renderer);
+        assert_no_validation_errors(&ctx.validation);
+        (output.volume.unwrap(), counts)
+    };
+    let (lod, lod_counts) = run("strand_lod=on");
+    let (all, all_counts) = run("strand_lod=off");
+    let (still, _) = run("animate=off");
+    eprintln!("voxelized: LOD {:.3} of the strands, off {:.3}, still {:.3}", lod.strand_ratio, all.strand_ratio, still.strand_ratio);
+    assert!(lod.rebuilt && lod.strand_ratio < 0.5, "{lod:?}");
+    assert_eq!(all.strand_ratio, 1.0);
+    assert_eq!(still.strand_ratio, 1.0);
+    let total = |c: &[u32]| c.iter().map(|&v| v as f64).sum::<f64>();
+    let (t_lod, t_all) = (total(&lod_counts), total(&all_counts));
+    assert!((t_lod / t_all - 1.0).abs() < 0.03, "the subset's length {t_lod} against every strand's {t_all}");
+    // Voxel by voxel where the hair is dense (over a quarter of the densest voxel).
+    let densest = *all_counts.iter().max().unwrap() as f64;
+    let dense: Vec<(f64, f64)> = lod_counts.iter().zip(&all_counts).map(|(&a, &b)| (a as f64, b as f64)).filter(|&(_, b)| b > 0.25 * densest).collect();
+    let deviation = dense.iter().map(|(a, b)| (a - b).abs() / b).sum::<f64>() / dense.len() as f64;
+    eprintln!("{} dense voxels, mean relative deviation {deviation:.3}, total {:.4}", dense.len(), t_lod / t_all);
+    assert!(deviation < 0.15, "the subset's voxels deviate by {deviation} on average");
+}

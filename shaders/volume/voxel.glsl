@@ -20,9 +20,14 @@ ivec3 to_fixed(vec3 world) {
     return clamp(ivec3(q), ivec3(0), limit);
 }
 
-// A point's opacity weight: colour alpha × thickness relative to the style's thickest.
+#include "common/strand_lod.glsl"
+
+// A point's opacity weight: colour alpha × thickness relative to the style's thickest, over
+// its strand's kept share where the volume is built from the level of detail's subset (each
+// drawn strand stands for 1 / share of them: the density stays).
 float point_weight(uint i) {
-    return unpackUnorm4x8(colors[i]).a * min(positions[i].w * frame.shading.w, 1.0);
+    float weight = unpackUnorm4x8(colors[i]).a * min(positions[i].w * frame.shading.w, 1.0);
+    return weight / strand_lod_kept(frame.voxel_scale.w, tangents[i].w);
 }
 
 shared uint group_max;

@@ -29,6 +29,7 @@ impl Renderer {
         let mut written = Vec::with_capacity(self.slots.len());
         let mut strand_lods = Vec::with_capacity(self.slots.len());
         let mut shadow_lods = Vec::with_capacity(self.slots.len());
+        let mut volume_lods = Vec::with_capacity(self.slots.len());
         // Per style: strands the compute rasterizer draws over its rasterized copies, and how
         // many copies.
         let mut copy_drawn = Vec::with_capacity(self.slots.len());
@@ -51,6 +52,9 @@ impl Renderer {
                 Some(center) => strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness),
                 None => StrandLod::ALL,
             };
+            let volume_level = strand_lod::choose_for_volume(settings, &slot.scene.crossings, nearest.map(|_| &level), slot.volume.grid.voxel);
+            frame_uniforms.voxel_scale[3] = volume_level.target;
+            volume_lods.push(volume_level);
             // The shadow map's own subset, chosen for its texels.
             let line_texels = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
             let texel = 2.0 * slot.scene.radius * super::camera::LIGHT_BOX_MARGIN / settings.shadow_map_size as f32;
@@ -105,8 +109,14 @@ impl Renderer {
         let mut volume_keys = Vec::with_capacity(self.slots.len());
         let mut revoxelize = Vec::with_capacity(self.slots.len());
         let mut relight = Vec::with_capacity(self.slots.len());
-        for ((slot, style), uniforms) in self.slots.iter().zip(&plan.styles).zip(&written) {
-            let key = VolumeKey { grid: slot.volume.grid, segments: slot.geometry.counts(settings.strand_ratio).segments(), voxelization: settings.voxelization };
+        let mut volume_counts = Vec::with_capacity(self.slots.len());
+        for (((slot, style), uniforms), level) in self.slots.iter().zip(&plan.styles).zip(&written).zip(&volume_lods) {
+            let counts = match level.target >= strand_lod::ALL_STRANDS {
+                true => slot.geometry.counts(settings.strand_ratio),
+                false => slot.geometry.lod_counts(settings.strand_ratio, level.target),
+            };
+            volume_counts.push(counts);
+            let key = VolumeKey { grid: slot.volume.grid, segments: counts.segments(), voxelization: settings.voxelization };
             let voxelize = style.voxelize && slot.volume_stale(&key, plan.animate);
             revoxelize.push(voxelize);
             relight.push(style.transmittance && slot.lighting_stale(uniforms, voxelize));
@@ -142,9 +152,8 @@ impl Renderer {
         }
         if revoxelize.iter().any(|&v| v) {
             frame.begin_pass("voxelize")?;
-            for (slot, &voxelize) in self.slots.iter().zip(&revoxelize) {
+            for ((slot, &voxelize), &counts) in self.slots.iter().zip(&revoxelize).zip(&volume_counts) {
                 if voxelize {
-                    let counts = slot.geometry.counts(settings.strand_ratio);
                     slot.voxelize.add(&mut frame, &slot.geometry, counts, &slot.uniforms, &slot.volume, settings.voxelization)?;
                 }
             }
@@ -248,6 +257,7 @@ impl Renderer {
                 plain_samples_per_ray: grid.raymarch_step(0).1,
                 rebuilt: revoxelize.iter().any(|&v| v),
                 relit: relight.iter().any(|&v| v),
+                strand_ratio: volume_counts[first].strands as f32 / self.slots[first].geometry.strands.max(1) as f32,
             }
         });
         let ppll = plan.linked_list.then(|| {

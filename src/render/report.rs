@@ -37,6 +37,9 @@ pub struct VolumeStats {
     pub rebuilt: bool,
     /// Its lighting caches (light transmittance, AO) were recomputed this frame.
     pub relit: bool,
+    /// The share of the style's strands it is built from: all (within `strand_ratio`) for
+    /// still hair, the strand level of detail's weighted subset for moving hair.
+    pub strand_ratio: f32,
 }
 
 /// Level-of-detail figures of a frame: which paths ran for how many instances.

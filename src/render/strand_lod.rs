@@ -88,6 +88,23 @@ pub fn choose(settings: &RenderSettings, crossings: &StrandCrossings, camera: &C
     StrandLod { crossings_per_depth: crossings.per_length(view, width), ..from_layers(settings, crossings.layers(view, width)) }
 }
 
+/// The level a style's volume is voxelized at: every strand where the hair is static (it is
+/// built once), and moving hair (`animate`, voxelized every frame) from a subset, each strand
+/// weighted by its inverse kept share so the density stays (shaders/volume/voxel.glsl). The
+/// subset holds at least what the camera draws (`drawn`: the nearest rasterized copy's level,
+/// if any) and
+/// `lod_layers` strands per voxel where the hair is as dense as its mean (a voxel of fewer
+/// would be noise); `voxel` is the grid's voxel side.
+pub fn choose_for_volume(settings: &RenderSettings, crossings: &StrandCrossings, drawn: Option<&StrandLod>, voxel: f32) -> StrandLod {
+    if !settings.animate {
+        return StrandLod::ALL;
+    }
+    // Strands through a voxel: the strand length inside it over its side.
+    let per_voxel = crossings.length_per_volume * voxel * voxel;
+    let own = from_layers(settings, per_voxel);
+    StrandLod { target: drawn.map_or(own.target, |d| own.target.max(d.target)), ..own }
+}
+
 /// The level for a style's shadow map, the subset a texel of it can show (`lod_layers` layers
 /// per texel along the light): `line_width` is the strands' world width in the map. The map
 /// keeps only the first strand over each texel, so ADSM counts the rest from it; a sparser

@@ -119,7 +119,7 @@ impl FrameUniforms {
                 settings.animate as u32 as f32,
                 shading_mode_value(settings.shading) as f32,
             ],
-            voxel_scale: v4(Vec3::splat(VOXEL_FIXED_ONE as f32 / grid.voxel).extend(0.0)),
+            voxel_scale: v4(Vec3::splat(VOXEL_FIXED_ONE as f32 / grid.voxel).extend(super::strand_lod::ALL_STRANDS)),
             // All strands at their own opacity; the frame sets the level of detail.
             lod: [settings.hair_alpha, 1.0, 0.0, 0.0],
         }
