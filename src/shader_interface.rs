@@ -225,9 +225,7 @@ frame_block! {
     /// hair alpha, y the target ratio (kept layers over the mean layers; 1e30 when every
     /// strand is drawn), from which common/strand_lod.glsl raises each drawn strand's
     /// opacity by its density factor; z how much deeper (light depth) the shadow map's first
-    /// strand lies than the whole set's would (ADSM counts from that much nearer); w strands
-    /// crossed per world unit of depth along the view (a kept strand's shadow and occlusion
-    /// are taken where the strands it stands for lie).
+    /// strand lies than the whole set's would (ADSM counts from that much nearer); w unused.
     lod: vec4,
 }
 

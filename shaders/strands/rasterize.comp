@@ -19,10 +19,10 @@ layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "volume/sample_volume.glsl"
 #include "common/instances.glsl"
 #include "common/kajiya_kay.glsl"
-#include "common/strand_lod.glsl"
 #include "strand_vertex.glsl"
 #include "strand_surface.glsl"
 #include "ppll/ppll.glsl"
+#include "common/strand_lod.glsl"
 
 layout(set = 0, binding = BINDING_HAIR_INDICES, std430) readonly buffer Indices { uint indices[]; };
 layout(set = 0, binding = BINDING_STRAND_SEGMENT_ENDS, std430) readonly buffer StrandEnds { uint strand_segment_ends[]; };
@@ -153,8 +153,7 @@ void main() {
     // One row of workgroups per rasterized copy (they come first in the instance list), each
     // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];
-    // x strands drawn, y hair alpha, z target ratio, w crossings per depth along the view
-    // (render/strand_lod.rs: StrandLod::copy_uniforms).
+    // x strands drawn, y hair alpha, z target ratio (common/strand_lod.glsl).
     vec4 copy_lod = instances[push.copy_lods_at + gl_WorkGroupID.y];
     uint strands = min(uint(copy_lod.x + 0.5), push.strands);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
@@ -170,8 +169,8 @@ void main() {
             uint ib = indices[2u * segment + 1u];
             // The previous segment's end is this one's start unless a zero-length one between
             // them was dropped.
-            StrandVertex a = ia == shaded ? b : strand_vertex(ia, instance, copy_lod.zw);
-            b = strand_vertex(ib, instance, copy_lod.zw);
+            StrandVertex a = ia == shaded ? b : strand_vertex(ia, instance);
+            b = strand_vertex(ib, instance);
             shaded = ib;
             rasterize_segment(a, b, instance, strand_alpha);
         }

@@ -2,7 +2,7 @@
 // the compute rasterizer): pulled from the storage buffers that the compute passes
 // (animation, voxelization) read and write, with its shadow and AO evaluated once per vertex.
 // Needs common/frame.glsl, common/color.glsl, the shadow map, common/adsm.glsl,
-// volume/sample_volume.glsl, common/instances.glsl and common/strand_lod.glsl included before it.
+// volume/sample_volume.glsl and common/instances.glsl included before it.
 
 layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) readonly buffer Positions { vec4 positions[]; };  // xyz, w thickness
 layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
@@ -22,9 +22,7 @@ struct StrandVertex {
     float lod_factor;
 };
 
-// `lod`: the copy's strand level of detail (x target ratio, y crossings per depth along the
-// view): a kept strand's shadow and occlusion are taken where the strands it stands for lie.
-StrandVertex strand_vertex(uint index, vec4 instance, vec2 lod) {
+StrandVertex strand_vertex(uint index, vec4 instance) {
     vec4 p = positions[index];
     vec4 packed = unpackUnorm4x8(colors[index]);
     vec3 srgb = frame.hair_tint.w > 0.5 ? frame.hair_tint.rgb : packed.rgb;
@@ -37,15 +35,14 @@ StrandVertex strand_vertex(uint index, vec4 instance, vec2 lod) {
     v.thickness = frame.widths.x > 0.5 ? p.w * frame.widths.z * frame.shading.w : min(p.w * frame.shading.w, 1.0);
     // Shadows and occlusion per vertex: they vary slowly along a strand.
     v.visibility = vec2(1.0);
-    vec3 nearer = normalize(frame.eye.xyz - v.world) * strand_lod_depth_gap(lod.x, t.w, lod.y);
     if (frame.flags.y == SHADOWS_ADSM) {
-        v.visibility.x = adsm_visibility(v.world + nearer, frame.shading.z);
+        v.visibility.x = adsm_visibility(v.world, frame.shading.z);
     } else if (frame.flags.y == SHADOWS_VOLUME) {
         // The volume lies in the style's own space: it is sampled at the untranslated point.
-        v.visibility.x = volume_visibility(p.xyz + nearer, instance.xyz);
+        v.visibility.x = volume_visibility(p.xyz, instance.xyz);
     }
     if (frame.ao.y > 0.5) {
-        v.visibility.y = volume_ambient_occlusion(p.xyz + nearer, instance.xyz);
+        v.visibility.y = volume_ambient_occlusion(p.xyz, instance.xyz);
     }
     return v;
 }

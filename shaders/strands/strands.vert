@@ -7,8 +7,8 @@ layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "common/adsm.glsl"
 #include "volume/sample_volume.glsl"
 #include "common/instances.glsl"
-#include "common/strand_lod.glsl"
 #include "strand_vertex.glsl"
+#include "common/strand_lod.glsl"
 
 layout(location = 0) out vec3 world_position;
 layout(location = 1) out vec3 world_tangent;
@@ -20,7 +20,7 @@ layout(location = 6) flat out float lod_strand_alpha;  // the strand's opacity (
 
 void main() {
     vec4 instance = instances[gl_InstanceIndex];
-    StrandVertex v = strand_vertex(gl_VertexIndex, instance, frame.lod.yw);
+    StrandVertex v = strand_vertex(gl_VertexIndex, instance);
     strand_level = instance.w;
     world_position = v.world;
     world_tangent = v.tangent;

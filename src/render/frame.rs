@@ -67,7 +67,7 @@ impl Renderer {
                 Some(_) => StrandLod { target: own_shadow_level.target.max(level.target), ..own_shadow_level },
                 None => own_shadow_level,
             };
-            frame_uniforms.lod = [settings.hair_alpha, level.target, shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), level.crossings_per_depth];
+            frame_uniforms.lod = [settings.hair_alpha, level.target, shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), 0.0];
             shadow_lods.push(shadow_level);
             // The compute rasterizer gives each rasterized copy its own level (the line
             // pipeline's one instanced draw takes the nearest copy's for all): strands drawn

@@ -30,14 +30,10 @@ pub struct StrandLod {
     pub target: f32,
     /// The estimated mean layers per covered pixel with every strand.
     pub layers: f32,
-    /// Strands crossed per world unit of depth along the view (the mean; a strand of density
-    /// factor f lies where f times as many are): how far apart the kept strands lie, so the
-    /// shaders shade each where the strands it stands for lie (`depth_gap`).
-    pub crossings_per_depth: f32,
 }
 
 impl StrandLod {
-    pub const ALL: StrandLod = StrandLod { target: ALL_STRANDS, layers: 0.0, crossings_per_depth: 0.0 };
+    pub const ALL: StrandLod = StrandLod { target: ALL_STRANDS, layers: 0.0 };
 
     /// The opacity of one drawn strand of density factor `factor` (as
     /// shaders/common/strand_lod.glsl computes it).
@@ -55,28 +51,10 @@ impl StrandLod {
         (self.target / factor.max(1e-3)).clamp(MIN_RATIO, 1.0)
     }
 
-    /// How much nearer the eye, on average, the strands a drawn one of density factor `factor`
-    /// stands for lie (world units; as shaders/common/strand_lod.glsl computes it): behind a
-    /// pixel the drawn strands of a share r lie 1 / (r ρ) apart where ρ strands per unit
-    /// depth lie, and the ones a drawn strand stands for lie between it and the drawn one in
-    /// front, half that gap nearer. Shaded where it lies (shadows and occlusion deepen fast
-    /// under the surface) the far hair came out darker: on the bear at 8 radii (640x360) the
-    /// light of the occlusion alone was 0.84 of every strand's, 0.99 with half the gap and
-    /// 1.18 with all of it. Never more than half the hair's mean depth over `lod_layers`.
-    pub fn depth_gap(&self, factor: f32) -> f32 {
-        let kept = self.kept(factor);
-        let per_depth = self.crossings_per_depth * factor.max(1e-3);
-        if kept >= 1.0 || per_depth <= 0.0 {
-            0.0
-        } else {
-            0.5 * (1.0 / kept - 1.0) / per_depth
-        }
-    }
-
-    /// The four floats the shaders read for one drawn copy: strands drawn, the hair alpha,
-    /// the target ratio and the crossings per depth.
+    /// The four floats the compute rasterizer reads for one drawn copy: strands drawn, the
+    /// hair alpha, the target ratio, unused.
     pub fn copy_uniforms(&self, strands: u32, hair_alpha: f32) -> [f32; 4] {
-        [strands as f32, hair_alpha, self.target, self.crossings_per_depth]
+        [strands as f32, hair_alpha, self.target, 0.0]
     }
 }
 
@@ -85,7 +63,7 @@ impl StrandLod {
 pub fn choose(settings: &RenderSettings, crossings: &StrandCrossings, camera: &Camera, height: u32, center: Vec3, pixel_width: f32, thickness: f32) -> StrandLod {
     let view = (center - camera.eye).normalize_or(Vec3::NEG_Z);
     let width = super::renderer::strand_world_width(settings, camera, height, center, pixel_width, thickness);
-    StrandLod { crossings_per_depth: crossings.per_length(view, width), ..from_layers(settings, crossings.layers(view, width)) }
+    from_layers(settings, crossings.layers(view, width))
 }
 
 /// The level a style's volume is voxelized at: every strand where the hair is static (it is
@@ -115,9 +93,9 @@ pub fn choose_for_shadow_map(settings: &RenderSettings, crossings: &StrandCrossi
 
 fn from_layers(settings: &RenderSettings, layers: f32) -> StrandLod {
     if !settings.strand_lod || layers.is_nan() || layers <= 0.0 {
-        return StrandLod { target: ALL_STRANDS, layers, crossings_per_depth: 0.0 };
+        return StrandLod { target: ALL_STRANDS, layers };
     }
-    StrandLod { target: (settings.lod_layers / layers).min(ALL_STRANDS), layers, crossings_per_depth: 0.0 }
+    StrandLod { target: (settings.lod_layers / layers).min(ALL_STRANDS), layers }
 }
 
 #[cfg(test)]
@@ -164,25 +142,6 @@ mod tests {
         assert!((((1.0 - dense).powf(2.0 * n * far.target / 2.0)) - 0.5f32.powf(2.0 * n)).abs() < 1e-4);
         assert_eq!(far.alpha(0.5, far.target / 2.0), 0.5);
         assert_eq!(lod(200.0, &["strand_lod=off"]).target, ALL_STRANDS);
-    }
-
-    #[test]
-    fn a_kept_strand_is_shaded_half_the_gap_to_the_one_in_front_nearer() {
-        let far = lod(200.0, &[]);
-        // The cube's strands crossed per unit depth: its layers over its depth (10) head on.
-        assert!((far.crossings_per_depth * 10.0 - far.layers).abs() < 1e-4 * far.layers, "{far:?}");
-        // A share r of ρ f strands per depth lie 1 / (r ρ f) apart: half of it less 1 / ρ f.
-        for factor in [1.0, 2.0, 0.5] {
-            let r = far.kept(factor);
-            let expected = 0.5 * (1.0 / r - 1.0) / (far.crossings_per_depth * factor);
-            assert!((far.depth_gap(factor) - expected).abs() < 1e-4 * expected, "{factor}");
-            // Never more than half the mean depth (10, the cube's side) over the kept layers.
-            assert!(far.depth_gap(factor) <= 0.5 * 10.0 / 16.0 + 1e-4, "{factor}: {}", far.depth_gap(factor));
-        }
-        // Where every strand is drawn they lie where they are.
-        assert_eq!(far.depth_gap(far.target / 2.0), 0.0);
-        assert_eq!(lod(5.0, &[]).depth_gap(1.0), 0.0);
-        assert_eq!(StrandLod::ALL.depth_gap(1.0), 0.0);
     }
 
     #[test]
