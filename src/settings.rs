@@ -661,9 +661,12 @@ render_settings! {
     /// layers per covered pixel wherever the hair is, dense parts thinned more than sparse
     /// ones), the kept ones more opaque so the hair stops as much light.
     strand_lod: bool = true,
-    /// Strand level of detail: the strand layers per covered pixel it keeps (16, as the
-    /// k-buffer: deeper layers are merged without order anyway).
-    lod_layers: f32 = 16.0 => Bounds::between(1.0, 1000.0),
+    // 32, not 16: at 16 the few opaque strands left made the hair's FLIP against the
+    // reference 0.02 to 0.06 worse than every strand's (README "Measured: strand level of
+    // detail").
+    /// Strand level of detail: the strand layers per covered pixel it keeps (fewer: faster,
+    /// the hair coarser).
+    lod_layers: f32 = 32.0 => Bounds::between(1.0, 1000.0),
     /// Fragments per pixel kept and sorted exactly; the rest are merged order-independently.
     k_buffer: u32 = 16 => Bounds::between(1.0, 64.0),
     /// Initial linked-list pool in fragments; 0 estimates it from the projected strands.

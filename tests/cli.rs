@@ -122,8 +122,15 @@ fn readme_documents_every_flag_and_setting() {
         let flag = flag.trim_end_matches(|c: char| !c.is_ascii_alphanumeric() && c != '-');
         assert!(readme.contains(&format!("`{flag}")), "README does not document {flag}");
     }
+    let defaults = vkhr::settings::RenderSettings::default();
     for name in vkhr::settings::RenderSettings::names() {
         assert!(readme.contains(&format!("| `{name}` |")), "README's settings table lacks {name}");
+        // Its row: name | values | default | meaning (`\|` is a pipe inside a cell).
+        let row = readme.lines().find(|l| l.starts_with(&format!("| `{name}` |"))).unwrap().replace("\\|", "\u{1}");
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let documented = cells[3].trim_matches('`');
+        let actual = defaults.get(name).unwrap();
+        assert_eq!(documented, actual, "README's default of {name}");
     }
 }
 

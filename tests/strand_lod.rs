@@ -87,12 +87,16 @@ fn the_stats_report_what_each_style_drew() {
     let ctx = context();
     let mut renderer = Renderer::new(ctx.clone(), &prepared, &style.shading, &s, &near, 32, 32).expect("renderer");
     let out = renderer.render(&s, &near, Submission::Single, false).expect("frame");
-    // At 32x32 every pixel holds thousands of layers: the subset is the smallest (within the
-    // strand ratio's half).
+    // At 32x32 every pixel holds thousands of layers: a small subset (of the strand ratio's
+    // half), the prefix of the load-time order below the target lod_layers / layers.
     let drawn = out.lod.strand_ratios[0];
-    let smallest = vkhr::render::strand_lod::MIN_RATIO;
-    assert!((drawn - smallest).abs() < 1e-3, "{drawn}");
     assert!(out.lod.strand_layers[0] > 100.0, "{:?}", out.lod.strand_layers);
+    let target = s.lod_layers / out.lod.strand_layers[0];
+    let (strands, _, _) = vkhr::hair::prepare::lod_prefix(&prepared.strand_ends, &prepared.lod.keys, 0.5, target);
+    let expected = strands as f32 / prepared.strands as f32;
+    eprintln!("drawn {drawn}, expected {expected}");
+    assert!((drawn - expected).abs() < 1e-4 && drawn < 0.05, "{drawn} against {expected}");
+    assert!(drawn >= 0.5 * vkhr::render::strand_lod::MIN_RATIO, "{drawn}");
     drop(renderer);
     assert_no_validation_errors(&ctx.validation);
 }

@@ -160,7 +160,7 @@ impl Builder {
     fn strand_lod(&mut self, scene: usize, distances: &[f32]) -> Result<()> {
         for &d in distances {
             self.add("strand_lod", scene, &["renderer=raster".into(), "strand_lod=off".into()], d, "off".into(), 0.0, true)?;
-            for layers in ["8", "16", "32"] {
+            for layers in ["8", "16", "32", "64"] {
                 let a = ["renderer=raster".into(), "strand_lod=on".into(), format!("lod_layers={layers}")];
                 self.add("strand_lod", scene, &a, d, format!("on {layers}"), layers.parse()?, true)?;
             }
