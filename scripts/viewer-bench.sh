@@ -17,6 +17,6 @@ sleep 1
 # A first short run measures the frame time, so the timed run presents about SECONDS of frames.
 probe=$(DISPLAY="$display" ./target/release/vkhr --no-vsync --frames 3 "$@" 2>&1 | grep 'viewer presented' || true)
 median=$(sed -n 's/.*median \([0-9.]*\) ms.*/\1/p' <<< "$probe")
-frames=$(awk -v s="$seconds" -v m="${median:-1000}" 'BEGIN { n = int(s * 1000 / (m > 0 ? m : 1)); print (n < 12 ? 12 : n) }')
+frames=$(awk -v s="$seconds" -v m="${median:-1000}" 'BEGIN { n = int(s * 1000 / (m > 0 ? m : 1)); print (n < 20 ? 20 : n) }')
 echo "viewer-bench: ${frames} frames (about ${seconds} s at the probe's median of ${median:-?} ms)"
 DISPLAY="$display" ./target/release/vkhr --no-vsync --frames "$frames" "$@" 2>&1 | grep 'viewer presented'

@@ -649,11 +649,13 @@ impl Live {
 
     /// The line printed when `--frames` ends the viewer: frame times and memory.
     fn summary(&self) -> String {
-        let mut times = self.frame_times.clone();
+        // The first frames compile shaders on a CPU driver: both figures count from frame 10
+        // (from the first frame in a shorter run).
+        let skip = if self.frame_times.len() > 9 { 9 } else { 0 };
+        let mut times = self.frame_times[skip..].to_vec();
         times.sort_by(f32::total_cmp);
         let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
-        // The first frames compile shaders on a CPU driver: the worst counts from frame 10.
-        let worst = self.frame_times.iter().skip(9).copied().fold(0.0f32, f32::max);
+        let worst = times.last().copied().unwrap_or(0.0);
         let resident = |kib: Option<u64>| kib.map_or("?".to_string(), |k| format!("{:.1}", k as f64 / 1024.0));
         format!(
             "vkhr: viewer presented {} frames: median {median:.1} ms, worst {worst:.1} ms (from frame 10); resident memory {} MiB at frame 100, {} MiB at the end",
