@@ -114,7 +114,9 @@ mod tests {
 
     fn lod(distance: f32, edits: &[&str]) -> StrandLod {
         let mut s = RenderSettings::default();
+        // The distances below are chosen for 16 layers (the arithmetic holds at any).
         s.apply("strand_lod=on").unwrap();
+        s.apply("lod_layers=16").unwrap();
         for e in edits {
             s.apply(e).unwrap();
         }
