@@ -52,13 +52,14 @@ impl Renderer {
                 Some(center) => strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness),
                 None => StrandLod::ALL,
             };
-            let volume_level = strand_lod::choose_for_volume(settings, &slot.scene.crossings, nearest.map(|_| &level), slot.volume.grid.voxel);
+            let view = nearest.unwrap_or(slot.hair_center) - camera.eye;
+            let light = glam::Vec3::from(settings.light_direction);
+            let volume_level = strand_lod::choose_for_volume(settings, &slot.scene.crossings, nearest.map(|_| &level), slot.volume.grid.voxel, view, light);
             frame_uniforms.voxel_scale[3] = volume_level.target;
             volume_lods.push(volume_level);
             // The shadow map's own subset, chosen for its texels.
             let line_texels = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
             let texel = 2.0 * slot.scene.radius * super::camera::LIGHT_BOX_MARGIN / settings.shadow_map_size as f32;
-            let light = glam::Vec3::from(settings.light_direction);
             let own_shadow_level = strand_lod::choose_for_shadow_map(settings, &slot.scene.crossings, light, line_texels * texel);
             // At least the strands the camera draws: a drawn strand the map lacks finds no
             // first occluder at itself and is lit as if the strands nearer the light were

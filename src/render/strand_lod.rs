@@ -70,16 +70,16 @@ pub fn choose(settings: &RenderSettings, crossings: &StrandCrossings, camera: &C
 /// built once), and moving hair (`animate`, voxelized every frame) from a subset, each strand
 /// weighted by its inverse kept share so the density stays (shaders/volume/voxel.glsl). The
 /// subset holds at least what the camera draws (`drawn`: the nearest rasterized copy's level,
-/// if any) and
-/// `lod_layers` strands per voxel where the hair is as dense as its mean (a voxel of fewer
-/// would be noise); `voxel` is the grid's voxel side.
-pub fn choose_for_volume(settings: &RenderSettings, crossings: &StrandCrossings, drawn: Option<&StrandLod>, voxel: f32) -> StrandLod {
+/// if any) and `lod_layers` strand layers in a column one voxel (`voxel`, the grid's side)
+/// wide through the hair, along the view and towards the light: a ray reads the volume
+/// through such a column (trilinear filtering spreads it over about a voxel), so its optical
+/// depth sums at least that many kept strands, as a pixel of drawn strands does.
+pub fn choose_for_volume(settings: &RenderSettings, crossings: &StrandCrossings, drawn: Option<&StrandLod>, voxel: f32, view: Vec3, light: Vec3) -> StrandLod {
     if !settings.animate {
         return StrandLod::ALL;
     }
-    // Strands through a voxel: the strand length inside it over its side.
-    let per_voxel = crossings.length_per_volume * voxel * voxel;
-    let own = from_layers(settings, per_voxel);
+    let along = |d: Vec3| crossings.layers(d.normalize_or(Vec3::NEG_Z), voxel);
+    let own = from_layers(settings, along(view).min(along(light)));
     StrandLod { target: drawn.map_or(own.target, |d| own.target.max(d.target)), ..own }
 }
 
@@ -121,6 +121,35 @@ mod tests {
             s.apply(e).unwrap();
         }
         choose(&s, &cube(), &camera(distance), 100, Vec3::ZERO, 1.0, 0.05)
+    }
+
+    #[test]
+    fn moving_hair_voxelizes_lod_layers_per_voxel_column_and_at_least_what_is_drawn() {
+        let settings = |edits: &[&str]| {
+            let mut s = RenderSettings::default();
+            for e in ["strand_lod=on", "lod_layers=32", "animate=on"].iter().chain(edits) {
+                s.apply(e).unwrap();
+            }
+            s
+        };
+        let (view, light) = (Vec3::NEG_Z, Vec3::Y);
+        // The cube is 10 deep along any axis: a column 2 wide meets 4 × 2 × √(2/3) × 10 strands.
+        let column = 4.0 * 2.0 * (2.0f32 / 3.0).sqrt() * 10.0;
+        let moving = choose_for_volume(&settings(&[]), &cube(), None, 2.0, view, light);
+        assert!((moving.target - 32.0 / column).abs() < 1e-3, "{moving:?} against {}", 32.0 / column);
+        // A finer grid needs more of the strands (a column meets fewer), all below 32 layers.
+        assert!((choose_for_volume(&settings(&[]), &cube(), None, 1.0, view, light).target - 64.0 / column).abs() < 1e-3);
+        assert!(choose_for_volume(&settings(&[]), &cube(), None, 0.5, view, light).target >= 1.0);
+        // The shallower of the two directions decides: along (1, 2, 1) the cube's mean depth
+        // is 10 × √6 / 4, so the column meets fewer strands and more of them are kept.
+        let tilted = choose_for_volume(&settings(&[]), &cube(), None, 2.0, view, Vec3::new(1.0, 2.0, 1.0));
+        assert!((tilted.target - 32.0 / (column * 6.0f32.sqrt() / 4.0)).abs() < 1e-3, "{tilted:?}");
+        // Never fewer than the camera draws.
+        let drawn = StrandLod { target: 0.9, layers: 10.0 };
+        assert_eq!(choose_for_volume(&settings(&[]), &cube(), Some(&drawn), 2.0, view, light).target, 0.9);
+        // Still hair is built once from every strand; without LOD, every strand too.
+        assert_eq!(choose_for_volume(&settings(&["animate=off"]), &cube(), None, 2.0, view, light).target, ALL_STRANDS);
+        assert_eq!(choose_for_volume(&settings(&["strand_lod=off"]), &cube(), None, 2.0, view, light).target, ALL_STRANDS);
     }
 
     #[test]
