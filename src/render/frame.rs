@@ -137,12 +137,11 @@ impl Renderer {
         if plan.shadow_map {
             frame.begin_pass("shadow_map")?;
             let mut first = true;
-            for ((slot, style), level) in self.slots.iter().zip(&plan.styles).zip(&shadow_lods) {
+            for (((slot, style), level), list) in self.slots.iter().zip(&plan.styles).zip(&shadow_lods).zip(&lists) {
                 if style.shadow_map {
-                    let n = style.raster_instances + style.volume_instances;
                     let indices = slot.geometry.lod_counts(settings.strand_ratio, level.target).indices;
                     let line = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
-                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, n), indices, line, first)?;
+                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, list.each_copy_once()), indices, line, first)?;
                     first = false;
                 }
             }

@@ -51,12 +51,14 @@ pub fn level(settings: &RenderSettings, eye: Vec3, instance_center: Vec3, radius
 }
 
 /// This frame's instances: the rasterized ones (level < 1) first, then the raymarched ones
-/// (level > 0), each as (offset xyz, level).
+/// (level > 0), each as (offset xyz, level); of these, first the `blended` copies that are
+/// rasterized too (0 < level < 1), then the pure volumes.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct InstanceLists {
     pub entries: Vec<[f32; 4]>,
     pub raster: u32,
     pub volume: u32,
+    pub blended: u32,
     /// Every instance's level, in instance order.
     pub levels: Vec<f32>,
 }
@@ -70,13 +72,24 @@ pub fn instance_lists(settings: &RenderSettings, eye: Vec3, center: Vec3, radius
             lists.raster += 1;
         }
     }
-    for (o, &l) in offsets.iter().zip(&levels) {
-        if l > 0.0 {
-            lists.entries.push([o.x, o.y, o.z, l]);
-            lists.volume += 1;
+    for pure in [false, true] {
+        for (o, &l) in offsets.iter().zip(&levels) {
+            if l > 0.0 && (l >= 1.0) == pure {
+                lists.entries.push([o.x, o.y, o.z, l]);
+                lists.volume += 1;
+                lists.blended += u32::from(!pure);
+            }
         }
     }
     lists
+}
+
+impl InstanceLists {
+    /// The entries that hold each copy once, as (first, count) ranges: the rasterized copies,
+    /// then the pure volumes (the blended ones are among the rasterized).
+    pub fn each_copy_once(&self) -> [(u32, u32); 2] {
+        [(0, self.raster), (self.raster + self.blended, self.volume - self.blended)]
+    }
 }
 
 #[cfg(test)]
@@ -113,5 +126,14 @@ mod tests {
         assert_eq!(l.levels[2], 1.0);
         assert_eq!((l.raster, l.volume), (2, 2));
         assert_eq!(l.entries.len(), 4);
+        // The blended copy (rasterized and raymarched) leads the raymarched ones, whatever
+        // the copies' order, and is drawn once where each copy is drawn once.
+        let reordered = [offsets[0], offsets[2], offsets[1]];
+        let l = instance_lists(&s, Vec3::new(0.0, 0.0, 1.5), Vec3::ZERO, 1.0, 0.8, &reordered);
+        assert_eq!((l.raster, l.volume, l.blended), (2, 2, 1));
+        let z: Vec<f32> = l.entries.iter().map(|e| e[2]).collect();
+        assert_eq!(z, [0.0, -5.0, -5.0, -100.0]);
+        let once: Vec<f32> = l.each_copy_once().iter().flat_map(|&(first, n)| (first..first + n).map(|i| z[i as usize])).collect();
+        assert_eq!(once, [0.0, -5.0, -100.0]);
     }
 }

@@ -145,12 +145,13 @@ impl ShadowMapPass {
         map: &ShadowMap,
         geometry: &HairGeometry,
         uniforms: &Buffer,
-        instances: (&Buffer, u32),
+        instances: (&Buffer, [(u32, u32); 2]),
         indices: u32,
         line_width: f32,
         clear: bool,
     ) -> Result<()> {
-        let (instance_buffer, instance_count) = instances;
+        // Each copy once: a copy both rasterized and raymarched has two entries.
+        let (instance_buffer, copies) = instances;
         let uses = [
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
             buffer(uniforms, Use::StorageRead(Stage::Vertex)),
@@ -167,7 +168,9 @@ impl ShadowMapPass {
             unsafe {
                 device.cmd_set_line_width(cmd, line_width);
                 device.cmd_bind_index_buffer(cmd, geometry.indices.raw, 0, vk::IndexType::UINT32);
-                device.cmd_draw_indexed(cmd, indices, instance_count, 0, 0, 0);
+                for &(first, count) in copies.iter().filter(|c| c.1 > 0) {
+                    device.cmd_draw_indexed(cmd, indices, count, 0, 0, first);
+                }
                 device.cmd_end_rendering(cmd);
             }
         })
