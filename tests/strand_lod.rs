@@ -138,3 +138,26 @@ fn faint_hair_sends_the_light_of_the_reference() {
     }
     assert_no_validation_errors(&ctx.validation);
 }
+
+#[test]
+fn measuring_in_turn_renders_what_measuring_alone_does() {
+    // `vkhr bench --preset lod` measures LOD off and on frame by frame in turn, both renderers
+    // alive: each must draw exactly the image, strands and fragments it draws alone.
+    let content = vkhr::input::load_input("builtin:straight").expect("builtin").prepare();
+    let ctx = context();
+    let (w, h) = SIZE;
+    let off = settings(&["strand_lod=off", "strand_ratio=0.2"]);
+    let on = settings(&["strand_lod=on", "strand_ratio=0.2"]);
+    let camera = vkhr::bench::measure::camera(&content, &on, 6.0, w, h);
+    let alone: Vec<_> = [&off, &on].iter().map(|s| vkhr::bench::measure::measure(&ctx, &content, s, &camera, w, h, 1, 2).expect("render")).collect();
+    let in_turn = vkhr::bench::measure::measure_interleaved(&ctx, &content, &[(&off, &camera), (&on, &camera)], w, h, 1, 3).expect("render");
+    assert_eq!(in_turn.len(), 2);
+    for (a, b) in alone.iter().zip(&in_turn) {
+        assert_eq!((a.strands, a.ppll_fragments, a.hair_pixels), (b.strands, b.ppll_fragments, b.hair_pixels));
+        assert!(a.image == b.image, "the image differs when measured in turn");
+        assert!(b.frame_ms > 0.0 && b.passes.iter().any(|(p, _)| *p == "strands"), "{:?}", b.passes);
+    }
+    // The two settings differ (the comparison means something): fewer strands with the LOD.
+    assert!(in_turn[1].strands < in_turn[0].strands, "{} against {}", in_turn[1].strands, in_turn[0].strands);
+    assert_no_validation_errors(&ctx.validation);
+}

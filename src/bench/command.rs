@@ -109,50 +109,35 @@ fn run_preset(ctx: &Arc<GpuContext>, preset: &Preset, out: &Path) -> Result<Vec<
         }
         let content = crate::input::load_input(&scene.input)?.prepare();
         let (_, radius) = content.framing_sphere(&crate::settings::RenderSettings::default());
+        // The scenarios measured together: with `interleave`, a run of one family at one
+        // distance (the settings it compares), frame by frame in turn.
+        let mut groups: Vec<Vec<(usize, &scenarios::Scenario)>> = Vec::new();
         for (index, scenario) in scenarios {
-            if let Some(bar) = &bar {
-                bar.set_message(format!("{} {}", scene.name, scenario.description()));
+            match groups.last_mut() {
+                Some(g) if preset.interleave && g[0].1.family == scenario.family && g[0].1.distance == scenario.distance => g.push((index, scenario)),
+                _ => groups.push(vec![(index, scenario)]),
             }
-            let (w, h) = (preset.width, preset.height);
-            let camera = measure::camera(&content, &scenario.settings, scenario.distance, w, h);
-            let measured: Measured = measure::measure(ctx, &content, &scenario.settings, &camera, w, h, preset.warmup, preset.frames)
-                .with_context(|| format!("{} {}", scene.name, scenario.description()))?;
-            crate::image_io::write_png(&out.join("images").join(format!("{index}.png")), w, h, &measured.image)?;
-            let (mut flip, mut flip_hair, mut noise, mut samples) = (None, None, None, None);
-            if scenario.accuracy {
-                let reference = references::get(&cache, &content, &scenario.settings, &camera, w, h, preset.samples)?;
-                flip = Some(crate::metrics::mean_flip(&reference.srgb, &measured.image, w, h));
-                flip_hair = Some(crate::metrics::mean_flip_masked(&reference.srgb, &measured.image, w, h, &reference.hair_mask));
-                noise = Some(reference.figures.noise_flip);
-                samples = Some(reference.figures.samples);
-            }
-            rows.push(Row {
-                index,
-                family: scenario.family.to_string(),
-                description: scenario.description(),
-                renderer: scenario.renderer(),
-                scene: scene.name.clone(),
-                width: w,
-                height: h,
-                distance_radii: scenario.distance,
-                distance_world: scenario.distance * radius,
-                value: scenario.value.clone(),
-                x: scenario.x,
-                hair_pixels: measured.hair_pixels,
-                strands: measured.strands,
-                samples_per_ray: measured.samples_per_ray,
-                device: ctx.device_name.clone(),
-                memory: measured.memory,
-                passes: measured.passes,
-                frame_ms: measured.frame_ms,
-                ppll_fragments: measured.ppll_fragments,
-                flip,
-                flip_hair,
-                reference_noise: noise,
-                reference_samples: samples,
-            });
+        }
+        let (w, h) = (preset.width, preset.height);
+        for group in groups {
             if let Some(bar) = &bar {
-                bar.inc(1);
+                let names: Vec<String> = group.iter().map(|(_, s)| s.description()).collect();
+                bar.set_message(format!("{} {}", scene.name, names.join(" | ")));
+            }
+            let cameras: Vec<_> = group.iter().map(|(_, s)| measure::camera(&content, &s.settings, s.distance, w, h)).collect();
+            let what = || group.iter().map(|(_, s)| format!("{} {}", scene.name, s.description())).collect::<Vec<_>>().join(", ");
+            let measured: Vec<Measured> = match group.len() {
+                1 => vec![measure::measure(ctx, &content, &group[0].1.settings, &cameras[0], w, h, preset.warmup, preset.frames).with_context(what)?],
+                _ => {
+                    let pairs: Vec<_> = group.iter().zip(&cameras).map(|((_, s), c)| (&s.settings, c)).collect();
+                    measure::measure_interleaved(ctx, &content, &pairs, w, h, preset.warmup, preset.frames).with_context(what)?
+                }
+            };
+            for (((index, scenario), camera), measured) in group.into_iter().zip(&cameras).zip(measured) {
+                rows.push(row(ctx, preset, scene, radius, &cache, &content, out, index, scenario, camera, measured)?);
+                if let Some(bar) = &bar {
+                    bar.inc(1);
+                }
             }
         }
     }
@@ -160,6 +145,58 @@ fn run_preset(ctx: &Arc<GpuContext>, preset: &Preset, out: &Path) -> Result<Vec<
         bar.finish_and_clear();
     }
     Ok(rows)
+}
+
+/// One scenario's row: its image written, compared with the reference where it is measured.
+#[allow(clippy::too_many_arguments)]
+fn row(
+    ctx: &Arc<GpuContext>,
+    preset: &Preset,
+    scene: &scenarios::SceneSpec,
+    radius: f32,
+    cache: &Path,
+    content: &crate::render::SceneContent,
+    out: &Path,
+    index: usize,
+    scenario: &scenarios::Scenario,
+    camera: &crate::render::camera::Camera,
+    measured: Measured,
+) -> Result<Row> {
+    let (w, h) = (preset.width, preset.height);
+    crate::image_io::write_png(&out.join("images").join(format!("{index}.png")), w, h, &measured.image)?;
+    let (mut flip, mut flip_hair, mut noise, mut samples) = (None, None, None, None);
+    if scenario.accuracy {
+        let reference = references::get(cache, content, &scenario.settings, camera, w, h, preset.samples)?;
+        flip = Some(crate::metrics::mean_flip(&reference.srgb, &measured.image, w, h));
+        flip_hair = Some(crate::metrics::mean_flip_masked(&reference.srgb, &measured.image, w, h, &reference.hair_mask));
+        noise = Some(reference.figures.noise_flip);
+        samples = Some(reference.figures.samples);
+    }
+    Ok(Row {
+        index,
+        family: scenario.family.to_string(),
+        description: scenario.description(),
+        renderer: scenario.renderer(),
+        scene: scene.name.clone(),
+        width: w,
+        height: h,
+        distance_radii: scenario.distance,
+        distance_world: scenario.distance * radius,
+        value: scenario.value.clone(),
+        x: scenario.x,
+        hair_pixels: measured.hair_pixels,
+        strands: measured.strands,
+        samples_per_ray: measured.samples_per_ray,
+        device: ctx.device_name.clone(),
+        memory: measured.memory,
+        passes: measured.passes,
+        frame_ms: measured.frame_ms,
+        ppll_fragments: measured.ppll_fragments,
+        flip,
+        flip_hair,
+        reference_noise: noise,
+        reference_samples: samples,
+    })
 }
 
 /// results.csv, every chart (SVG and PNG) and index.html; returns the charts' stems.

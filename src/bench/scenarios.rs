@@ -63,6 +63,10 @@ pub struct Preset {
     pub warmup: usize,
     /// Frames whose per-pass times are taken (medians).
     pub frames: usize,
+    /// Measure the scenarios of one scene, family and distance in turn, frame by frame
+    /// (`measure::measure_interleaved`), so that their ratios hold on a machine whose speed
+    /// drifts; otherwise one after the other.
+    pub interleave: bool,
     /// Reference samples per pixel.
     pub samples: u32,
     /// Distances (radii) at which every accuracy family is measured.
@@ -231,7 +235,7 @@ pub fn preset(name: &str) -> Result<Preset> {
             b.sweep("strands", 0, "raster", "strand_ratio", &["1", "0.5", "0.25"], 4.0, false)?;
             b.sweep("steps", 0, "raymarch", "raymarch_steps", &["32", "128"], 8.0, true)?;
             b.sweep("k_buffer", 0, "raster", "k_buffer", &["1", "16"], 2.0, true)?;
-            Preset { name: "quick", width: 160, height: 90, warmup: 1, frames: 2, samples: 16, accuracy_distances: vec![2.0, 8.0], scenes, scenarios: Vec::new() }
+            Preset { name: "quick", width: 160, height: 90, warmup: 1, frames: 2, interleave: true, samples: 16, accuracy_distances: vec![2.0, 8.0], scenes, scenarios: Vec::new() }
         }
         // The README's FLIP table: raster, raymarch and hybrid at defaults at the standard
         // distances on three styles (a subset of `standard`).
@@ -241,7 +245,7 @@ pub fn preset(name: &str) -> Result<Preset> {
             for scene in 0..scenes.len() {
                 b.distances(scene, &distances, &distances)?;
             }
-            Preset { name: "distances", width: 640, height: 360, warmup: 1, frames: 3, samples: 256, accuracy_distances: distances.to_vec(), scenes, scenarios: Vec::new() }
+            Preset { name: "distances", width: 640, height: 360, warmup: 1, frames: 3, interleave: false, samples: 256, accuracy_distances: distances.to_vec(), scenes, scenarios: Vec::new() }
         }
         // The shadow term alone (white × visibility) of each shadow model, against the
         // reference's transmittance: ADSM at its defaults and at a fine map, volume shadows on
@@ -265,7 +269,7 @@ pub fn preset(name: &str) -> Result<Preset> {
                     }
                 }
             }
-            Preset { name: "shadows", width: 640, height: 360, warmup: 1, frames: 2, samples: 128, accuracy_distances: SHADOW_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
+            Preset { name: "shadows", width: 640, height: 360, warmup: 1, frames: 2, interleave: false, samples: 128, accuracy_distances: SHADOW_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
         }
         // Strand level of detail: with and without, across distances at the viewer's size.
         "lod" => {
@@ -283,7 +287,7 @@ pub fn preset(name: &str) -> Result<Preset> {
                     }
                 }
             }
-            Preset { name: "lod", width: 1280, height: 720, warmup: 1, frames: 2, samples: 128, accuracy_distances: LOD_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
+            Preset { name: "lod", width: 1280, height: 720, warmup: 1, frames: 5, interleave: true, samples: 128, accuracy_distances: LOD_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
         }
         // The accuracy study: every family at every standard distance, three styles.
         "standard" => {
@@ -298,7 +302,7 @@ pub fn preset(name: &str) -> Result<Preset> {
                     b.accuracy_families(scene, d)?;
                 }
             }
-            Preset { name: "standard", width: 640, height: 360, warmup: 1, frames: 3, samples: 256, accuracy_distances: distances.to_vec(), scenes, scenarios: Vec::new() }
+            Preset { name: "standard", width: 640, height: 360, warmup: 1, frames: 3, interleave: false, samples: 256, accuracy_distances: distances.to_vec(), scenes, scenarios: Vec::new() }
         }
         // The reference program's queue (REFERENCE.md §1) at its size: per style a distance sweep
         // of 64 steps, 64 strand ratios, 65 raymarch step counts; its 121 frames become 10
@@ -325,7 +329,7 @@ pub fn preset(name: &str) -> Result<Preset> {
                 let steps: Vec<&str> = steps.iter().map(|s| s.as_str()).collect();
                 b.sweep("steps", scene, "raymarch", "raymarch_steps", &steps, 8.0, false)?;
             }
-            Preset { name: "paper", width: 1280, height: 720, warmup: 10, frames: 60, samples: 256, accuracy_distances: standard.to_vec(), scenes, scenarios: Vec::new() }
+            Preset { name: "paper", width: 1280, height: 720, warmup: 10, frames: 60, interleave: false, samples: 256, accuracy_distances: standard.to_vec(), scenes, scenarios: Vec::new() }
         }
         other => bail!("no benchmark preset {other:?} (presets: {})", PRESETS.join(", ")),
     };
