@@ -116,8 +116,9 @@ pub fn apply_light(scene: &crate::scene_edit::EditableScene, content: &SceneCont
 
 impl Viewer {
     /// Place the edited scene again and build a renderer for it; the camera stays where it is
-    /// in the scene's coordinates. A placement the scene's checks refuse is shown in the panel
-    /// and the description goes back to the last one that placed.
+    /// in the scene's coordinates. A placement the scene's checks refuse, or a renderer the
+    /// device cannot build for it, is shown in the panel, and the description goes back to
+    /// the last one that placed (the old renderer and camera stay).
     pub(super) fn replace_content(&mut self) -> Result<()> {
         let loaded = match self.scene.loaded() {
             Ok(loaded) => loaded,
@@ -131,16 +132,25 @@ impl Viewer {
         let Some(live) = self.live.as_mut() else { return Ok(()) };
         let view = camera_view(&live.orbit, &self.content, &self.settings);
         let (center, radius) = content.framing_sphere(&self.settings);
-        live.orbit.center = center;
-        live.orbit.radius = radius;
-        live.orbit.pan = relative(&content, view.look_at) - center;
-        live.orbit.set_eye(relative(&content, view.position));
+        let mut orbit = live.orbit;
+        orbit.center = center;
+        orbit.radius = radius;
+        orbit.pan = relative(&content, view.look_at) - center;
+        orbit.set_eye(relative(&content, view.position));
         let aspect = live.renderer.width as f32 / live.renderer.height as f32;
-        let camera = live.orbit.camera(&self.settings, aspect);
+        let camera = orbit.camera(&self.settings, aspect);
         let (width, height) = (live.renderer.width, live.renderer.height);
-        // The old renderer goes first: two at once may not fit in memory.
-        let old = std::mem::replace(&mut live.renderer, build(&live.ctx, &content, &self.settings, &camera, width, height)?);
-        drop(old);
+        // Built beside the old renderer, which stays if this one cannot be built.
+        let renderer = match build(&live.ctx, &content, &self.settings, &camera, width, height) {
+            Ok(renderer) => renderer,
+            Err(e) => {
+                self.scene.file = self.last_good.clone();
+                self.show_message(format!("{e:#}"));
+                return Ok(());
+            }
+        };
+        live.orbit = orbit;
+        drop(std::mem::replace(&mut live.renderer, renderer));
         live.built_animation = (self.settings.animate, self.settings.animation_amplitude);
         live.stats.message = None;
         self.content = content;
