@@ -543,16 +543,28 @@ impl Viewer {
         let Some(live) = self.live.as_mut() else { return Ok(()) };
         let animation = (self.settings.animate, self.settings.animation_amplitude);
         if animation != live.built_animation {
-            // Animation sizes the volume and needs its own pass: a new renderer.
+            // Animation sizes the volume and needs its own pass: a new renderer, built beside
+            // the old one, which stays (with the animation it was built for) if it fails.
             let camera = live.orbit.camera(&self.settings, aspect);
             let (width, height) = (live.renderer.width, live.renderer.height);
-            let old = std::mem::replace(
-                &mut live.renderer,
-                build(&live.ctx, &self.content, &self.settings, &camera, width, height)?,
-            );
-            drop(old);
-            live.built_animation = animation;
-            log::info!("renderer rebuilt (animate {})", animation.0);
+            match build(&live.ctx, &self.content, &self.settings, &camera, width, height) {
+                Ok(renderer) => {
+                    drop(std::mem::replace(&mut live.renderer, renderer));
+                    live.built_animation = animation;
+                    log::info!("renderer rebuilt (animate {})", animation.0);
+                }
+                Err(e) => {
+                    let (animate, amplitude) = live.built_animation;
+                    if let Err(undo) = self.settings.edit(|d| (d.animate, d.animation_amplitude) = (animate, amplitude)) {
+                        log::warn!("animation: {undo}");
+                    }
+                    // As `show_message` does (it would borrow the whole viewer).
+                    let text = format!("animation: {e:#}");
+                    eprintln!("vkhr: {}", text.lines().collect::<Vec<_>>().join(" "));
+                    live.stats.message = Some(text);
+                    live.panel = true;
+                }
+            }
         }
         if (extent.width, extent.height) != (live.renderer.width, live.renderer.height) {
             let camera = live.orbit.camera(&self.settings, aspect);
