@@ -126,13 +126,9 @@ fn run_preset(ctx: &Arc<GpuContext>, preset: &Preset, out: &Path) -> Result<Vec<
             }
             let cameras: Vec<_> = group.iter().map(|(_, s)| measure::camera(&content, &s.settings, s.distance, w, h)).collect();
             let what = || group.iter().map(|(_, s)| format!("{} {}", scene.name, s.description())).collect::<Vec<_>>().join(", ");
-            let measured: Vec<Measured> = match group.len() {
-                1 => vec![measure::measure(ctx, &content, &group[0].1.settings, &cameras[0], w, h, preset.warmup, preset.frames).with_context(what)?],
-                _ => {
-                    let pairs: Vec<_> = group.iter().zip(&cameras).map(|((_, s), c)| (&s.settings, c)).collect();
-                    measure::measure_interleaved(ctx, &content, &pairs, w, h, preset.warmup, preset.frames).with_context(what)?
-                }
-            };
+            // (A group of one is measured as it would be alone.)
+            let pairs: Vec<_> = group.iter().zip(&cameras).map(|((_, s), c)| (&s.settings, c)).collect();
+            let measured: Vec<Measured> = measure::measure_interleaved(ctx, &content, &pairs, w, h, preset.warmup, preset.frames).with_context(what)?;
             for (((index, scenario), camera), measured) in group.into_iter().zip(&cameras).zip(measured) {
                 rows.push(row(ctx, preset, scene, radius, &cache, &content, out, index, scenario, camera, measured)?);
                 if let Some(bar) = &bar {

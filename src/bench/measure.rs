@@ -48,11 +48,8 @@ pub fn measure(
     warmup: usize,
     frames: usize,
 ) -> Result<Measured> {
-    let mut run = Run::new(ctx, content, settings, camera, width, height, warmup)?;
-    for _ in 0..frames.max(1) {
-        run.frame()?;
-    }
-    run.finish(content)
+    let mut measured = measure_interleaved(ctx, content, &[(settings, camera)], width, height, warmup, frames)?;
+    Ok(measured.remove(0))
 }
 
 /// Several scenarios measured frame by frame in turn (each measured frame of one, then of the

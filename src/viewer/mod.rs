@@ -191,6 +191,22 @@ impl Gui {
     }
 }
 
+/// An error for the user on stderr, one line per error.
+fn print_message(text: &str) {
+    for line in text.lines() {
+        eprintln!("vkhr: {line}");
+    }
+}
+
+impl Live {
+    /// An error for the user: on stderr and in red in the panel (shown).
+    fn show_message(&mut self, text: String) {
+        print_message(&text);
+        self.stats.message = Some(text);
+        self.panel = true;
+    }
+}
+
 fn build(ctx: &Arc<GpuContext>, content: &SceneContent, settings: &RenderSettings, camera: &Camera, width: u32, height: u32) -> Result<Renderer> {
     Renderer::for_scene(ctx.clone(), &content.refs(), &content.meshes, settings, camera, width, height)
 }
@@ -365,12 +381,9 @@ impl Viewer {
 
     /// An error for the user: on stderr (one line per error) and in red in the panel (shown).
     fn show_message(&mut self, text: String) {
-        for line in text.lines() {
-            eprintln!("vkhr: {line}");
-        }
-        if let Some(live) = self.live.as_mut() {
-            live.stats.message = Some(text);
-            live.panel = true;
+        match self.live.as_mut() {
+            Some(live) => live.show_message(text),
+            None => print_message(&text),
         }
     }
 
@@ -558,11 +571,7 @@ impl Viewer {
                     if let Err(undo) = self.settings.edit(|d| (d.animate, d.animation_amplitude) = (animate, amplitude)) {
                         log::warn!("animation: {undo}");
                     }
-                    // As `show_message` does (it would borrow the whole viewer).
-                    let text = format!("animation: {e:#}");
-                    eprintln!("vkhr: {}", text.lines().collect::<Vec<_>>().join(" "));
-                    live.stats.message = Some(text);
-                    live.panel = true;
+                    live.show_message(format!("animation: {e:#}"));
                 }
             }
         }
