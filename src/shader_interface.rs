@@ -120,11 +120,20 @@ pub const BUILD_GROUPS: u32 = 1024;
 pub const STRAND_LOD_MIN_DIVISOR: u32 = 64;
 pub const STRAND_LOD_MIN_RATIO: f32 = 1.0 / STRAND_LOD_MIN_DIVISOR as f32;
 
+/// Nodes the compute rasterizer reserves at a time per invocation: one atomic per this many
+/// fragments, each invocation's fragments contiguous in the pool (the resolve walks a pixel's
+/// neighbours' lists through the same cache lines), and at most this many less one left
+/// unused when it ends.
+pub const PPLL_CHUNK_NODES: u32 = 16;
+
 /// Slots of the linked list's counter buffer.
 pub mod ppll_counter {
+    /// Nodes reserved (the pool must hold them all).
     pub const FRAGMENTS: u32 = 0;
     pub const RAYMARCH_RAYS: u32 = 1;
     pub const RAYMARCH_SAMPLES: u32 = 2;
+    /// Reserved nodes the compute rasterizer left unused (the ends of its last chunks).
+    pub const UNUSED: u32 = 3;
     pub const SLOTS: u32 = 4;
 }
 
@@ -132,10 +141,13 @@ pub mod ppll_counter {
 /// list's counters copied there by the resolve.
 pub mod frame_counter {
     pub const HAIR_PIXELS: u32 = 0;
-    pub const FRAGMENTS: u32 = 1;
+    /// The nodes the largest tile reserved: what the pool must hold.
+    pub const NODES: u32 = 1;
     pub const RAYMARCH_RAYS: u32 = 2;
     pub const RAYMARCH_SAMPLES: u32 = 3;
-    pub const SLOTS: u32 = 4;
+    /// The fragments written, over all tiles.
+    pub const FRAGMENTS: u32 = 4;
+    pub const SLOTS: u32 = 5;
 }
 
 /// `shadows` as the shaders see it.
@@ -251,8 +263,11 @@ pub fn glsl_header() -> String {
         ("PPLL_COUNTER_FRAGMENTS", ppll_counter::FRAGMENTS),
         ("PPLL_COUNTER_RAYMARCH_RAYS", ppll_counter::RAYMARCH_RAYS),
         ("PPLL_COUNTER_RAYMARCH_SAMPLES", ppll_counter::RAYMARCH_SAMPLES),
+        ("PPLL_COUNTER_UNUSED", ppll_counter::UNUSED),
         ("PPLL_COUNTER_SLOTS", ppll_counter::SLOTS),
+        ("PPLL_CHUNK_NODES", PPLL_CHUNK_NODES),
         ("FRAME_COUNTER_HAIR_PIXELS", frame_counter::HAIR_PIXELS),
+        ("FRAME_COUNTER_NODES", frame_counter::NODES),
         ("FRAME_COUNTER_FRAGMENTS", frame_counter::FRAGMENTS),
         ("FRAME_COUNTER_RAYMARCH_RAYS", frame_counter::RAYMARCH_RAYS),
         ("FRAME_COUNTER_RAYMARCH_SAMPLES", frame_counter::RAYMARCH_SAMPLES),

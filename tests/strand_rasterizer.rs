@@ -10,6 +10,7 @@ use vkhr::hair::{self, prepare::prepare};
 use vkhr::render::camera::Camera;
 use vkhr::render::{Renderer, Submission};
 use vkhr::settings::RenderSettings;
+use vkhr::shader_interface::PPLL_CHUNK_NODES;
 
 fn settings(assignments: &[&str]) -> RenderSettings {
     RenderSettings::from_assignments(assignments.iter().copied()).unwrap()
@@ -51,6 +52,13 @@ fn the_compute_rasterizer_draws_the_line_pipelines_image() {
         // pipeline's wide lines end along the minor axis, the band across the strand).
         let ratio = b.fragments as f64 / a.fragments as f64;
         assert!((ratio - 1.0).abs() < 0.02, "{name}: {} fragments against {}", b.fragments, a.fragments);
+        // Nodes: the line pipeline takes one per fragment; the compute rasterizer reserves
+        // PPLL_CHUNK_NODES at a time per invocation (a strand and copy) and leaves less than a
+        // chunk of each unused, which the pool holds and the stats do not count as fragments.
+        assert_eq!(a.nodes, a.fragments, "{name}: {a:?}");
+        let copies = if name.contains("crowd") { 4 } else { 1 };
+        let most_unused = (PPLL_CHUNK_NODES as u64 - 1) * (curly.strand_segments.len() * copies) as u64;
+        assert!(b.nodes >= b.fragments && b.nodes - b.fragments <= most_unused && b.capacity >= b.nodes, "{name}: {b:?}");
         let pixels = compute.output.hair_pixels as f64 / lines.output.hair_pixels.max(1) as f64;
         assert!((pixels - 1.0).abs() < 0.01, "{name}: hair pixels {} against {}", compute.output.hair_pixels, lines.output.hair_pixels);
         // Mean absolute difference in 8-bit units over every channel.

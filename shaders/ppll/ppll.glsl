@@ -8,6 +8,7 @@ layout(set = 0, binding = BINDING_PPLL_COUNTER, std430) coherent buffer PpllCoun
 #define ppll_fragments ppll_counts[PPLL_COUNTER_FRAGMENTS]
 #define raymarch_rays ppll_counts[PPLL_COUNTER_RAYMARCH_RAYS]
 #define raymarch_samples ppll_counts[PPLL_COUNTER_RAYMARCH_SAMPLES]
+#define ppll_unused ppll_counts[PPLL_COUNTER_UNUSED]
 layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 0, std430) coherent buffer PpllChunk0 { uint words[]; } chunk0;
 layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 1, std430) coherent buffer PpllChunk1 { uint words[]; } chunk1;
 layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 2, std430) coherent buffer PpllChunk2 { uint words[]; } chunk2;

@@ -36,8 +36,10 @@ bool nearer(float da, uint ca, float db, uint cb) {
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy + tile.origin);
     if (gl_GlobalInvocationID.xy == uvec2(0)) {
-        // Per tile: the largest tile's fragments (what the pool must hold), the raymarch sums.
-        atomicMax(frame_counters[FRAME_COUNTER_FRAGMENTS], ppll_fragments);
+        // Per tile: the largest tile's reserved nodes (what the pool must hold), the
+        // fragments written and the raymarch sums.
+        atomicMax(frame_counters[FRAME_COUNTER_NODES], ppll_fragments);
+        atomicAdd(frame_counters[FRAME_COUNTER_FRAGMENTS], ppll_fragments - ppll_unused);
         atomicAdd(frame_counters[FRAME_COUNTER_RAYMARCH_RAYS], raymarch_rays);
         atomicAdd(frame_counters[FRAME_COUNTER_RAYMARCH_SAMPLES], raymarch_samples);
     }

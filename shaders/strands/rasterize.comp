@@ -5,7 +5,10 @@
 // appending them to the per-pixel linked list with the look of the line pipeline
 // (strand_surface.glsl) and the same depth test against opaque geometry. On a CPU driver a
 // line pipeline pays per primitive and per 4x4 block of a thin line; a segment walking its
-// own few dozen pixels pays for those alone, and reserves its nodes with one atomic.
+// own few dozen pixels pays for those alone. Nodes are reserved PPLL_CHUNK_NODES at a time
+// per invocation: one walk over the pixels (counting them first, to reserve a segment's
+// nodes exactly, cost as much again), an atomic per chunk, and each invocation's fragments
+// contiguous in the pool.
 //
 // Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
 // map, volume, scene depth. Writes: the linked list (heads, counter, nodes).
@@ -42,6 +45,19 @@ layout(push_constant) uniform Push {
 
 // Fragments too faint to change an 8-bit pixel (as the line pipeline's).
 const float MIN_ALPHA = 0.5 / 255.0;
+
+// This invocation's reserved nodes: the next one and how many are left.
+uint next_node = 0u;
+uint nodes_left = 0u;
+
+uint take_node() {
+    if (nodes_left == 0u) {
+        next_node = atomicAdd(ppll_fragments, uint(PPLL_CHUNK_NODES));
+        nodes_left = uint(PPLL_CHUNK_NODES);
+    }
+    --nodes_left;
+    return next_node++;
+}
 
 // Cut [t0, t1] of a segment to where the plane function f (fa at 0, fb at 1) is >= 0.
 void clip_to(float fa, float fb, inout float t0, inout float t1) {
@@ -101,51 +117,37 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
     int columns = max(major_end - major_begin, 0);
     int span = int(ceil(2.0 * half_minor));
     int pixels = columns * span;
-    uint base = 0u;
-    uint written = 0u;
-    // Twice over the same pixels with the same arithmetic: first count the fragments and
-    // reserve their nodes with one atomic, then shade and link them.
-    for (int pass = 0; pass < 2; ++pass) {
-        int m = major_begin;
-        int j = 0;
-        int minor_first = int(floor(q0.y + (float(m) + 0.5 - q0.x) * slope - half_minor - 0.5)) + 1;
-        for (int k = 0; k < pixels; ++k) {
-            int n = minor_first + j;
-            ivec2 pixel = x_major ? ivec2(m, n) : ivec2(n, m);
-            if (++j == span) {
-                j = 0;
-                ++m;
-                minor_first = int(floor(q0.y + (float(m) + 0.5 - q0.x) * slope - half_minor - 0.5)) + 1;
-            }
-            if (n < lo.y || n >= hi.y) continue;
-            vec2 offset = vec2(pixel) + 0.5 - p0;
-            // Half-open along the segment, so that a strand's joints are covered once.
-            float t = dot(offset, dir) / len;
-            float distance = abs(offset.x * dir.y - offset.y * dir.x);
-            if (t < 0.0 || t >= 1.0 || distance >= reach) continue;
-            float z = mix(z0, z1, t);
-            if (push.depth_test != 0u && z >= texelFetch(scene_depth, pixel, 0).r) continue;
-            // Perspective-correct position along the clipped part, then the segment.
-            float s = t * iw1 / mix(iw0, iw1, t);
-            float u = mix(t0, t1, s);
-            vec3 world = mix(a.world, b.world, u);
-            vec2 width_fade = strand_width_and_fade(look, world, mix(a.thickness, b.thickness, u));
-            float alpha = mix(a.color.a, b.color.a, u) * strand_alpha * width_fade.y;
-            alpha *= strand_level_weight(look, pixel, level);
-            alpha *= box_coverage(distance, width_fade.x);
-            if (alpha < MIN_ALPHA) continue;
-            if (pass == 1) {
-                vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
-                                          mix(a.visibility, b.visibility, u));
-                ppll_insert_at(base + written, pixel, vec4(color, alpha), z);
-            }
-            ++written;
+    int m = major_begin;
+    int j = 0;
+    int minor_first = int(floor(q0.y + (float(m) + 0.5 - q0.x) * slope - half_minor - 0.5)) + 1;
+    for (int k = 0; k < pixels; ++k) {
+        int n = minor_first + j;
+        ivec2 pixel = x_major ? ivec2(m, n) : ivec2(n, m);
+        if (++j == span) {
+            j = 0;
+            ++m;
+            minor_first = int(floor(q0.y + (float(m) + 0.5 - q0.x) * slope - half_minor - 0.5)) + 1;
         }
-        if (pass == 0) {
-            if (written == 0u) return;
-            base = atomicAdd(ppll_fragments, written);
-            written = 0u;
-        }
+        if (n < lo.y || n >= hi.y) continue;
+        vec2 offset = vec2(pixel) + 0.5 - p0;
+        // Half-open along the segment, so that a strand's joints are covered once.
+        float t = dot(offset, dir) / len;
+        float distance = abs(offset.x * dir.y - offset.y * dir.x);
+        if (t < 0.0 || t >= 1.0 || distance >= reach) continue;
+        float z = mix(z0, z1, t);
+        if (push.depth_test != 0u && z >= texelFetch(scene_depth, pixel, 0).r) continue;
+        // Perspective-correct position along the clipped part, then the segment.
+        float s = t * iw1 / mix(iw0, iw1, t);
+        float u = mix(t0, t1, s);
+        vec3 world = mix(a.world, b.world, u);
+        vec2 width_fade = strand_width_and_fade(look, world, mix(a.thickness, b.thickness, u));
+        float alpha = mix(a.color.a, b.color.a, u) * strand_alpha * width_fade.y;
+        alpha *= strand_level_weight(look, pixel, level);
+        alpha *= box_coverage(distance, width_fade.x);
+        if (alpha < MIN_ALPHA) continue;
+        vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
+                                  mix(a.visibility, b.visibility, u));
+        ppll_insert_at(take_node(), pixel, vec4(color, alpha), z);
     }
 }
 
@@ -175,4 +177,6 @@ void main() {
             rasterize_segment(a, b, instance, strand_alpha);
         }
     }
+    // The rest of the last chunk stays unused: counted, so that the stats report fragments.
+    if (nodes_left > 0u) atomicAdd(ppll_unused, nodes_left);
 }

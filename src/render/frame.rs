@@ -261,11 +261,12 @@ impl Renderer {
             }
         });
         let ppll = plan.linked_list.then(|| {
-            let fragments = count(frame_counter::FRAGMENTS);
+            let nodes = count(frame_counter::NODES);
             PpllStats {
-                fragments,
+                fragments: count(frame_counter::FRAGMENTS),
+                nodes,
                 capacity: self.pool.capacity,
-                dropped: fragments.saturating_sub(self.pool.capacity),
+                dropped: nodes.saturating_sub(self.pool.capacity),
                 grows: self.pool.grows,
                 shrinks: self.pool.shrinks,
                 tiles,

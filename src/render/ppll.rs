@@ -138,45 +138,46 @@ impl PpllPool {
         uses
     }
 
-    /// After a frame whose largest tile needed `fragments`: grow the pool, or once it is as
-    /// large as the device allows, split the view into more tiles (returns true: render the
-    /// frame again); after a run of frames far below capacity, fewer tiles or a smaller pool.
-    pub fn adapt(&mut self, ctx: &GpuContext, fragments: u64, height: u32) -> Result<bool> {
-        if fragments > self.capacity {
+    /// After a frame whose largest tile reserved `nodes` (its fragments and the compute
+    /// rasterizer's unused chunk ends): grow the pool, or once it is as large as the device
+    /// allows, split the view into more tiles (returns true: render the frame again); after a
+    /// run of frames far below capacity, fewer tiles or a smaller pool.
+    pub fn adapt(&mut self, ctx: &GpuContext, nodes: u64, height: u32) -> Result<bool> {
+        if nodes > self.capacity {
             let max = Self::max_nodes(ctx);
             if self.capacity < max {
-                let wanted = (fragments + fragments / 4).min(max);
+                let wanted = (nodes + nodes / 4).min(max);
                 self.allocate(ctx, wanted)?;
                 self.grows += 1;
             } else {
                 // Bands of rows: a tile's fragments shrink with its share of the view.
-                let tiles = (self.tiles as u64 * fragments).div_ceil(self.capacity) + 1;
+                let tiles = (self.tiles as u64 * nodes).div_ceil(self.capacity) + 1;
                 if tiles > height as u64 {
                     bail!(
-                        "the linked list needs {fragments} fragments for one row of pixels, more than {} can hold ({}); lower strand_width",
+                        "the linked list needs {nodes} nodes for one row of pixels, more than {} can hold ({}); lower strand_width",
                         ctx.device_name,
                         self.capacity
                     );
                 }
                 self.tiles = tiles as u32;
-                log::info!("ppll: {fragments} fragments overflowed the largest pool; rendering in {} tiles", self.tiles);
+                log::info!("ppll: {nodes} nodes overflowed the largest pool; rendering in {} tiles", self.tiles);
             }
             self.low_frames = 0;
             return Ok(true);
         }
         if self.tiles > 1 {
             // Fewer tiles when the whole view would fit in them with room to spare.
-            let fewer = (self.tiles as u64 * fragments * 5 / 4).div_ceil(self.capacity).max(1) as u32;
+            let fewer = (self.tiles as u64 * nodes * 5 / 4).div_ceil(self.capacity).max(1) as u32;
             if fewer < self.tiles {
                 self.tiles = fewer;
             }
             return Ok(false);
         }
-        let (count, per_chunk) = Self::layout_for(ctx, fragments + fragments / 2);
-        if fragments < self.capacity / 4 && count * per_chunk < self.capacity {
+        let (count, per_chunk) = Self::layout_for(ctx, nodes + nodes / 2);
+        if nodes < self.capacity / 4 && count * per_chunk < self.capacity {
             self.low_frames += 1;
             if self.low_frames >= SHRINK_AFTER_FRAMES {
-                self.allocate(ctx, fragments + fragments / 2)?;
+                self.allocate(ctx, nodes + nodes / 2)?;
                 self.shrinks += 1;
                 self.low_frames = 0;
             }

@@ -263,7 +263,7 @@ impl Renderer {
             let output = self.render_once(settings, camera, submission, readback)?;
             let Some(ppll) = output.ppll else { return Ok(output) };
             let generation = self.pool.generation;
-            let again = self.pool.adapt(&self.ctx, ppll.fragments, self.height)?;
+            let again = self.pool.adapt(&self.ctx, ppll.nodes, self.height)?;
             if self.pool.generation != generation {
                 for slot in &self.slots {
                     slot.strands.bind_pool(&self.pool)?;
@@ -279,7 +279,7 @@ impl Renderer {
             if !again {
                 return Ok(output);
             }
-            log::info!("ppll: {} fragments overflowed the pool; grew to {} and rendering again", ppll.fragments, self.pool.capacity);
+            log::info!("ppll: {} nodes overflowed the pool; grew to {} and rendering again", ppll.nodes, self.pool.capacity);
         }
     }
 

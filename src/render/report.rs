@@ -6,11 +6,14 @@ use serde::Serialize;
 /// Linked-list figures of a delivered frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct PpllStats {
-    /// Fragments the frame appended.
+    /// Fragments the frame appended (over all tiles).
     pub fragments: u64,
+    /// Nodes the largest tile reserved: its fragments and the compute rasterizer's unused
+    /// chunk ends (`PPLL_CHUNK_NODES`). What the pool must hold.
+    pub nodes: u64,
     /// Nodes the pool holds.
     pub capacity: u64,
-    /// Fragments that did not fit (always 0 in a delivered frame: it is rendered again).
+    /// Reserved nodes that did not fit (always 0 in a delivered frame: it is rendered again).
     pub dropped: u64,
     /// Times the pool grew (since the renderer was made).
     pub grows: u32,
