@@ -204,7 +204,7 @@ fn launch(reaper: &mut Reaper, tag: &str, args: &[&str]) -> Session {
 }
 
 #[test]
-fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and_quits_cleanly() {
+fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_resizes_and_quits_cleanly() {
     require("xdotool");
     let mut reaper = Reaper(Vec::new());
     let session = launch(&mut reaper, "viewer", &["builtin:curly", "--width", "320", "--height", "240"]);
@@ -273,6 +273,14 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_and
     wait_for(&session, &mut reaper.0[1], "stdout.txt", "reloaded");
     let (_, seventh) = session.screenshot(&mut reaper.0[1]);
     assert!(seventh.pixels().all(|p| p.0 == [0, 255, 0, 255]), "the reloaded shader is not in use\n{}", session.log());
+
+    // A new window size: a renderer of that size (with the reloaded shaders) draws the frame.
+    let (ok, _) = xdotool(&display, &["windowsize", &session.window, "400", "200"]);
+    assert!(ok, "xdotool windowsize failed");
+    wait_for(&session, &mut reaper.0[1], "stderr.txt", "renderer resized to 400x200");
+    let (_, eighth) = session.screenshot(&mut reaper.0[1]);
+    assert_eq!(eighth.dimensions(), (400, 200), "{}", session.log());
+    assert!(eighth.pixels().all(|p| p.0 == [0, 255, 0, 255]), "the resized renderer lost the reloaded shader\n{}", session.log());
 
     // S then Q at once: the screenshot is still taken before the exit.
     let shots = pngs(&dir).len();

@@ -137,6 +137,9 @@ struct Live {
     stats: PanelStats,
     /// `animate` and `animation_amplitude` the renderer was made with (they need a new one).
     built_animation: (bool, f32),
+    /// A window size no renderer could be built for: the old one stays, its image scaled to
+    /// the window, and that size is not tried again until the window changes.
+    refused_size: Option<(u32, u32)>,
     /// A scene picked in the panel, loaded when the next frame starts.
     pending_scene: Option<String>,
     /// VSync, Fullscreen and Help as the panel shows them.
@@ -274,6 +277,7 @@ impl Viewer {
             profile_passes: false,
             stats: PanelStats::default(),
             built_animation: (self.settings.animate, self.settings.animation_amplitude),
+            refused_size: None,
             pending_scene: None,
             toggles: actions::WindowToggles { vsync: !self.cli.no_vsync, fullscreen: false, help: false },
             pending_actions: Vec::new(),
@@ -575,15 +579,23 @@ impl Viewer {
                 }
             }
         }
-        if (extent.width, extent.height) != (live.renderer.width, live.renderer.height) {
+        let window = (extent.width, extent.height);
+        if window != (live.renderer.width, live.renderer.height) && live.refused_size != Some(window) {
             let camera = live.orbit.camera(&self.settings, aspect);
-            // The old renderer goes first: two at once may not fit in memory.
-            let old = std::mem::replace(
-                &mut live.renderer,
-                build(&live.ctx, &self.content, &self.settings, &camera, extent.width, extent.height)?,
-            );
-            drop(old);
-            log::info!("renderer resized to {}x{}", extent.width, extent.height);
+            // Built beside the old renderer, which stays if the new size cannot be built: it
+            // renders with the window's aspect and the present scales its image to the window.
+            match build(&live.ctx, &self.content, &self.settings, &camera, extent.width, extent.height) {
+                Ok(renderer) => {
+                    drop(std::mem::replace(&mut live.renderer, renderer));
+                    live.refused_size = None;
+                    log::info!("renderer resized to {}x{}", extent.width, extent.height);
+                }
+                Err(e) => {
+                    live.refused_size = Some(window);
+                    let (w, h) = (live.renderer.width, live.renderer.height);
+                    live.show_message(format!("window {}x{}: {e:#}; showing the {w}x{h} frame scaled", extent.width, extent.height));
+                }
+            }
         }
         if live.rotate_light {
             let turn = glam::Quat::from_rotation_y(LIGHT_DEGREES_PER_FRAME.to_radians());
