@@ -120,10 +120,10 @@ pub const BUILD_GROUPS: u32 = 1024;
 pub const STRAND_LOD_MIN_DIVISOR: u32 = 64;
 pub const STRAND_LOD_MIN_RATIO: f32 = 1.0 / STRAND_LOD_MIN_DIVISOR as f32;
 
-/// Nodes the compute rasterizer reserves at a time per invocation: one atomic per this many
-/// fragments, each invocation's fragments contiguous in the pool (the resolve walks a pixel's
-/// neighbours' lists through the same cache lines), and at most this many less one left
-/// unused when it ends.
+/// Most nodes the compute rasterizer reserves at a time per invocation (no more than the
+/// segment's pixels left to walk): one atomic per this many fragments, each invocation's
+/// fragments contiguous in the pool (the resolve walks a pixel's neighbours' lists through the
+/// same cache lines), and at most the last segment's culled pixels left unused when it ends.
 pub const PPLL_CHUNK_NODES: u32 = 16;
 
 /// Slots of the linked list's counter buffer.

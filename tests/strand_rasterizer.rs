@@ -52,9 +52,9 @@ fn the_compute_rasterizer_draws_the_line_pipelines_image() {
         // pipeline's wide lines end along the minor axis, the band across the strand).
         let ratio = b.fragments as f64 / a.fragments as f64;
         assert!((ratio - 1.0).abs() < 0.02, "{name}: {} fragments against {}", b.fragments, a.fragments);
-        // Nodes: the line pipeline takes one per fragment; the compute rasterizer reserves
-        // PPLL_CHUNK_NODES at a time per invocation (a strand and copy) and leaves less than a
-        // chunk of each unused, which the pool holds and the stats do not count as fragments.
+        // Nodes: the line pipeline takes one per fragment; the compute rasterizer reserves up
+        // to PPLL_CHUNK_NODES at a time per invocation (a strand and copy) and leaves less than
+        // a chunk of each unused, which the pool holds and the stats do not count as fragments.
         assert_eq!(a.nodes, a.fragments, "{name}: {a:?}");
         let copies = if name.contains("crowd") { 4 } else { 1 };
         let most_unused = (PPLL_CHUNK_NODES as u64 - 1) * (curly.strand_segments.len() * copies) as u64;

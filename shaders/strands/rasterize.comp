@@ -5,8 +5,8 @@
 // appending them to the per-pixel linked list with the look of the line pipeline
 // (strand_surface.glsl) and the same depth test against opaque geometry. On a CPU driver a
 // line pipeline pays per primitive and per 4x4 block of a thin line; a segment walking its
-// own few dozen pixels pays for those alone. Nodes are reserved PPLL_CHUNK_NODES at a time
-// per invocation: one walk over the pixels (counting them first, to reserve a segment's
+// own few dozen pixels pays for those alone. Nodes are reserved up to PPLL_CHUNK_NODES at a
+// time per invocation: one walk over the pixels (counting them first, to reserve a segment's
 // nodes exactly, cost as much again), an atomic per chunk, and each invocation's fragments
 // contiguous in the pool.
 //
@@ -50,10 +50,14 @@ const float MIN_ALPHA = 0.5 / 255.0;
 uint next_node = 0u;
 uint nodes_left = 0u;
 
-uint take_node() {
+// A node for a fragment, with at most `candidates` pixels of the segment left to walk (this
+// one included): a new reservation takes no more nodes than those could use, so what an
+// invocation leaves unused is at most its last segment's culled pixels, even where a strand
+// has only a few fragments (far copies of a crowd).
+uint take_node(uint candidates) {
     if (nodes_left == 0u) {
-        next_node = atomicAdd(ppll_fragments, uint(PPLL_CHUNK_NODES));
-        nodes_left = uint(PPLL_CHUNK_NODES);
+        nodes_left = min(uint(PPLL_CHUNK_NODES), candidates);
+        next_node = atomicAdd(ppll_fragments, nodes_left);
     }
     --nodes_left;
     return next_node++;
@@ -147,7 +151,7 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
         if (alpha < MIN_ALPHA) continue;
         vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
                                   mix(a.visibility, b.visibility, u));
-        ppll_insert_at(take_node(), pixel, vec4(color, alpha), z);
+        ppll_insert_at(take_node(uint(pixels - k)), pixel, vec4(color, alpha), z);
     }
 }
 
