@@ -5,10 +5,9 @@
 // appending them to the per-pixel linked list with the look of the line pipeline
 // (strand_surface.glsl) and the same depth test against opaque geometry. On a CPU driver a
 // line pipeline pays per primitive and per 4x4 block of a thin line; a segment walking its
-// own few dozen pixels pays for those alone. Nodes are reserved up to PPLL_CHUNK_NODES at a
-// time per invocation: one walk over the pixels (counting them first, to reserve a segment's
-// nodes exactly, cost as much again), an atomic per chunk, and each invocation's fragments
-// contiguous in the pool.
+// own few dozen pixels pays for those alone. It walks the pixels once, taking nodes from its
+// own reservations (PPLL_CHUNK_NODES, src/shader_interface.rs, says why and how many):
+// counting them first to reserve a segment's nodes exactly cost a second walk.
 //
 // Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
 // map, volume, scene depth. Writes: the linked list (heads, counter, nodes).

@@ -416,6 +416,8 @@ impl Viewer {
                 live.renderer = renderer;
                 live.built_animation = (self.settings.animate, self.settings.animation_amplitude);
                 live.stats.message = None;
+                // New pipelines or content may fit the window a refusal kept out: try it again.
+                live.refused_size = None;
                 println!("vkhr: reloaded {count} shader stages from {}", dir.display());
             }
             Err(e) => {
@@ -454,6 +456,7 @@ impl Viewer {
             Ok(renderer) => {
                 live.renderer = renderer;
                 live.orbit = orbit;
+                live.refused_size = None;
                 live.built_animation = (settings.animate, settings.animation_amplitude);
                 live.stats.message = None;
                 live.scene_dirty = false;
@@ -568,6 +571,7 @@ impl Viewer {
                 Ok(renderer) => {
                     drop(std::mem::replace(&mut live.renderer, renderer));
                     live.built_animation = animation;
+                    live.refused_size = None;
                     log::info!("renderer rebuilt (animate {})", animation.0);
                 }
                 Err(e) => {
