@@ -178,6 +178,7 @@ impl Renderer {
         // With the linked list in screen tiles (its fragments beyond the largest pool), each
         // tile draws, raymarches and resolves its own rows with the pool to itself.
         let tiles = if plan.linked_list { self.pool.tiles } else { 1 };
+        let hair_rect = if plan.linked_list { hair_rect(&self.slots, settings, camera, &lists, self.width, self.height) } else { None };
         for tile_index in 0..tiles {
             let tile = tile_rect(tile_index, tiles, self.width, self.height);
             if tile_index > 0 {
@@ -220,7 +221,8 @@ impl Renderer {
                 frame.end_pass()?;
             }
             if plan.linked_list {
-                self.resolve.add(&mut frame, &self.targets, &self.slots[0].uniforms, &self.pool, tile)?;
+                let resolved = super::screen_rect::within(tile, hair_rect);
+                self.resolve.add(&mut frame, &self.targets, &self.slots[0].uniforms, &self.pool, resolved)?;
             }
         }
         self.composite.add(&mut frame, &self.targets, background, plan.meshes)?;
@@ -298,6 +300,26 @@ impl Renderer {
         }
         Ok(FrameOutput { passes, frame_ms, hair_pixels: count(frame_counter::HAIR_PIXELS), ppll, volume, lod, pixels })
     }
+}
+
+/// Where this frame's linked list can hold fragments (`screen_rect.rs`): every copy's volume
+/// grid, grown by the widest strand in world widths, projected and widened by the widest
+/// line's half width and its anti-aliasing band in pixels.
+fn hair_rect(slots: &[super::style::StyleSlot], settings: &RenderSettings, camera: &Camera, lists: &[lod::InstanceLists], width: u32, height: u32) -> Option<ash::vk::Rect2D> {
+    let world = settings.width_mode == crate::settings::WidthMode::World;
+    let mut boxes = Vec::new();
+    let mut pixels = settings.strand_width;
+    for (slot, list) in slots.iter().zip(lists) {
+        pixels = pixels.max(slot.width.unwrap_or(settings.strand_width));
+        let grid = slot.volume.grid;
+        let grow = if world { glam::Vec3::splat(slot.scene.base_thickness * settings.thickness_scale) } else { glam::Vec3::ZERO };
+        let (min, max) = (grid.origin - grow, grid.origin + grid.dims.as_vec3() * grid.voxel + grow);
+        for entry in &list.entries[..(list.raster + list.volume) as usize] {
+            let offset = glam::Vec3::new(entry[0], entry[1], entry[2]);
+            boxes.push((min + offset, max + offset));
+        }
+    }
+    super::screen_rect::covering(camera, boxes, 0.5 * pixels.ceil() + 2.0, width, height)
 }
 
 /// How much deeper (in light depth) the first strand in the shadow map lies than the whole

@@ -34,6 +34,7 @@ mod rebuild;
 pub mod renderer;
 pub mod report;
 pub mod resolve;
+pub mod screen_rect;
 pub mod shadow_map;
 pub mod strand_lod;
 pub mod strands;

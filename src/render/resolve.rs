@@ -2,8 +2,9 @@
 //! target (k nearest sorted, the rest merged order-independently).
 //!
 //! Reads: frame uniforms, PPLL heads, nodes, counter. Writes: colour target, frame counters
-//! (the linked list's figures, for the host). One screen tile at a time when the list is
-//! rendered in tiles (the whole view otherwise).
+//! (the linked list's figures, for the host). Over the part of the screen tile (the whole view
+//! unless the list is rendered in tiles) that the hair can reach (`screen_rect.rs`): every
+//! other head is empty.
 
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
