@@ -273,3 +273,36 @@ fn the_first_pool_follows_what_the_renderer_draws_far_away() {
     let p = near.output.ppll.unwrap();
     assert!(p.grows == 0 && p.fragments > 10_000 && p.capacity >= p.fragments, "{p:?}");
 }
+
+/// The resolve walks only the pixels the hair can reach (`screen_rect.rs`): the projected
+/// volume grid widened by the strands' half width. A wide strand reaches far past its grid (a
+/// flat strand's grid is a voxel thick), so both its edges must still be drawn, and nothing
+/// beyond them (CPU projection of its centre line).
+#[test]
+fn a_wide_strand_is_resolved_out_to_both_edges() {
+    let (a, b) = (Vec3::new(-1.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0));
+    let style = polyline_style(&[(line(a, b, 9), Vec3::new(0.9, 0.8, 0.2), 1.0)]);
+    let width = 15.0;
+    let s = settings(&["strand_width=15", "shadows=none"]);
+    let r = render(&style, &s, 192, 108);
+    let bg = background_u8(&s);
+    let (pa, pb) = (r.camera.project(a, r.width, r.height).unwrap(), r.camera.project(b, r.width, r.height).unwrap());
+    let along = (pb - pa).truncate().normalize();
+    let across = glam::Vec2::new(-along.y, along.x);
+    let mut checked = 0;
+    for t in [0.3f32, 0.5, 0.7] {
+        let centre = pa.truncate().lerp(pb.truncate(), t);
+        for side in [-1.0f32, 1.0] {
+            let at = |d: f32| {
+                let p = centre + across * side * d;
+                r.pixel(p.x.floor() as u32, p.y.floor() as u32)
+            };
+            let inside = at(0.5 * width - 1.5);
+            let outside = at(0.5 * width + 3.0);
+            assert!(inside[..3] != bg, "t {t}, side {side}: the strand's edge is missing: {inside:?}");
+            assert!(outside[..3] == bg, "t {t}, side {side}: hair beyond the strand's width: {outside:?}");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 6);
+}
