@@ -307,18 +307,17 @@ impl Renderer {
 /// line's half width and its anti-aliasing band in pixels.
 fn hair_rect(slots: &[super::style::StyleSlot], settings: &RenderSettings, camera: &Camera, lists: &[lod::InstanceLists], width: u32, height: u32) -> Option<ash::vk::Rect2D> {
     let world = settings.width_mode == crate::settings::WidthMode::World;
-    let mut boxes = Vec::new();
-    let mut pixels = settings.strand_width;
-    for (slot, list) in slots.iter().zip(lists) {
-        pixels = pixels.max(slot.width.unwrap_or(settings.strand_width));
+    let pixels = slots.iter().map(|slot| slot.width.unwrap_or(settings.strand_width)).fold(settings.strand_width, f32::max);
+    // Every drawn copy's box, visited in place (no list built per frame).
+    let boxes = slots.iter().zip(lists).flat_map(|(slot, list)| {
         let grid = slot.volume.grid;
         let grow = if world { glam::Vec3::splat(slot.scene.base_thickness * settings.thickness_scale) } else { glam::Vec3::ZERO };
         let (min, max) = (grid.origin - grow, grid.origin + grid.dims.as_vec3() * grid.voxel + grow);
-        for entry in &list.entries[..(list.raster + list.volume) as usize] {
+        list.entries[..(list.raster + list.volume) as usize].iter().map(move |entry| {
             let offset = glam::Vec3::new(entry[0], entry[1], entry[2]);
-            boxes.push((min + offset, max + offset));
-        }
-    }
+            (min + offset, max + offset)
+        })
+    });
     super::screen_rect::covering(camera, boxes, 0.5 * pixels.ceil() + 2.0, width, height)
 }
 
