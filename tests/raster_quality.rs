@@ -274,6 +274,24 @@ fn the_first_pool_follows_what_the_renderer_draws_far_away() {
     assert!(p.grows == 0 && p.fragments > 10_000 && p.capacity >= p.fragments, "{p:?}");
 }
 
+/// A crowd's first pool holds every rasterized copy's fragments: it was sized for one copy,
+/// so the first frame overflowed it, grew it and rendered again.
+#[test]
+fn a_crowds_first_pool_holds_every_copy() {
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    // 25: more than the estimate projects one by one (it samples every other copy).
+    for copies in [4, 9, 25] {
+        let s = settings(&[&format!("instances={copies}")]);
+        let f = render_many(&style, std::slice::from_ref(&s), 320, 180, None).pop().unwrap();
+        let p = f.output.ppll.unwrap();
+        let raster = f.output.lod.raster_instances;
+        eprintln!("{copies} copies ({raster} rasterized): {p:?}");
+        assert_eq!(raster, copies, "every copy is drawn as strands");
+        assert_eq!(p.grows, 0, "{copies} copies: the first pool was too small: {p:?}");
+        assert!(p.capacity >= p.nodes && p.capacity < 3 * p.nodes, "{copies} copies: {p:?}");
+    }
+}
+
 /// The resolve walks only the pixels the hair can reach (`screen_rect.rs`): the projected
 /// volume grid widened by the strands' half width. A wide strand reaches far past its grid (a
 /// flat strand's grid is a voxel thick), so both its edges must still be drawn, and nothing

@@ -146,7 +146,8 @@ pub fn check_scene(
     }
 
     // Beyond the largest pool the list is rendered in screen tiles: no refusal, only the pool.
-    let nodes = initial_nodes(styles, settings, camera, width, height);
+    let offsets = super::lod::instance_offsets(settings.instances, super::content::scene_sphere(styles, meshes).1);
+    let nodes = initial_nodes(styles, settings, camera, width, height, &offsets);
     let (chunks, per_chunk) = PpllPool::layout_for(ctx, nodes);
     for _ in 0..chunks {
         budget.allocation("linked-list node chunk", per_chunk * NODE_BYTES, &view)?;

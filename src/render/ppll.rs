@@ -217,7 +217,10 @@ impl PpllPool {
 
 /// Fragments the strands will produce, estimated from their projected lengths: each
 /// segment leaves about (length + 1) × `coverage_width` fragments (the pixels its coverage
-/// reaches: strand width + 1 with anti-aliasing), clipped to the view.
+/// reaches: strand width + 1 with anti-aliasing), clipped to the view; a segment shorter than
+/// a pixel about 2 × length × `coverage_width` (its band is half-open, so a strand's short
+/// segments share their pixels rather than each adding a pixel's worth: far copies of a crowd
+/// were overestimated up to 3.8x).
 pub fn estimate_fragments(
     positions: &[[f32; 4]],
     indices: &[u32],
@@ -240,7 +243,8 @@ pub fn estimate_fragments(
             continue;
         }
         let d = (b - a).abs();
-        total += ((d.x.max(d.y) + 1.0) * coverage_width) as f64;
+        let major = d.x.max(d.y);
+        total += ((major + major.min(1.0)) * coverage_width) as f64;
     }
     total.ceil() as u64
 }

@@ -18,7 +18,7 @@ use super::style::{self, Shared, StyleSlot};
 use super::targets::Targets;
 use super::volume::{self, VolumeGrid, VolumeSamplers};
 use crate::gpu::{Buffer, GpuContext, Profiler, Submitter};
-use crate::settings::{RenderSettings, WidthMode};
+use crate::settings::{RenderSettings, StrandRasterizer, WidthMode};
 use glam::Vec3;
 use anyhow::Result;
 use ash::vk;
@@ -112,38 +112,56 @@ pub fn strand_pixels(settings: &RenderSettings, style_width: Option<f32>, thicke
     }
 }
 
-/// Fragments the first linked-list pool is sized for (later frames adapt it): per style, the
-/// projected fragments of the strands it draws (the strand level of detail's subset) where it
-/// is rasterized (level < 1), and one per pixel of its
-/// bounding sphere on screen and copy where it is raymarched (level > 0).
-pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, camera: &Camera, width: u32, height: u32) -> u64 {
+/// Fragments the first linked-list pool is sized for (later frames adapt it): per style and
+/// copy (`offsets`, the crowd's), the projected fragments of the strands the copy draws (its
+/// strand level of detail's subset; with the line pipeline the nearest rasterized copy's, as
+/// the frame draws them) where it is rasterized (level < 1), and one per pixel of its
+/// bounding sphere on screen where it is raymarched (level > 0).
+pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, camera: &Camera, width: u32, height: u32, offsets: &[Vec3]) -> u64 {
     if settings.ppll_nodes != 0 {
         return settings.ppll_nodes as u64;
     }
-    styles
-        .iter()
-        .map(|s| {
-            let level = lod::level(settings, camera.eye, s.hair.center, s.hair.radius, camera.fov_y);
-            let mut nodes = 0;
-            if level < 1.0 {
-                let thickest = s.hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
-                let w = strand_pixels(settings, s.width, thickest, (s.hair.center, s.hair.radius), camera, height, false);
-                let crossings = super::crossings::StrandCrossings::of(s.hair);
-                let pixel_width = s.width.unwrap_or(settings.strand_width);
-                let base = if thickest > 0.0 { thickest } else { 1.0 };
-                let strand_lod = super::strand_lod::choose(settings, &crossings, camera, height, s.hair.center, pixel_width, base);
-                let (_, _, indices) = crate::hair::prepare::lod_prefix(&s.hair.strand_ends, &s.hair.lod.keys, settings.strand_ratio, strand_lod.target);
-                let drawn = &s.hair.indices[..indices as usize];
-                nodes += ppll::estimate_fragments(&s.hair.positions, drawn, camera.view_projection(), width, height, w + 1.0);
-            }
-            if level > 0.0 {
-                // Every copy may be raymarched (a crowd's are spread around the first).
-                nodes += sphere_pixels(camera, (s.hair.center, s.hair.radius), width, height) * settings.instances as u64;
-            }
-            nodes
-        })
-        .sum()
+    let per_copy_lod = settings.strand_rasterizer == StrandRasterizer::Compute;
+    let mut nodes = 0;
+    for s in styles {
+        let levels: Vec<f32> = offsets.iter().map(|&o| lod::level(settings, camera.eye, s.hair.center + o, s.hair.radius, camera.fov_y)).collect();
+        let rasterized: Vec<Vec3> = offsets.iter().zip(&levels).filter(|(_, &l)| l < 1.0).map(|(&o, _)| o).collect();
+        for (&o, _) in offsets.iter().zip(&levels).filter(|(_, &l)| l > 0.0) {
+            nodes += sphere_pixels(camera, (s.hair.center + o, s.hair.radius), width, height);
+        }
+        if rasterized.is_empty() {
+            continue;
+        }
+        let thickest = s.hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
+        let w = strand_pixels(settings, s.width, thickest, (s.hair.center, s.hair.radius), camera, height, false);
+        let crossings = super::crossings::StrandCrossings::of(s.hair);
+        let pixel_width = s.width.unwrap_or(settings.strand_width);
+        let base = if thickest > 0.0 { thickest } else { 1.0 };
+        let choose = |o: Vec3| super::strand_lod::choose(settings, &crossings, camera, height, s.hair.center + o, pixel_width, base);
+        let nearest = rasterized.iter().copied().min_by(|a, b| (s.hair.center + *a - camera.eye).length_squared().total_cmp(&(s.hair.center + *b - camera.eye).length_squared()));
+        let nearest_lod = nearest.map(choose);
+        // Copies past the first few are sampled: a crowd of thousands would otherwise project
+        // every strand of every copy (the estimate scales the sample up).
+        let stride = rasterized.len().div_ceil(ESTIMATED_COPIES);
+        let (mut sampled, mut sampled_nodes) = (0u64, 0u64);
+        for &o in rasterized.iter().step_by(stride) {
+            let strand_lod = match (per_copy_lod, nearest_lod) {
+                (false, Some(l)) => l,
+                _ => choose(o),
+            };
+            let (_, _, indices) = crate::hair::prepare::lod_prefix(&s.hair.strand_ends, &s.hair.lod.keys, settings.strand_ratio, strand_lod.target);
+            let drawn = &s.hair.indices[..indices as usize];
+            let view_proj = camera.view_projection() * glam::Mat4::from_translation(o);
+            sampled_nodes += ppll::estimate_fragments(&s.hair.positions, drawn, view_proj, width, height, w + 1.0);
+            sampled += 1;
+        }
+        nodes += sampled_nodes * rasterized.len() as u64 / sampled;
+    }
+    nodes
 }
+
+/// Rasterized copies whose fragments `initial_nodes` projects one by one, at most.
+const ESTIMATED_COPIES: usize = 16;
 
 /// Pixels a sphere covers on screen (the disc of its angular radius, at most the view).
 pub fn sphere_pixels(camera: &Camera, sphere: (Vec3, f32), width: u32, height: u32) -> u64 {
@@ -186,9 +204,9 @@ impl Renderer {
     ) -> Result<Renderer> {
         limits::check_scene(&ctx, styles, mesh_list, settings, camera, width, height)?;
         let targets = Targets::new(&ctx, width, height, !mesh_list.is_empty())?;
-        let pool = PpllPool::new(&ctx, width, height, initial_nodes(styles, settings, camera, width, height))?;
         let (scene_center, scene_radius) = scene_sphere(styles, mesh_list);
         let offsets = lod::instance_offsets(settings.instances, scene_radius);
+        let pool = PpllPool::new(&ctx, width, height, initial_nodes(styles, settings, camera, width, height, &offsets))?;
         let shadow_map = ShadowMap::new(&ctx, settings.shadow_map_size)?;
         let volume_samplers = volume::create_samplers(&ctx)?;
         let mut slots = Vec::with_capacity(styles.len());
