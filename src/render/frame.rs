@@ -44,10 +44,7 @@ impl Renderer {
             let list = lod::instance_lists(settings, camera.eye, slot.hair_center, slot.hair_radius, camera.fov_y, &self.offsets);
             // Strand level of detail from the nearest rasterized copy (the one that needs
             // the most strands).
-            let nearest = list.entries[..list.raster as usize]
-                .iter()
-                .map(|e| slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]))
-                .min_by(|a, b| (*a - camera.eye).length_squared().total_cmp(&(*b - camera.eye).length_squared()));
+            let nearest = lod::nearest(camera.eye, list.entries[..list.raster as usize].iter().map(|e| slot.hair_center + glam::Vec3::new(e[0], e[1], e[2])));
             let level = match nearest {
                 Some(center) => strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness),
                 None => StrandLod::ALL,

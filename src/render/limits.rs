@@ -18,7 +18,7 @@ use crate::settings::RenderSettings;
 #[error("{0}")]
 pub struct LimitError(pub String);
 
-fn refuse(text: String) -> anyhow::Result<()> {
+fn refuse<T>(text: String) -> anyhow::Result<T> {
     Err(LimitError(text).into())
 }
 
@@ -94,16 +94,18 @@ pub fn check_shadow_map(ctx: &GpuContext, size: u32) -> anyhow::Result<()> {
     Budget { ctx, total: 0 }.image_2d("shadow map", size, size, 4, &format!("setting shadow_map_size={size}"))
 }
 
-/// Check everything a renderer for this scene allocates before it draws its first frame.
+/// Check everything a renderer for this scene allocates before it draws its first frame;
+/// `offsets` are the crowd's copies. Returns the first linked-list pool's size in nodes (the
+/// renderer allocates the pool checked here).
 pub fn check_scene(
     ctx: &GpuContext,
     styles: &[StyleRef],
     meshes: &[crate::mesh::Mesh],
     settings: &RenderSettings,
     camera: &Camera,
-    width: u32,
-    height: u32,
-) -> anyhow::Result<()> {
+    (width, height): (u32, u32),
+    offsets: &[glam::Vec3],
+) -> anyhow::Result<u64> {
     if styles.is_empty() {
         return refuse("a scene needs at least one hair style".into());
     }
@@ -146,8 +148,7 @@ pub fn check_scene(
     }
 
     // Beyond the largest pool the list is rendered in screen tiles: no refusal, only the pool.
-    let offsets = super::lod::instance_offsets(settings.instances, super::content::scene_sphere(styles, meshes).1);
-    let nodes = initial_nodes(styles, settings, camera, width, height, &offsets);
+    let nodes = initial_nodes(styles, settings, camera, width, height, offsets);
     let (chunks, per_chunk) = PpllPool::layout_for(ctx, nodes);
     for _ in 0..chunks {
         budget.allocation("linked-list node chunk", per_chunk * NODE_BYTES, &view)?;
@@ -162,5 +163,5 @@ pub fn check_scene(
             show_bytes(heap)
         ));
     }
-    Ok(())
+    Ok(nodes)
 }

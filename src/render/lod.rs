@@ -20,6 +20,12 @@ pub fn instance_offsets(count: u32, radius: f32) -> Vec<Vec3> {
         .collect()
 }
 
+/// The centre nearest the eye (the rasterized copy whose strand level of detail needs the
+/// most strands), if any.
+pub fn nearest(eye: Vec3, centers: impl IntoIterator<Item = Vec3>) -> Option<Vec3> {
+    centers.into_iter().min_by(|a, b| (*a - eye).length_squared().total_cmp(&(*b - eye).length_squared()))
+}
+
 /// The bounding sphere of every copy (centre, radius).
 pub fn crowd_sphere(center: Vec3, radius: f32, offsets: &[Vec3]) -> (Vec3, f32) {
     let reach = offsets.iter().map(|o| o.length()).fold(0.0f32, f32::max);

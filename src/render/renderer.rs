@@ -137,9 +137,8 @@ pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, came
         let crossings = super::crossings::StrandCrossings::of(s.hair);
         let pixel_width = s.width.unwrap_or(settings.strand_width);
         let base = if thickest > 0.0 { thickest } else { 1.0 };
-        let choose = |o: Vec3| super::strand_lod::choose(settings, &crossings, camera, height, s.hair.center + o, pixel_width, base);
-        let nearest = rasterized.iter().copied().min_by(|a, b| (s.hair.center + *a - camera.eye).length_squared().total_cmp(&(s.hair.center + *b - camera.eye).length_squared()));
-        let nearest_lod = nearest.map(choose);
+        let choose = |center: Vec3| super::strand_lod::choose(settings, &crossings, camera, height, center, pixel_width, base);
+        let nearest_lod = lod::nearest(camera.eye, rasterized.iter().map(|&o| s.hair.center + o)).map(choose);
         // Copies past the first few are sampled: a crowd of thousands would otherwise project
         // every strand of every copy (the estimate scales the sample up).
         let stride = rasterized.len().div_ceil(ESTIMATED_COPIES);
@@ -147,7 +146,7 @@ pub(super) fn initial_nodes(styles: &[StyleRef], settings: &RenderSettings, came
         for &o in rasterized.iter().step_by(stride) {
             let strand_lod = match (per_copy_lod, nearest_lod) {
                 (false, Some(l)) => l,
-                _ => choose(o),
+                _ => choose(s.hair.center + o),
             };
             let (_, _, indices) = crate::hair::prepare::lod_prefix(&s.hair.strand_ends, &s.hair.lod.keys, settings.strand_ratio, strand_lod.target);
             let drawn = &s.hair.indices[..indices as usize];
@@ -202,11 +201,11 @@ impl Renderer {
         width: u32,
         height: u32,
     ) -> Result<Renderer> {
-        limits::check_scene(&ctx, styles, mesh_list, settings, camera, width, height)?;
-        let targets = Targets::new(&ctx, width, height, !mesh_list.is_empty())?;
         let (scene_center, scene_radius) = scene_sphere(styles, mesh_list);
         let offsets = lod::instance_offsets(settings.instances, scene_radius);
-        let pool = PpllPool::new(&ctx, width, height, initial_nodes(styles, settings, camera, width, height, &offsets))?;
+        let first_pool = limits::check_scene(&ctx, styles, mesh_list, settings, camera, (width, height), &offsets)?;
+        let targets = Targets::new(&ctx, width, height, !mesh_list.is_empty())?;
+        let pool = PpllPool::new(&ctx, width, height, first_pool)?;
         let shadow_map = ShadowMap::new(&ctx, settings.shadow_map_size)?;
         let volume_samplers = volume::create_samplers(&ctx)?;
         let mut slots = Vec::with_capacity(styles.len());
