@@ -106,6 +106,9 @@ pub const VOXEL_FIXED_ONE: u32 = 64;
 pub const LENGTH_FIXED_ONE: u32 = 4096;
 /// Tangent second moments accumulated in fixed point: units per voxel of weighted length.
 pub const MOMENT_FIXED_ONE: u32 = 4096;
+/// Moment sums the scatter keeps per half-resolution cell: xx, yy, xy, xz, yz. The build
+/// takes zz from the trace, the cell's length (the lengths image holds it already).
+pub const MOMENT_SUMS: u32 = 5;
 /// Ambient-occlusion directions (and steps along each) per volume cell.
 pub const AO_DIRECTIONS: u32 = 14;
 pub const AO_STEPS: u32 = 4;
@@ -257,6 +260,7 @@ pub fn glsl_header() -> String {
         ("OCCUPANCY_CELL", OCCUPANCY_CELL),
         ("LENGTH_FIXED_ONE", LENGTH_FIXED_ONE),
         ("MOMENT_FIXED_ONE", MOMENT_FIXED_ONE),
+        ("MOMENT_SUMS", MOMENT_SUMS),
         ("AO_DIRECTIONS", AO_DIRECTIONS),
         ("AO_STEPS", AO_STEPS),
         ("STRAND_LOD_MIN_DIVISOR", STRAND_LOD_MIN_DIVISOR),

@@ -9,7 +9,7 @@ use glam::Vec3;
 use std::sync::Arc;
 use vkhr::hair::{self, prepare::prepare, HairStyle};
 use vkhr::render::camera::Camera;
-use vkhr::render::volume::{cpu_voxel_lengths, VolumeGrid};
+use vkhr::render::volume::{cpu_voxel_lengths, VolumeGrid, OCCUPANCY_CELL};
 use vkhr::shader_interface::LENGTH_FIXED_ONE;
 use vkhr::render::{Renderer, Submission};
 use vkhr::settings::{RenderSettings, Voxelization};
@@ -27,6 +27,8 @@ fn settings(assignments: &[&str]) -> RenderSettings {
 struct Frame {
     pixels: Vec<u8>,
     counts: Option<Vec<u32>>,
+    occupancy: Option<Vec<u32>>,
+    moments: Option<Vec<[f32; 6]>>,
     grid: VolumeGrid,
     output: vkhr::render::FrameOutput,
 }
@@ -47,6 +49,8 @@ fn frames(style: &HairStyle, list: &[RenderSettings], w: u32, h: u32, distance: 
             out.push(Frame {
                 pixels: output.pixels.clone().unwrap(),
                 counts: renderer.voxel_counts().unwrap(),
+                occupancy: renderer.voxel_occupancy().unwrap(),
+                moments: renderer.voxel_moments().unwrap(),
                 grid: renderer.volume_grid(),
                 output,
             });
@@ -120,6 +124,111 @@ fn gpu_voxelization_equals_the_cpu_reference_in_both_modes() {
         }
         assert!(worst <= 8, "{name}: a voxel differs from the CPU reference by {worst} units (of {LENGTH_FIXED_ONE} per voxel)");
         assert!(expected > 300.0 * LENGTH_FIXED_ONE as f64, "{name}: too little hair ({expected:.0}) to mean anything");
+    }
+}
+
+/// The occupancy the build should leave: a cell is occupied where a voxel one step (±1 on
+/// every axis) from a non-empty voxel lies, so skipping empty cells never skips a sample that
+/// trilinear filtering sees as non-zero. Over the occupancy image's extent (x fastest).
+fn cpu_occupancy(grid: &VolumeGrid, lengths: &[u32]) -> (Vec<u32>, [usize; 3]) {
+    let d = [grid.dims.x as i64, grid.dims.y as i64, grid.dims.z as i64];
+    let cell = OCCUPANCY_CELL as i64;
+    let cells = d.map(|n| (n + cell - 1) / cell);
+    let extent = [cells[0] as usize, cells[1] as usize, cells[2].max(2) as usize];
+    let mut occupied = vec![0u32; extent[0] * extent[1] * extent[2]];
+    for z in 0..d[2] {
+        for y in 0..d[1] {
+            for x in 0..d[0] {
+                if lengths[((z * d[1] + y) * d[0] + x) as usize] == 0 {
+                    continue;
+                }
+                for corner in 0..8 {
+                    let v = [x, y, z];
+                    // Truncating division: one step below voxel 0 stays in cell 0.
+                    let c: Vec<usize> = (0..3).map(|a| ((v[a] + ((corner >> a) & 1) * 2 - 1) / cell).clamp(0, cells[a] - 1) as usize).collect();
+                    occupied[(c[2] * extent[1] + c[1]) * extent[0] + c[0]] = 1;
+                }
+            }
+        }
+    }
+    (occupied, extent)
+}
+
+#[test]
+fn the_occupancy_covers_one_voxel_around_the_hair_and_no_more() {
+    // A dozen short strands at 64 voxels: most cells empty, some occupied only because hair
+    // ends a voxel from their face.
+    let style = random_strands(12, 4, 3);
+    let s = settings(&["renderer=raymarch", "volume_resolution=64"]);
+    let f = frames(&style, &[s], 96, 64, None, true).pop().unwrap();
+    let lengths = f.counts.unwrap();
+    let gpu = f.occupancy.unwrap();
+    let (cpu, extent) = cpu_occupancy(&f.grid, &lengths);
+    assert_eq!(gpu.len(), cpu.len());
+    let mismatched: Vec<usize> = (0..cpu.len()).filter(|&i| (gpu[i] != 0) != (cpu[i] != 0)).collect();
+    assert!(mismatched.is_empty(), "cells {mismatched:?} of {extent:?} differ from the CPU dilation");
+    // The case must mean something: occupied and empty cells, and cells occupied by dilation
+    // alone (no voxel of theirs holds hair).
+    let cell = OCCUPANCY_CELL as usize;
+    let d = [f.grid.dims.x as usize, f.grid.dims.y as usize, f.grid.dims.z as usize];
+    let mut own = vec![false; cpu.len()];
+    for (i, &l) in lengths.iter().enumerate() {
+        if l > 0 {
+            let (x, y, z) = (i % d[0], (i / d[0]) % d[1], i / (d[0] * d[1]));
+            own[((z / cell) * extent[1] + y / cell) * extent[0] + x / cell] = true;
+        }
+    }
+    let occupied = cpu.iter().filter(|&&c| c != 0).count();
+    let dilated = (0..cpu.len()).filter(|&i| cpu[i] != 0 && !own[i]).count();
+    assert!(occupied > 8 && occupied < cpu.len() / 2 && dilated > 0, "{occupied} occupied, {dilated} by dilation alone, of {}", cpu.len());
+}
+
+/// Parallel strands along `direction`: a 6 × 6 bundle, 8 segments each.
+fn parallel_strands(direction: Vec3) -> HairStyle {
+    let d = direction.normalize();
+    let (u, v) = d.any_orthonormal_pair();
+    let mut style = segments_style(&[]);
+    for i in 0..36 {
+        let start = (u * (i % 6) as f32 + v * (i / 6) as f32) * 0.3;
+        style.strand_segments.push(8);
+        style.points.extend((0..9).map(|k| start + d * (0.5 * k as f32)));
+    }
+    style.colors = None;
+    style
+}
+
+#[test]
+fn the_tangent_moments_of_parallel_strands_are_their_direction_squared() {
+    // Where every strand runs along d, the normalised second moment t tᵀ is d dᵀ in every
+    // cell that holds hair (zz included, which the build takes from the trace), and isotropic
+    // where a cell holds none.
+    for direction in [Vec3::X, Vec3::Z, Vec3::ONE, Vec3::new(1.0, -2.0, 0.5)] {
+        let d = direction.normalize();
+        let expected = [d.x * d.x, d.y * d.y, d.z * d.z, d.x * d.y, d.x * d.z, d.y * d.z];
+        let s = settings(&["renderer=raymarch", "volume_resolution=32"]);
+        let f = frames(&parallel_strands(direction), &[s], 64, 64, None, true).pop().unwrap();
+        let (lengths, moments) = (f.counts.unwrap(), f.moments.unwrap());
+        let dims = [f.grid.dims.x as usize, f.grid.dims.y as usize, f.grid.dims.z as usize];
+        let half = [dims[0].div_ceil(2), dims[1].div_ceil(2), dims[2].div_ceil(2).max(2)];
+        assert_eq!(moments.len(), half[0] * half[1] * half[2]);
+        let mut cell_units = vec![0u64; moments.len()];
+        for (i, &l) in lengths.iter().enumerate() {
+            let (x, y, z) = (i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1]));
+            cell_units[((z / 2) * half[1] + y / 2) * half[0] + x / 2] += l as u64;
+        }
+        let (mut hair, mut worst) = (0, 0.0f32);
+        for (m, &units) in moments.iter().zip(&cell_units) {
+            if units == 0 {
+                let isotropic = [1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, 0.0, 0.0, 0.0];
+                assert!(m.iter().zip(&isotropic).all(|(a, b)| (a - b).abs() < 1e-3), "{d}: an empty cell holds {m:?}");
+            } else if units >= LENGTH_FIXED_ONE as u64 / 4 {
+                // A quarter voxel of hair or more: rounding is below 1/1000 of it.
+                hair += 1;
+                worst = m.iter().zip(&expected).map(|(a, b)| (a - b).abs()).fold(worst, f32::max);
+            }
+        }
+        assert!(hair > 20, "{d}: only {hair} cells hold hair");
+        assert!(worst < 0.01, "{d}: a cell's moments differ from d dᵀ = {expected:?} by {worst}");
     }
 }
 

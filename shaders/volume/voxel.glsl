@@ -9,9 +9,9 @@ layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) readonly buffer Tangent
 layout(set = 0, binding = BINDING_HAIR_COLORS, std430) readonly buffer Colors { uint colors[]; };
 layout(set = 0, binding = BINDING_HAIR_INDICES, std430) readonly buffer Indices { uint indices[]; };
 layout(set = 0, binding = BINDING_VOXEL_LENGTH, r32ui) uniform coherent uimage3D voxel_length;
-// Six moments per half-resolution cell side by side along x (an image: no binding-size limit).
+// MOMENT_SUMS moments per half-resolution cell side by side along x (an image: no binding-size limit).
 layout(set = 0, binding = BINDING_VOXEL_MOMENTS, r32i) uniform coherent iimage3D voxel_moments;
-layout(set = 0, binding = BINDING_VOLUME_INFO, std430) coherent buffer VolumeInfo { uint max_length; uint elements; } info;
+layout(set = 0, binding = BINDING_VOLUME_INFO, std430) readonly buffer VolumeInfo { uint elements; } info;
 #include "volume/bricks.glsl"
 
 ivec3 to_fixed(vec3 world) {
@@ -30,10 +30,8 @@ float point_weight(uint i) {
     return weight / strand_lod_kept(frame.voxel_scale.w, tangents[i].w);
 }
 
-shared uint group_max;
-
 // The length a segment's walk has left in its current half-resolution cell: its tangent
-// moments go to the image once the walk leaves the cell (six atomics per cell, not per voxel).
+// moments go to the image once the walk leaves the cell (five atomics per cell, not per voxel).
 struct MomentRun {
     ivec3 cell;
     float length_voxels;
@@ -47,24 +45,21 @@ void flush_moments(inout MomentRun run, vec3 t) {
     if (run.cell.x < 0 || run.length_voxels == 0.0) return;
     float m = run.length_voxels * float(MOMENT_FIXED_ONE);
     ivec3 c = run.cell;
-    int x = 6 * c.x;
+    int x = MOMENT_SUMS * c.x;
     imageAtomicAdd(voxel_moments, ivec3(x + 0, c.yz), int(round(m * t.x * t.x)));
     imageAtomicAdd(voxel_moments, ivec3(x + 1, c.yz), int(round(m * t.y * t.y)));
-    imageAtomicAdd(voxel_moments, ivec3(x + 2, c.yz), int(round(m * t.z * t.z)));
-    imageAtomicAdd(voxel_moments, ivec3(x + 3, c.yz), int(round(m * t.x * t.y)));
-    imageAtomicAdd(voxel_moments, ivec3(x + 4, c.yz), int(round(m * t.x * t.z)));
-    imageAtomicAdd(voxel_moments, ivec3(x + 5, c.yz), int(round(m * t.y * t.z)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 2, c.yz), int(round(m * t.x * t.y)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 3, c.yz), int(round(m * t.x * t.z)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 4, c.yz), int(round(m * t.y * t.z)));
     run.length_voxels = 0.0;
 }
 
 // Add `length_voxels` (already times the weight) of a strand with unit tangent `t` to voxel v;
 // its moments join `run` (flushed when the cell changes, and by the caller at the end).
-void add_to_voxel(ivec3 v, float length_voxels, vec3 t, inout uint local_max, inout MomentRun run) {
+void add_to_voxel(ivec3 v, float length_voxels, vec3 t, inout MomentRun run) {
     uint units = uint(round(length_voxels * float(LENGTH_FIXED_ONE)));
     if (units == 0u) return;
-    uint before = imageAtomicAdd(voxel_length, v, units);
-    if (before == 0u) mark_brick(v);
-    local_max = max(local_max, before + units);
+    if (imageAtomicAdd(voxel_length, v, units) == 0u) mark_brick(v);
     ivec3 cell = v / 2;
     if (cell != run.cell) {
         flush_moments(run, t);

@@ -9,10 +9,7 @@ layout(local_size_x = 64) in;
 #include "common/linear.glsl"
 
 void main() {
-    if (gl_LocalInvocationIndex == 0u) group_max = 0u;
-    barrier();
     uint segment = linear_invocation();
-    uint local_max = 0u;
     if (segment < info.elements) {
         uint ia = indices[2u * segment];
         uint ib = indices[2u * segment + 1u];
@@ -47,15 +44,12 @@ void main() {
             }
             if (axis < 0) break;
             float crossing = clamp(float(num[axis]) / float(den[axis]), walked, 1.0);
-            add_to_voxel(v, (crossing - walked) * length_voxels, t, local_max, run);
+            add_to_voxel(v, (crossing - walked) * length_voxels, t, run);
             walked = crossing;
             v[axis] += step_dir[axis];
             num[axis] += VOXEL_FIXED_ONE;
         }
-        add_to_voxel(v, (1.0 - walked) * length_voxels, t, local_max, run);
+        add_to_voxel(v, (1.0 - walked) * length_voxels, t, run);
         flush_moments(run, t);
     }
-    atomicMax(group_max, local_max);
-    barrier();
-    if (gl_LocalInvocationIndex == 0u) atomicMax(info.max_length, group_max);
 }

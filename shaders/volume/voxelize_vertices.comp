@@ -8,10 +8,7 @@ layout(local_size_x = 64) in;
 #include "common/linear.glsl"
 
 void main() {
-    if (gl_LocalInvocationIndex == 0u) group_max = 0u;
-    barrier();
     uint segment = linear_invocation();
-    uint local_max = 0u;
     if (segment < info.elements) {
         uint ia = indices[2u * segment];
         uint ib = indices[2u * segment + 1u];
@@ -20,11 +17,8 @@ void main() {
         vec3 t = normalize(b - a + vec3(0.0, 1e-20, 0.0));
         float half_length = 0.5 * length(b - a) / frame.volume_origin.w * 0.5 * (point_weight(ia) + point_weight(ib));
         MomentRun run = no_moments();
-        add_to_voxel(to_fixed(a) / VOXEL_FIXED_ONE, half_length, t, local_max, run);
-        add_to_voxel(to_fixed(b) / VOXEL_FIXED_ONE, half_length, t, local_max, run);
+        add_to_voxel(to_fixed(a) / VOXEL_FIXED_ONE, half_length, t, run);
+        add_to_voxel(to_fixed(b) / VOXEL_FIXED_ONE, half_length, t, run);
         flush_moments(run, t);
     }
-    atomicMax(group_max, local_max);
-    barrier();
-    if (gl_LocalInvocationIndex == 0u) atomicMax(info.max_length, group_max);
 }

@@ -324,6 +324,18 @@ impl Renderer {
         self.slots[0].volume.counts()
     }
 
+    /// The first style's occupancy (one word per occupancy cell) of the last build, if
+    /// `read_voxel_counts` is on.
+    pub fn voxel_occupancy(&self) -> Result<Option<Vec<u32>>> {
+        self.slots[0].volume.occupancy()
+    }
+
+    /// The first style's normalised tangent moments (xx, yy, zz, xy, xz, yz per
+    /// half-resolution cell) of the last build, if `read_voxel_counts` is on.
+    pub fn voxel_moments(&self) -> Result<Option<Vec<[f32; 6]>>> {
+        self.slots[0].volume.moments()
+    }
+
     /// The first style's volume grid.
     pub fn volume_grid(&self) -> VolumeGrid {
         self.slots[0].volume.grid

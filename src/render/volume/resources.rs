@@ -70,7 +70,7 @@ pub fn images_for(grid: &VolumeGrid) -> [VolumeImage; 8] {
     let lighting = dims.map(|d| d.div_ceil(cell).max(2));
     [
         VolumeImage { name: "voxel lengths", extent: dims, format: vk::Format::R32_UINT, texel_bytes: 4 },
-        VolumeImage { name: "voxel moment sums", extent: UVec3::new(half.x * 6, half.y, half.z), format: vk::Format::R32_SINT, texel_bytes: 4 },
+        VolumeImage { name: "voxel moment sums", extent: UVec3::new(half.x * crate::shader_interface::MOMENT_SUMS, half.y, half.z), format: vk::Format::R32_SINT, texel_bytes: 4 },
         VolumeImage { name: "density volume", extent: dims, format: vk::Format::R16_SFLOAT, texel_bytes: 2 },
         VolumeImage { name: "moments volume", extent: half, format: vk::Format::R16G16B16A16_SFLOAT, texel_bytes: 8 },
         VolumeImage { name: "moments volume (xz, yz)", extent: half, format: vk::Format::R16G16B16A16_SFLOAT, texel_bytes: 8 },
@@ -156,9 +156,10 @@ impl VolumeResources {
         ]
     }
 
-    /// Keep (or stop keeping) a host-visible copy of the counts after every voxelization.
+    /// Keep (or stop keeping) a host-visible copy of the counts, the occupancy and the
+    /// moments after every voxelization.
     pub fn keep_counts(&mut self, ctx: &GpuContext, keep: bool) -> Result<()> {
-        let bytes = self.grid.voxels() * 4;
+        let bytes = self.readback_layout().iter().map(|(_, at, size)| at + size).max().unwrap_or(0);
         match (&self.counts_readback, keep) {
             (Some(b), true) if b.size == bytes => {}
             (_, true) => {
@@ -170,12 +171,70 @@ impl VolumeResources {
         Ok(())
     }
 
+    /// What the readback holds, packed one after another: (image, offset, bytes).
+    pub fn readback_layout(&self) -> [(&Image, u64, u64); 4] {
+        let packed = |image: &Image, texel: u64| image.extent.width as u64 * image.extent.height as u64 * image.extent.depth as u64 * texel;
+        // Each at a multiple of 16 bytes: a copy's offset is a multiple of its texel size.
+        let after = |at: u64, bytes: u64| (at + bytes).next_multiple_of(16);
+        let (lengths, occupancy, moments) = (packed(&self.lengths, 4), packed(&self.occupancy, 4), packed(&self.moments_a, 8));
+        let occupancy_at = after(0, lengths);
+        let a_at = after(occupancy_at, occupancy);
+        [
+            (&self.lengths, 0, lengths),
+            (&self.occupancy, occupancy_at, occupancy),
+            (&self.moments_a, a_at, moments),
+            (&self.moments_b, after(a_at, moments), moments),
+        ]
+    }
+
     /// The fixed-point lengths of the last voxelization (x fastest), if a host copy is kept.
     pub fn counts(&self) -> Result<Option<Vec<u32>>> {
+        self.read_back(0, self.grid.voxels() * 4)
+    }
+
+    /// The occupancy of the last build (one word per occupancy cell, x fastest, over the
+    /// occupancy image's extent), if a host copy is kept.
+    pub fn occupancy(&self) -> Result<Option<Vec<u32>>> {
+        let (_, at, bytes) = self.readback_layout()[1];
+        self.read_back(at, bytes)
+    }
+
+    /// The normalised tangent moments of the last build per half-resolution cell (x fastest,
+    /// over the moments image's extent): xx, yy, zz, xy, xz, yz. If a host copy is kept.
+    pub fn moments(&self) -> Result<Option<Vec<[f32; 6]>>> {
+        let [_, _, (_, a_at, bytes), (_, b_at, _)] = self.readback_layout();
+        let (Some(a), Some(b)) = (self.read_back(a_at, bytes)?, self.read_back(b_at, bytes)?) else { return Ok(None) };
+        // Each cell: four half floats in two words.
+        let halves = |w: &[u32]| [w[0] & 0xffff, w[0] >> 16, w[1] & 0xffff, w[1] >> 16].map(|h| half_to_f32(h as u16));
+        Ok(Some(
+            a.chunks_exact(2)
+                .zip(b.chunks_exact(2))
+                .map(|(a, b)| {
+                    let (a, b) = (halves(a), halves(b));
+                    [a[0], a[1], a[2], a[3], b[0], b[1]]
+                })
+                .collect(),
+        ))
+    }
+
+    fn read_back(&self, offset: u64, bytes: u64) -> Result<Option<Vec<u32>>> {
         match &self.counts_readback {
-            Some(b) => Ok(Some(bytemuck::cast_slice(&b.mapped()?[..(self.grid.voxels() * 4) as usize]).to_vec())),
+            Some(b) => Ok(Some(bytemuck::cast_slice(&b.mapped()?[offset as usize..(offset + bytes) as usize]).to_vec())),
             None => Ok(None),
         }
+    }
+}
+
+/// An IEEE half float's value (the moments images are R16G16B16A16_SFLOAT).
+fn half_to_f32(h: u16) -> f32 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exponent = ((h >> 10) & 0x1f) as i32;
+    let mantissa = (h & 0x3ff) as f32;
+    sign * match exponent {
+        0 => mantissa * 2f32.powi(-24),
+        31 if mantissa == 0.0 => f32::INFINITY,
+        31 => f32::NAN,
+        e => (1.0 + mantissa / 1024.0) * 2f32.powi(e - 15),
     }
 }
 

@@ -3,7 +3,7 @@
 //! Reads: frame uniforms, hair positions / tangents / colours / indices.
 //! Writes: lengths, moment sums, info, bricks (cleared first), density, moments, occupancy
 //! (cleared first: the build writes only the bricks the strands touched); the host copy of the
-//! lengths when one is kept.
+//! lengths, the occupancy and the moments when one is kept.
 
 use super::VolumeResources;
 use crate::gpu::pipeline;
@@ -99,8 +99,7 @@ impl VoxelizePass {
                     ctx.device.cmd_clear_color_image(cmd, volume.density.raw, dst, &zero, &[range]);
                     ctx.device.cmd_clear_color_image(cmd, volume.moments_a.raw, dst, &isotropic, &[range]);
                     ctx.device.cmd_clear_color_image(cmd, volume.moments_b.raw, dst, &zero, &[range]);
-                    ctx.device.cmd_fill_buffer(cmd, volume.info.raw, 0, 4, 0);
-                    ctx.device.cmd_update_buffer(cmd, volume.info.raw, 4, bytemuck::bytes_of(&elements));
+                    ctx.device.cmd_update_buffer(cmd, volume.info.raw, 0, bytemuck::bytes_of(&elements));
                     // The header's count and pads, the flags and the list are zero; word 1 the
                     // brick count (ranges apart: no write-after-write within the step).
                     ctx.device.cmd_fill_buffer(cmd, volume.bricks.raw, 0, 4, 0);
@@ -122,7 +121,7 @@ impl VoxelizePass {
                 buffer(&geometry.indices, Use::StorageRead(Stage::Compute)),
                 image(&volume.lengths, Use::StorageWrite(Stage::Compute)),
                 image(&volume.moment_sums, Use::StorageWrite(Stage::Compute)),
-                buffer(&volume.info, Use::StorageWrite(Stage::Compute)),
+                buffer(&volume.info, Use::StorageRead(Stage::Compute)),
                 buffer(&volume.bricks, Use::StorageWrite(Stage::Compute)),
             ],
             |ctx, cmd| {
@@ -134,7 +133,6 @@ impl VoxelizePass {
             &[
                 image(&volume.lengths, Use::StorageRead(Stage::Compute)),
                 image(&volume.moment_sums, Use::StorageRead(Stage::Compute)),
-                buffer(&volume.info, Use::StorageRead(Stage::Compute)),
                 buffer(&volume.bricks, Use::StorageRead(Stage::Compute)),
                 image(&volume.density, Use::StorageWrite(Stage::Compute)),
                 image(&volume.moments_a, Use::StorageWrite(Stage::Compute)),
@@ -150,14 +148,17 @@ impl VoxelizePass {
             },
         )?;
         if let Some(readback) = &volume.counts_readback {
-            frame.step(&[image(&volume.lengths, Use::TransferSrc), buffer(readback, Use::TransferDst)], |ctx, cmd| {
-                let region = vk::BufferImageCopy::default()
-                    .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
-                    .image_extent(volume.lengths.extent);
-                // SAFETY: `cmd` is recording; the image is in TRANSFER_SRC and the buffer holds it.
-                unsafe {
-                    ctx.device.cmd_copy_image_to_buffer(cmd, volume.lengths.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, readback.raw, &[region])
-                };
+            let layout = volume.readback_layout();
+            let mut uses: Vec<_> = layout.iter().map(|(source, _, _)| image(source, Use::TransferSrc)).collect();
+            uses.push(buffer(readback, Use::TransferDst));
+            frame.step(&uses, |ctx, cmd| {
+                let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
+                for (source, at, _) in layout {
+                    let region = vk::BufferImageCopy::default().buffer_offset(at).image_subresource(layers).image_extent(source.extent);
+                    // SAFETY: `cmd` is recording; the image is in TRANSFER_SRC and the buffer
+                    // holds every image of the layout packed (`keep_counts`).
+                    unsafe { ctx.device.cmd_copy_image_to_buffer(cmd, source.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, readback.raw, &[region]) };
+                }
             })?;
         }
         frame.end_pass()
