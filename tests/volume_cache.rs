@@ -1,6 +1,6 @@
-//! The volume is voxelized only when the hair or the grid changed, and its lighting caches
-//! recomputed only when what they read changed; a static frame runs neither pass and is the
-//! same image.
+//! The volume is voxelized only when the hair or the grid changed, its lighting caches
+//! recomputed and the shadow map drawn only when what they read changed; a static frame runs
+//! none of those passes and is the same image.
 
 mod common;
 
@@ -73,4 +73,29 @@ fn a_rebuilt_volume_keeps_nothing_of_the_previous_build() {
         let stale = differ(&after[1].pixels, &fresh[0].pixels);
         assert_eq!(stale, 0, "{renderer}: the rebuilt volume kept part of the first build ({stale} bytes differ)");
     }
+}
+
+#[test]
+fn a_static_frame_keeps_the_shadow_map() {
+    let style = procedural::generate("curly").unwrap();
+    // Every strand (no level of detail): a new light changes only the uniforms the map
+    // is drawn with, a new strand ratio only the strands.
+    let base = settings(&["shadows=adsm", "strand_lod=off"]);
+    let light = settings(&["shadows=adsm", "strand_lod=off", "light_direction=-1,2,0"]);
+    let half = settings(&["shadows=adsm", "strand_lod=off", "strand_ratio=0.5"]);
+    let list = [base.clone(), base.clone(), light.clone(), light, half.clone(), half, base];
+    let f = render_many(&style, &list, 64, 64, None);
+    let drew: Vec<bool> = f.iter().map(|r| ran(r, "shadow_map")).collect();
+    // Drawn when the light or the strands drawn change, kept otherwise.
+    assert_eq!(drew, [true, false, true, false, true, false, true], "frames that drew the shadow map");
+    assert_eq!(f[0].pixels, f[1].pixels, "the kept map changed the image");
+    assert_ne!(f[1].pixels, f[2].pixels, "a new light");
+    assert_eq!(f[2].pixels, f[3].pixels);
+    assert_eq!(f[4].pixels, f[5].pixels);
+    // Back to the first settings: drawn again, the first image.
+    assert_eq!(f[0].pixels, f[6].pixels);
+    // Moving hair is drawn every frame.
+    let moving = settings(&["shadows=adsm", "animate=on"]);
+    let m = render_many(&style, &[moving.clone(), moving.clone(), moving], 64, 64, None);
+    assert!(m.iter().all(|r| ran(r, "shadow_map")), "moving hair kept its shadow map");
 }

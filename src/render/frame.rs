@@ -9,6 +9,7 @@ use super::plan::{raymarch_shadows, FramePlan};
 use super::renderer::{line_width_for, strand_pixels, Renderer};
 use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use super::strands::StrandDraw;
+use super::shadow_map::{ShadowKey, ShadowStyleKey};
 use super::strand_lod::{self, StrandLod};
 use super::style::VolumeKey;
 use super::uniforms::{self, shadow_mode_value, FrameUniforms};
@@ -131,14 +132,29 @@ impl Renderer {
             }
             frame.end_pass()?;
         }
-        if plan.shadow_map {
+        // The shadow map is drawn only when what it is drawn from changed.
+        let shadow_key = ShadowKey {
+            map: self.shadow_map.map.raw,
+            styles: self.slots.iter().zip(&plan.styles).zip(&shadow_lods).zip(&lists).zip(&written)
+                .filter(|((((_, style), _), _), _)| style.shadow_map)
+                .map(|((((slot, _), level), list), uniforms)| ShadowStyleKey {
+                    uniforms: bytemuck::bytes_of(&super::style::lighting_inputs(uniforms)).to_vec(),
+                    entries: list.entries.clone(),
+                    copies: list.each_copy_once(),
+                    indices: slot.geometry.lod_counts(settings.strand_ratio, level.target).indices,
+                    line_width: super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius),
+                })
+                .collect(),
+        };
+        let draw_shadow_map = plan.shadow_map && (plan.animate || self.shadow_drawn.as_ref() != Some(&shadow_key));
+        if draw_shadow_map {
             frame.begin_pass("shadow_map")?;
             let mut first = true;
-            for (((slot, style), level), list) in self.slots.iter().zip(&plan.styles).zip(&shadow_lods).zip(&lists) {
+            let mut drawn = shadow_key.styles.iter();
+            for ((slot, style), list) in self.slots.iter().zip(&plan.styles).zip(&lists) {
                 if style.shadow_map {
-                    let indices = slot.geometry.lod_counts(settings.strand_ratio, level.target).indices;
-                    let line = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
-                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, list.each_copy_once()), indices, line, first)?;
+                    let key = drawn.next().expect("a key per drawing style");
+                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, list.each_copy_once()), key.indices, key.line_width, first)?;
                     first = false;
                 }
             }
@@ -230,6 +246,10 @@ impl Renderer {
         }
         let (passes, frame_ms) = frame.finish()?;
         // Recorded as built only once the frame that built them has run.
+        if draw_shadow_map {
+            // Moving hair's map is of this frame's positions only.
+            self.shadow_drawn = (!plan.animate).then_some(shadow_key);
+        }
         for (i, slot) in self.slots.iter_mut().enumerate() {
             if revoxelize[i] {
                 slot.volume_built = Some(volume_keys[i]);

@@ -71,6 +71,7 @@ impl Renderer {
             m.bind_shadow_map(&map)?;
         }
         self.shadow_map = map;
+        self.shadow_drawn = None;
         Ok(())
     }
 
@@ -91,6 +92,7 @@ impl Renderer {
         }
         self.mesh_instances = mesh_instances;
         self.offsets = offsets;
+        self.shadow_drawn = None;
         self.update_crowd_sphere();
         Ok(())
     }

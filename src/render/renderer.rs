@@ -30,6 +30,8 @@ pub struct Renderer {
     pub height: u32,
     pub(super) targets: Targets,
     pub(super) shadow_map: ShadowMap,
+    /// What the shadow map holds (None: nothing reusable, e.g. moving hair).
+    pub(super) shadow_drawn: Option<super::shadow_map::ShadowKey>,
     pub(super) pool: PpllPool,
     pub(super) resolve: ResolvePass,
     pub(super) composite: CompositePass,
@@ -230,6 +232,7 @@ impl Renderer {
             height,
             targets,
             shadow_map,
+            shadow_drawn: None,
             pool,
             resolve,
             composite,

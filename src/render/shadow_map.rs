@@ -3,7 +3,9 @@
 //! `meshes.rs`), so styles and meshes shadow each other.
 //!
 //! Reads: frame uniforms, hair positions and indices, instances. Writes: the shadow map
-//! (cleared to 1 by the first draw of the frame).
+//! (cleared to 1 by the first draw of the frame). A frame whose hair, copies, subsets and
+//! uniforms are those the map was last drawn from keeps it (`ShadowKey`): still hair under a
+//! still light and camera is drawn into it once.
 
 use super::camera::LIGHT_BOX_MARGIN;
 use super::draw::set_viewport;
@@ -35,6 +37,25 @@ pub fn line_width(ctx: &GpuContext, settings: &RenderSettings, thickest: f32, li
         }
     };
     texels.clamp(ctx.line_width_range[0], ctx.line_width_range[1])
+}
+
+/// What one style drew into the shadow map: the uniforms as it reads them, its copies'
+/// instance entries and the ranges drawn, the indices per copy and the line width.
+#[derive(Clone, PartialEq)]
+pub struct ShadowStyleKey {
+    pub uniforms: Vec<u8>,
+    pub entries: Vec<[f32; 4]>,
+    pub copies: [(u32, u32); 2],
+    pub indices: u32,
+    pub line_width: f32,
+}
+
+/// What the whole map was drawn from: the map itself and every style's draw (the meshes'
+/// draws read the first style's uniforms and the copies' offsets, both in it).
+#[derive(Clone, PartialEq)]
+pub struct ShadowKey {
+    pub map: vk::Image,
+    pub styles: Vec<ShadowStyleKey>,
 }
 
 /// The light's depth map and the sampler the ADSM lookups use.
