@@ -148,15 +148,14 @@ impl Renderer {
         };
         let draw_shadow_map = plan.shadow_map && (plan.animate || self.shadow_drawn.as_ref() != Some(&shadow_key));
         if draw_shadow_map {
+            // Until this frame has run, the map holds nothing a key describes.
+            self.shadow_drawn = None;
             frame.begin_pass("shadow_map")?;
             let mut first = true;
-            let mut drawn = shadow_key.styles.iter();
-            for ((slot, style), list) in self.slots.iter().zip(&plan.styles).zip(&lists) {
-                if style.shadow_map {
-                    let key = drawn.next().expect("a key per drawing style");
-                    slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, list.each_copy_once()), key.indices, key.line_width, first)?;
-                    first = false;
-                }
+            let drawing = self.slots.iter().zip(&plan.styles).zip(&lists).filter(|((_, style), _)| style.shadow_map);
+            for (((slot, _), list), key) in drawing.zip(&shadow_key.styles) {
+                slot.shadow.add(&mut frame, &self.shadow_map, &slot.geometry, &slot.uniforms, (&slot.instances, list.each_copy_once()), key.indices, key.line_width, first)?;
+                first = false;
             }
             if let Some(m) = &self.meshes {
                 m.add_shadow(&mut frame, &self.shadow_map, &self.slots[0].uniforms, mesh_instances, first)?;
