@@ -115,6 +115,8 @@ pub const AO_STEPS: u32 = 4;
 /// Voxels per side of an occupancy cell (empty-space skipping), which is also the brick the
 /// volume is built by: only bricks a strand touched are built.
 pub const OCCUPANCY_CELL: u32 = 8;
+// The build's workgroup is a brick of half-resolution cells.
+const _: () = assert!(OCCUPANCY_CELL.is_multiple_of(2));
 /// Most workgroups (one brick at a time each) the volume build dispatches.
 pub const BUILD_GROUPS: u32 = 1024;
 

@@ -83,17 +83,23 @@ fn a_static_frame_keeps_the_shadow_map() {
     let base = settings(&["shadows=adsm", "strand_lod=off"]);
     let light = settings(&["shadows=adsm", "strand_lod=off", "light_direction=-1,2,0"]);
     let half = settings(&["shadows=adsm", "strand_lod=off", "strand_ratio=0.5"]);
-    let list = [base.clone(), base.clone(), light.clone(), light, half.clone(), half, base];
+    let orbit = settings(&["shadows=adsm", "strand_lod=off", "camera_yaw=50", "camera_pitch=-20"]);
+    let list = [base.clone(), base.clone(), light.clone(), light, half.clone(), half, base, orbit.clone()];
     let f = render_many(&style, &list, 64, 64, None);
     let drew: Vec<bool> = f.iter().map(|r| ran(r, "shadow_map")).collect();
-    // Drawn when the light or the strands drawn change, kept otherwise.
-    assert_eq!(drew, [true, false, true, false, true, false, true], "frames that drew the shadow map");
+    // Drawn when the light or the strands drawn change, kept otherwise (the camera moving
+    // around the hair, too: the map does not depend on it).
+    assert_eq!(drew, [true, false, true, false, true, false, true, false], "frames that drew the shadow map");
     assert_eq!(f[0].pixels, f[1].pixels, "the kept map changed the image");
     assert_ne!(f[1].pixels, f[2].pixels, "a new light");
     assert_eq!(f[2].pixels, f[3].pixels);
     assert_eq!(f[4].pixels, f[5].pixels);
     // Back to the first settings: drawn again, the first image.
     assert_eq!(f[0].pixels, f[6].pixels);
+    // The orbit with the kept map is what a renderer drawing it afresh shows.
+    assert_ne!(f[6].pixels, f[7].pixels, "the orbit moved nothing");
+    let fresh = render_many(&style, &[orbit], 64, 64, None);
+    assert_eq!(f[7].pixels, fresh[0].pixels, "the kept map is not the orbit's");
     // Moving hair is drawn every frame.
     let moving = settings(&["shadows=adsm", "animate=on"]);
     let m = render_many(&style, &[moving.clone(), moving.clone(), moving], 64, 64, None);

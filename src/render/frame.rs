@@ -135,12 +135,12 @@ impl Renderer {
         // The shadow map is drawn only when what it is drawn from changed.
         let shadow_key = ShadowKey {
             map: self.shadow_map.map.raw,
+            mesh_light_view_proj: written[0].light_view_proj,
             styles: self.slots.iter().zip(&plan.styles).zip(&shadow_lods).zip(&lists).zip(&written)
                 .filter(|((((_, style), _), _), _)| style.shadow_map)
                 .map(|((((slot, _), level), list), uniforms)| ShadowStyleKey {
-                    uniforms: bytemuck::bytes_of(&super::style::lighting_inputs(uniforms)).to_vec(),
-                    entries: list.entries.clone(),
-                    copies: list.each_copy_once(),
+                    light_view_proj: uniforms.light_view_proj,
+                    offsets: ShadowStyleKey::drawn_offsets(&list.entries, list.each_copy_once()),
                     indices: slot.geometry.lod_counts(settings.strand_ratio, level.target).indices,
                     line_width: super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius),
                 })

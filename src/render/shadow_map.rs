@@ -3,9 +3,9 @@
 //! `meshes.rs`), so styles and meshes shadow each other.
 //!
 //! Reads: frame uniforms, hair positions and indices, instances. Writes: the shadow map
-//! (cleared to 1 by the first draw of the frame). A frame whose hair, copies, subsets and
-//! uniforms are those the map was last drawn from keeps it (`ShadowKey`): still hair under a
-//! still light and camera is drawn into it once.
+//! (cleared to 1 by the first draw of the frame). A frame whose hair, light, copies and
+//! subsets are those the map was last drawn from keeps it (`ShadowKey`): still hair under a
+//! still light is drawn into it once per subset.
 
 use super::camera::LIGHT_BOX_MARGIN;
 use super::draw::set_viewport;
@@ -39,22 +39,32 @@ pub fn line_width(ctx: &GpuContext, settings: &RenderSettings, thickest: f32, li
     texels.clamp(ctx.line_width_range[0], ctx.line_width_range[1])
 }
 
-/// What one style drew into the shadow map: the uniforms as it reads them, its copies'
-/// instance entries and the ranges drawn, the indices per copy and the line width.
+/// What one style drew into the shadow map: the light's view-projection (the one uniform
+/// `shadow_map.vert` and `mesh_shadow.vert` read), the offsets of the copies drawn, the
+/// indices per copy and the line width. The camera is not in it: an orbit that keeps the
+/// subsets keeps the map.
 #[derive(Clone, PartialEq)]
 pub struct ShadowStyleKey {
-    pub uniforms: Vec<u8>,
-    pub entries: Vec<[f32; 4]>,
-    pub copies: [(u32, u32); 2],
+    pub light_view_proj: [f32; 16],
+    pub offsets: Vec<[f32; 3]>,
     pub indices: u32,
     pub line_width: f32,
 }
 
-/// What the whole map was drawn from: the map itself and every style's draw (the meshes'
-/// draws read the first style's uniforms and the copies' offsets, both in it).
+impl ShadowStyleKey {
+    /// The offsets of the copies in `ranges` (first, count) of the instance `entries`.
+    pub fn drawn_offsets(entries: &[[f32; 4]], ranges: [(u32, u32); 2]) -> Vec<[f32; 3]> {
+        ranges.iter().flat_map(|&(first, count)| &entries[first as usize..(first + count) as usize]).map(|e| [e[0], e[1], e[2]]).collect()
+    }
+}
+
+/// What the whole map was drawn from: the map itself, the meshes' light (the first style's
+/// uniforms; their copies change only with a rebuild, which drops the key) and every style's
+/// draw.
 #[derive(Clone, PartialEq)]
 pub struct ShadowKey {
     pub map: vk::Image,
+    pub mesh_light_view_proj: [f32; 16],
     pub styles: Vec<ShadowStyleKey>,
 }
 
