@@ -99,6 +99,11 @@ pub const PPLL_MAX_CHUNKS: u32 = 8;
 pub const PPLL_NODE_WORDS: u32 = 3;
 /// Largest k-buffer the resolve keeps (the `k_buffer` setting's upper bound).
 pub const MAX_K_BUFFER: u32 = 64;
+/// Specialization constant ids.
+pub mod spec_constant {
+    /// The resolve's k-buffer size (ppll/resolve.comp; one pipeline per `k_buffer`).
+    pub const K_BUFFER: u32 = 0;
+}
 /// Voxel coordinates in fixed point: this many steps per voxel.
 pub const VOXEL_FIXED_ONE: u32 = 64;
 /// Strand length accumulated per voxel in fixed point: this many units per voxel of length
@@ -126,7 +131,8 @@ pub const STRAND_LOD_MIN_DIVISOR: u32 = 64;
 pub const STRAND_LOD_MIN_RATIO: f32 = 1.0 / STRAND_LOD_MIN_DIVISOR as f32;
 
 /// Most nodes the compute rasterizer reserves at a time per invocation (no more than the
-/// segment's pixels left to walk): one atomic per this many fragments, each invocation's
+/// segment's pixels left to walk; the lanes of a subgroup that need nodes reserve with one
+/// atomic): one reservation per this many fragments, each invocation's
 /// fragments contiguous in the pool (the resolve walks a pixel's neighbours' lists through the
 /// same cache lines), and at most the last segment's culled pixels left unused when it ends.
 pub const PPLL_CHUNK_NODES: u32 = 16;
@@ -258,6 +264,7 @@ pub fn glsl_header() -> String {
         ("PPLL_MAX_CHUNKS", PPLL_MAX_CHUNKS),
         ("PPLL_NODE_WORDS", PPLL_NODE_WORDS),
         ("MAX_K_BUFFER", MAX_K_BUFFER),
+        ("SPEC_K_BUFFER", spec_constant::K_BUFFER),
         ("VOXEL_FIXED_ONE", VOXEL_FIXED_ONE),
         ("OCCUPANCY_CELL", OCCUPANCY_CELL),
         ("LENGTH_FIXED_ONE", LENGTH_FIXED_ONE),

@@ -252,6 +252,19 @@ fn larger_k_buffers_change_dense_regions_and_converge() {
 }
 
 #[test]
+fn a_renderer_that_changes_k_resolves_as_a_fresh_one_does() {
+    // The resolve is specialized for k: one renderer moved from k = 4 to 32 and back must
+    // draw what a renderer built for each k draws.
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    let k = |k: u32| settings(&[&format!("k_buffer={k}"), "hair_alpha=0.35", "strand_lod=off"]);
+    let switched = render_many(&style, &[k(4), k(32), k(4)], 160, 90, None);
+    let fresh = render_many(&style, &[k(32)], 160, 90, None).pop().unwrap();
+    assert!(switched[0].pixels != switched[1].pixels, "k = 4 and k = 32 render the same image");
+    assert!(switched[1].pixels == fresh.pixels, "k = 32 after k = 4 differs from a fresh renderer's (MAE {:.4})", mae(&switched[1].pixels, &fresh.pixels));
+    assert!(switched[0].pixels == switched[2].pixels, "back at k = 4 the image changed (MAE {:.4})", mae(&switched[0].pixels, &switched[2].pixels));
+}
+
+#[test]
 fn the_first_pool_follows_what_the_renderer_draws_far_away() {
     let (style, _) = hair::load("builtin:straight").unwrap();
     // Far away the hybrid raymarches: one fragment per covered pixel, not the strands'. Two

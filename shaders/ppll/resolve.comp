@@ -3,6 +3,11 @@
 // them back to front over what the colour target holds; the fragments behind them are
 // merged order-independently first. Everything is integer or sorted, so the result does not
 // depend on the order in which the GPU appended the fragments.
+//
+// k is a specialization constant (render/resolve.rs builds one pipeline per k_buffer): with
+// a constant size the k-buffer's loops unroll and its entries stay in registers, where a
+// runtime size left them in memory, indexed per lane (on lavapipe the resolve took 1.3x as
+// long that way).
 layout(local_size_x = 8, local_size_y = 8) in;
 
 #include "common/frame.glsl"
@@ -28,6 +33,8 @@ float fixed_value(uvec2 sum) {
     return (float(sum.y) * 4294967296.0 + float(sum.x)) / TAIL_SCALE;
 }
 
+layout(constant_id = SPEC_K_BUFFER) const int K_BUFFER = 16;
+
 // Strict order on (depth, packed colour): ties broken by colour make selection deterministic.
 bool nearer(float da, uint ca, float db, uint cb) {
     return da < db || (da == db && ca < cb);
@@ -47,46 +54,41 @@ void main() {
     uint node = imageLoad(ppll_heads, pixel).r;
     if (node == PPLL_END) return;
 
-    float k_depth[MAX_K_BUFFER];
-    uint k_color[MAX_K_BUFFER];
-    int k = int(frame.flags.z);
-    int held = 0;
+    // The k nearest fragments so far, sorted near to far; empty entries lie at infinite depth,
+    // behind any fragment.
+    const float EMPTY = uintBitsToFloat(0x7f800000u);
+    float k_depth[K_BUFFER];
+    uint k_color[K_BUFFER];
+    for (int i = 0; i < K_BUFFER; ++i) {
+        k_depth[i] = EMPTY;
+        k_color[i] = 0xffffffffu;
+    }
     // Fragments behind the k nearest: premultiplied colour and alpha sums, and the sum of
     // their optical depths, all in fixed point.
     uvec2 tail_r = uvec2(0u), tail_g = uvec2(0u), tail_b = uvec2(0u);
     uvec2 tail_alpha = uvec2(0u);
     uvec2 tail_log = uvec2(0u);
 
-    // Index of the farthest kept fragment, rescanned only when it is replaced: most
-    // fragments of a deep list lie behind it and cost one comparison.
-    int far = -1;
-    uint capacity = frame.flags.w;
-    uint chunk_nodes = frame.pool.x;
-    while (node != PPLL_END && node < capacity) {
-        uvec3 n = ppll_load(node, chunk_nodes);
+    PpllPool pool = ppll_pool();
+    while (node != PPLL_END && node < pool.capacity) {
+        uvec3 n = ppll_load(pool, node);
         node = n.x;
         float depth = uintBitsToFloat(n.y);
         uint color = n.z;
-        if (held < k) {
-            k_depth[held] = depth;
-            k_color[held] = color;
-            held++;
-            continue;
-        }
-        if (far < 0) {
-            far = 0;
-            for (int i = 1; i < held; ++i) {
-                if (nearer(k_depth[far], k_color[far], k_depth[i], k_color[i])) far = i;
+        // Most fragments of a deep list lie behind the farthest kept one: one comparison.
+        if (nearer(depth, color, k_depth[K_BUFFER - 1], k_color[K_BUFFER - 1])) {
+            // Insert in order, the same steps on every lane: each entry the fragment is
+            // nearer than moves one back, and the farthest falls out (into the tail).
+            for (int i = 0; i < K_BUFFER; ++i) {
+                bool before = nearer(depth, color, k_depth[i], k_color[i]);
+                float d = k_depth[i];
+                uint c = k_color[i];
+                k_depth[i] = before ? depth : d;
+                k_color[i] = before ? color : c;
+                depth = before ? d : depth;
+                color = before ? c : color;
             }
-        }
-        if (nearer(depth, color, k_depth[far], k_color[far])) {
-            float d = k_depth[far];
-            uint c = k_color[far];
-            k_depth[far] = depth;
-            k_color[far] = color;
-            depth = d;
-            color = c;
-            far = -1;
+            if (depth == EMPTY) continue;
         }
         vec4 c = ppll_unpack_color(color);
         add_fixed(tail_r, c.r * c.a);
@@ -97,20 +99,6 @@ void main() {
         add_fixed(tail_log, -log(1.0 - min(c.a, 254.0 / 255.0)));
     }
 
-    // Sort the kept fragments far to near (insertion sort; k is small).
-    for (int i = 1; i < held; ++i) {
-        float d = k_depth[i];
-        uint c = k_color[i];
-        int j = i - 1;
-        while (j >= 0 && nearer(k_depth[j], k_color[j], d, c)) {
-            k_depth[j + 1] = k_depth[j];
-            k_color[j + 1] = k_color[j];
-            j--;
-        }
-        k_depth[j + 1] = d;
-        k_color[j + 1] = c;
-    }
-
     vec4 result = imageLoad(color_target, pixel);
     if (tail_alpha != uvec2(0u)) {
         // Weighted average colour, with the tail's total opacity 1 - prod(1 - alpha_i).
@@ -118,7 +106,9 @@ void main() {
         vec3 average = vec3(fixed_value(tail_r), fixed_value(tail_g), fixed_value(tail_b)) / fixed_value(tail_alpha);
         result = vec4(average * opacity, opacity) + result * (1.0 - opacity);
     }
-    for (int i = 0; i < held; ++i) {
+    // Back to front over what lies behind.
+    for (int i = K_BUFFER - 1; i >= 0; --i) {
+        if (k_depth[i] == EMPTY) continue;
         vec4 c = ppll_unpack_color(k_color[i]);
         result = vec4(c.rgb * c.a, c.a) + result * (1.0 - c.a);
     }

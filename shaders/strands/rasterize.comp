@@ -1,4 +1,8 @@
 #version 460
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_vote : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_ballot : require
 // The compute rasterizer for transparent, anti-aliased strands (`strand_rasterizer =
 // compute`): one invocation per strand and copy walks its segments in order (each shared
 // vertex shaded once), and for each segment the pixels its anti-aliased band covers,
@@ -52,11 +56,21 @@ uint nodes_left = 0u;
 // A node for a fragment, with at most `candidates` pixels of the segment left to walk (this
 // one included): a new reservation takes no more nodes than those could use, so what an
 // invocation leaves unused is at most its last segment's culled pixels, even where a strand
-// has only a few fragments (far copies of a crowd).
+// has only a few fragments (far copies of a crowd). The lanes that need nodes reserve
+// together, one atomic per subgroup: a far strand's short segments reserve a few nodes each,
+// and one atomic per lane on the shared counter took 40% of the pass (ponytail, 8 radii).
 uint take_node(uint candidates) {
-    if (nodes_left == 0u) {
-        nodes_left = min(uint(PPLL_CHUNK_NODES), candidates);
-        next_node = atomicAdd(ppll_fragments, nodes_left);
+    bool needs = nodes_left == 0u;
+    if (subgroupAny(needs)) {
+        uint wanted = needs ? min(uint(PPLL_CHUNK_NODES), candidates) : 0u;
+        uint total = subgroupAdd(wanted);
+        uint first = 0u;
+        if (subgroupElect()) first = atomicAdd(ppll_fragments, total);
+        first = subgroupBroadcastFirst(first) + subgroupExclusiveAdd(wanted);
+        if (needs) {
+            next_node = first;
+            nodes_left = wanted;
+        }
     }
     --nodes_left;
     return next_node++;
@@ -97,6 +111,7 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
     // Coverage is zero from half a width plus half a pixel off the centre line; in world
     // widths the width is widest at one end (thickness over depth is monotonic).
     StrandLook look = strand_look();
+    PpllPool pool = ppll_pool();
     float widest = max(strand_width_and_fade(look, mix(a.world, b.world, t0), mix(a.thickness, b.thickness, t0)).x,
                        strand_width_and_fade(look, mix(a.world, b.world, t1), mix(a.thickness, b.thickness, t1)).x);
     float reach = 0.5 * widest + 0.5;
@@ -148,9 +163,9 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
         alpha *= strand_level_weight(look, pixel, level);
         alpha *= box_coverage(distance, width_fade.x);
         if (alpha < MIN_ALPHA) continue;
-        vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
+        vec3 color = strand_color(look, mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
                                   mix(a.visibility, b.visibility, u));
-        ppll_insert_at(take_node(uint(pixels - k)), pixel, vec4(color, alpha), z);
+        ppll_insert_at(pool, take_node(uint(pixels - k)), pixel, vec4(color, alpha), z);
     }
 }
 

@@ -129,6 +129,12 @@ unsafe extern "system" fn on_validation_message(
     vk::FALSE
 }
 
+/// Whether compute shaders may use the subgroup operations the shaders declare.
+fn subgroup_support_suffices(subgroup: &vk::PhysicalDeviceSubgroupProperties) -> bool {
+    let wanted = vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::VOTE | vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT;
+    subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE) && subgroup.supported_operations.contains(wanted)
+}
+
 fn device_rank(kind: vk::PhysicalDeviceType) -> u32 {
     match kind {
         vk::PhysicalDeviceType::DISCRETE_GPU => 0,
@@ -318,6 +324,15 @@ impl GpuContext {
                 log::info!("skipping {name}: Vulkan 1.3 is required");
                 continue;
             }
+            // The compute rasterizer reserves linked-list nodes per subgroup (strands/rasterize.comp).
+            let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+            let mut properties2 = vk::PhysicalDeviceProperties2::default().push_next(&mut subgroup);
+            // SAFETY: as above; the chain lives across the call.
+            unsafe { instance.get_physical_device_properties2(device, &mut properties2) };
+            if !subgroup_support_suffices(&subgroup) {
+                log::info!("skipping {name}: subgroup vote, arithmetic and ballot operations in compute shaders are required");
+                continue;
+            }
             // SAFETY: as above.
             let families = unsafe { instance.get_physical_device_queue_family_properties(device) };
             let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
@@ -343,7 +358,7 @@ impl GpuContext {
                 ))
                 .into()),
                 None => Err(NoDeviceError(format!(
-                    "no Vulkan 1.3 device with graphics, compute and timestamps among: {}; {INSTALL_HINT}",
+                    "no Vulkan 1.3 device with graphics, compute, timestamps and compute subgroup operations among: {}; {INSTALL_HINT}",
                     names.join(", ")
                 ))
                 .into()),

@@ -103,12 +103,25 @@ pub fn group_counts(threads: [u32; 3], local: [u32; 3]) -> [u32; 3] {
 }
 
 pub fn compute(ctx: &GpuContext, shader: &Shader, layout: &Arc<PipelineLayout>) -> Result<Pipeline> {
+    compute_specialized(ctx, shader, layout, &[])
+}
+
+/// A compute pipeline with 32-bit specialization constants `(constant_id, value)`.
+pub fn compute_specialized(ctx: &GpuContext, shader: &Shader, layout: &Arc<PipelineLayout>, constants: &[(u32, u32)]) -> Result<Pipeline> {
     let Some(local_size) = shader.reflection.local_size else { bail!("{} is not a compute shader", shader.path) };
     let module = shader.module(ctx)?;
-    let stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(module.raw()).name(c"main");
+    let entries: Vec<vk::SpecializationMapEntry> = (0..constants.len())
+        .map(|i| vk::SpecializationMapEntry { constant_id: constants[i].0, offset: 4 * i as u32, size: 4 })
+        .collect();
+    let data: Vec<u32> = constants.iter().map(|c| c.1).collect();
+    let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(bytemuck::cast_slice(&data));
+    let mut stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(module.raw()).name(c"main");
+    if !constants.is_empty() {
+        stage = stage.specialization_info(&specialization);
+    }
     let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout.raw());
     let raw = Owned::create(&ctx.shared, &shader.path, |d| {
-        // SAFETY: the module and layout are alive across the call.
+        // SAFETY: the module, layout and specialization data are alive across the call.
         unsafe { d.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) }.map(|p| p[0]).map_err(|(_, e)| e)
     })
     .with_context(|| format!("cannot build the compute pipeline {}", shader.path))?;

@@ -22,6 +22,7 @@ use anyhow::Result;
 impl Renderer {
     pub(super) fn render_once(&mut self, settings: &RenderSettings, camera: &Camera, submission: Submission, readback: bool) -> Result<FrameOutput> {
         let ctx = self.ctx.clone();
+        self.resolve.use_k(&ctx, settings.k_buffer)?;
         let background = settings.background.map(uniforms::srgb_to_linear);
         // Each style and copy picks its level, which decides which paths run for it:
         // nothing is drawn twice for nothing.

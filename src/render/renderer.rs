@@ -217,7 +217,7 @@ impl Renderer {
                 slots.push(StyleSlot::new(&ctx, style, settings, camera, height, &shared)?);
             }
         }
-        let resolve = ResolvePass::new(&ctx, &targets, &slots[0].uniforms, &pool)?;
+        let resolve = ResolvePass::new(&ctx, &targets, &slots[0].uniforms, &pool, settings.k_buffer)?;
         let composite = CompositePass::new(&ctx, &targets)?;
         let mesh_instances = mesh_instance_buffer(&ctx, &offsets)?;
         let meshes = if mesh_list.is_empty() {

@@ -4,24 +4,34 @@
 //! Reads: frame uniforms, PPLL heads, nodes, counter. Writes: colour target, frame counters
 //! (the linked list's figures, for the host). Over the part of the screen tile (the whole view
 //! unless the list is rendered in tiles) that the hair can reach (`screen_rect.rs`): every
-//! other head is empty.
+//! other head is empty. Its pipeline is specialized for the k-buffer's size and rebuilt when
+//! `k_buffer` changes.
 
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
 use super::targets::Targets;
 use crate::gpu::pipeline;
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
-use crate::shader_interface::binding;
+use crate::shader_interface::{binding, spec_constant};
+use std::sync::Arc;
 use anyhow::Result;
 use ash::vk;
 
 pub struct ResolvePass {
     pipeline: Pipeline,
+    /// The k-buffer size `pipeline` was specialized for.
+    k: u32,
+    shader: Shader,
+    layout: Arc<PipelineLayout>,
     descriptors: DescriptorSet,
 }
 
+fn specialized(ctx: &GpuContext, shader: &Shader, layout: &Arc<PipelineLayout>, k: u32) -> Result<Pipeline> {
+    pipeline::compute_specialized(ctx, shader, layout, &[(spec_constant::K_BUFFER, k)])
+}
+
 impl ResolvePass {
-    pub fn new(ctx: &GpuContext, targets: &Targets, uniforms: &Buffer, pool: &PpllPool) -> Result<ResolvePass> {
+    pub fn new(ctx: &GpuContext, targets: &Targets, uniforms: &Buffer, pool: &PpllPool, k: u32) -> Result<ResolvePass> {
         let shader = Shader::load("ppll/resolve.comp")?;
         let descriptors = DescriptorSet::for_shaders(ctx, &[&shader])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
@@ -30,8 +40,18 @@ impl ResolvePass {
         pool.bind(&descriptors)?;
         descriptors.check_complete("ppll_resolve")?;
         let layout = PipelineLayout::new(ctx, &descriptors, 8, vk::ShaderStageFlags::COMPUTE)?;
-        let pipeline = pipeline::compute(ctx, &shader, &layout)?;
-        Ok(ResolvePass { pipeline, descriptors })
+        let pipeline = specialized(ctx, &shader, &layout, k)?;
+        Ok(ResolvePass { pipeline, k, shader, layout, descriptors })
+    }
+
+    /// Resolve with a k-buffer of `k` fragments from the next frame on (a new pipeline when
+    /// it changed; the settings bound k to 1..=MAX_K_BUFFER).
+    pub fn use_k(&mut self, ctx: &GpuContext, k: u32) -> Result<()> {
+        if k != self.k {
+            self.pipeline = specialized(ctx, &self.shader, &self.layout, k)?;
+            self.k = k;
+        }
+        Ok(())
     }
 
     /// Rebind the pool after it was reallocated.
