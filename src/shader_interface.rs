@@ -296,16 +296,24 @@ pub fn glsl_header() -> String {
     for (name, value) in defines {
         out.push_str(&format!("#define {name} {value}\n"));
     }
+    out.push_str("struct FrameData {\n");
+    for (ty, name) in FRAME_MEMBERS {
+        out.push_str(&format!("    {ty} {name};\n"));
+    }
+    out.push_str("};\n");
     out.push_str(
         "// A read-only storage buffer, not a uniform block: Mesa 22's lavapipe recompiles every\n\
          // shader whose control flow reads a uniform block each time its set is bound (\"uniform\n\
          // inlining\") and never frees the variants, which leaked about 1.4 MiB per frame.\n",
     );
-    out.push_str("layout(set = 0, binding = BINDING_FRAME, std430) readonly buffer FrameBlock {\n");
-    for (ty, name) in FRAME_MEMBERS {
-        out.push_str(&format!("    {ty} {name};\n"));
-    }
-    out.push_str("} frame;\n#endif\n");
+    out.push_str("layout(set = 0, binding = BINDING_FRAME, std430) readonly buffer FrameBlock { FrameData frame_block; };\n");
+    out.push_str(
+        "// The frame constants in private memory, copied once per invocation: every main() starts\n\
+         // with LOAD_FRAME. A compiler reloads a storage buffer inside loops that store to other\n\
+         // buffers, and lavapipe loads each lane's value on its own: reading the block directly\n\
+         // took up to half of a loop's time. Members no shader reads are never loaded.\n",
+    );
+    out.push_str("FrameData frame;\n#define LOAD_FRAME frame = frame_block;\n#endif\n");
     out
 }
 
@@ -343,5 +351,6 @@ mod tests {
         for (ty, name) in FRAME_MEMBERS {
             assert!(header.contains(&format!("    {ty} {name};\n")), "{name}");
         }
+        assert!(header.contains("#define LOAD_FRAME frame = frame_block;\n"));
     }
 }

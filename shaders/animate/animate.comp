@@ -22,6 +22,7 @@ vec3 moved(uint v, uint first, uint count) {
 }
 
 void main() {
+    LOAD_FRAME
     uint v = linear_invocation();
     if (v >= push.vertices) return;
     uvec2 strand = strand_of[v];

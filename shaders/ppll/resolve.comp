@@ -41,6 +41,7 @@ bool nearer(float da, uint ca, float db, uint cb) {
 }
 
 void main() {
+    LOAD_FRAME
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy + tile.origin);
     if (gl_GlobalInvocationID.xy == uvec2(0)) {
         // Per tile: the largest tile's reserved nodes (what the pool must hold), the

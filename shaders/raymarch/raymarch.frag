@@ -8,6 +8,7 @@ layout(early_fragment_tests) in;
 #include "ppll/ppll.glsl"
 
 void main() {
+    LOAD_FRAME
     Marched m = march_ray();
     atomicAdd(raymarch_rays, 1u);
     atomicAdd(raymarch_samples, uint(m.samples));

@@ -10,6 +10,7 @@ layout(set = 0, binding = BINDING_COUNTERS, std430) buffer Counters { uint frame
 layout(location = 0) out vec4 out_color;
 
 void main() {
+    LOAD_FRAME
     Marched m = march_ray();
     atomicAdd(frame_counters[FRAME_COUNTER_RAYMARCH_RAYS], 1u);
     atomicAdd(frame_counters[FRAME_COUNTER_RAYMARCH_SAMPLES], uint(m.samples));

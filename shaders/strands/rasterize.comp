@@ -170,6 +170,7 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
 }
 
 void main() {
+    LOAD_FRAME
     // One row of workgroups per rasterized copy (they come first in the instance list), each
     // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];

@@ -28,6 +28,7 @@ bool near_hair(ivec3 id, ivec3 size) {
 }
 
 void main() {
+    LOAD_FRAME
     ivec3 size = imageSize(transmittance_out);
     if (any(greaterThanEqual(ivec3(gl_GlobalInvocationID), size))) return;
     if (!near_hair(ivec3(gl_GlobalInvocationID), size)) {

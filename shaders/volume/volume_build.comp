@@ -73,6 +73,7 @@ uint build_cell(uvec3 brick, uvec3 c, uvec3 size) {
 }
 
 void main() {
+    LOAD_FRAME
     uvec3 size = frame.volume_size.xyz;
     ivec3 grid = ivec3(brick_grid());
     for (uint i = gl_WorkGroupID.x; i < bricks.count; i += gl_NumWorkGroups.x) {

@@ -9,6 +9,7 @@ layout(local_size_x = 64) in;
 #include "common/linear.glsl"
 
 void main() {
+    LOAD_FRAME
     uint segment = linear_invocation();
     if (segment < info.elements) {
         uint ia = indices[2u * segment];
