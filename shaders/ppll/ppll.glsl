@@ -28,8 +28,7 @@ layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 7, std430) coherent buffer PpllC
 #define PPLL_STORE(chunk_block) { chunk_block.words[at] = value.x; chunk_block.words[at + 1u] = value.y; chunk_block.words[at + 2u] = value.z; }
 #define PPLL_LOAD(chunk_block) uvec3(chunk_block.words[at], chunk_block.words[at + 1u], chunk_block.words[at + 2u])
 
-// The pool's size, loaded once by a caller that reads or writes nodes in a loop: the frame
-// block is a storage buffer, which a compiler reloads around coherent accesses.
+// The pool's size: its capacity and the nodes each storage chunk holds.
 struct PpllPool {
     uint capacity;     // frame.flags.w
     uint chunk_nodes;  // frame.pool.x

@@ -9,9 +9,8 @@ float box_coverage(float d, float width) {
     return clamp(min(d + 0.5, h) - max(d - 0.5, -h), 0.0, 1.0);
 }
 
-// The frame constants a strand pixel's look reads, loaded once: the frame block is a storage
-// buffer, which a compiler reloads inside a loop that stores to other buffers (the compute
-// rasterizer's pixel loop; on lavapipe those reloads took half of its time).
+// The frame constants a strand pixel's look reads, in the form it uses them (the width mode
+// decided once per segment, not per pixel).
 struct StrandLook {
     vec3 eye;
     vec3 forward;
