@@ -97,7 +97,8 @@ pub mod binding {
 pub const PPLL_MAX_CHUNKS: u32 = 8;
 /// Words per linked-list node: next index, depth, packed colour.
 pub const PPLL_NODE_WORDS: u32 = 3;
-/// Largest k-buffer the resolve keeps (the `k_buffer` setting's upper bound).
+/// Largest k-buffer the resolve keeps (the `k_buffer` setting's upper bound; the resolve's
+/// pipeline is specialized for the setting, so the shaders need no bound of their own).
 pub const MAX_K_BUFFER: u32 = 64;
 /// Specialization constant ids.
 pub mod spec_constant {
@@ -215,7 +216,8 @@ frame_block! {
     viewport: vec4,
     /// x map size, y occluders per unit of light depth, z kernel taps, w tap stride (texels).
     shadow: vec4,
-    /// x antialiasing, y shadow mode, z k-buffer size, w pool capacity.
+    /// x antialiasing, y shadow mode, z k-buffer size (unread: the resolve is specialized for
+    /// it, render/resolve.rs), w pool capacity.
     flags: uvec4,
     /// x nodes per storage chunk, y hybrid switches by dither (1) or cross-fades (0).
     pool: uvec4,
@@ -263,7 +265,6 @@ pub fn glsl_header() -> String {
     let defines: &[(&str, u32)] = &[
         ("PPLL_MAX_CHUNKS", PPLL_MAX_CHUNKS),
         ("PPLL_NODE_WORDS", PPLL_NODE_WORDS),
-        ("MAX_K_BUFFER", MAX_K_BUFFER),
         ("SPEC_K_BUFFER", spec_constant::K_BUFFER),
         ("VOXEL_FIXED_ONE", VOXEL_FIXED_ONE),
         ("OCCUPANCY_CELL", OCCUPANCY_CELL),
@@ -308,12 +309,20 @@ pub fn glsl_header() -> String {
     );
     out.push_str("layout(set = 0, binding = BINDING_FRAME, std430) readonly buffer FrameBlock { FrameData frame_block; };\n");
     out.push_str(
-        "// The frame constants in private memory, copied once per invocation: every main() starts\n\
-         // with LOAD_FRAME. A compiler reloads a storage buffer inside loops that store to other\n\
-         // buffers, and lavapipe loads each lane's value on its own: reading the block directly\n\
-         // took up to half of a loop's time. Members no shader reads are never loaded.\n",
+        "// A shader whose loops read the frame defines FRAME_IN_PRIVATE_MEMORY and starts main()\n\
+         // with LOAD_FRAME: the constants it reads are copied into private memory once per\n\
+         // invocation. A compiler reloads a storage buffer inside loops that store to other\n\
+         // buffers, and lavapipe loads each lane's value on its own: reading the block there took\n\
+         // up to half of a loop's time. Other shaders read the block in place: the copy loads\n\
+         // up front what a branch might read (the line pipeline's strands pass took 1.36x as long).\n\
+         #ifdef FRAME_IN_PRIVATE_MEMORY\n\
+         FrameData frame;\n\
+         #define LOAD_FRAME frame = frame_block;\n\
+         #else\n\
+         #define frame frame_block\n\
+         #endif\n",
     );
-    out.push_str("FrameData frame;\n#define LOAD_FRAME frame = frame_block;\n#endif\n");
+    out.push_str("#endif\n");
     out
 }
 
@@ -347,10 +356,11 @@ mod tests {
             assert!(header.contains(&format!("#define BINDING_{name} {value}\n")), "{name}");
         }
         assert!(header.contains(&format!("#define VOXEL_FIXED_ONE {VOXEL_FIXED_ONE}\n")));
-        assert!(header.contains(&format!("#define MAX_K_BUFFER {MAX_K_BUFFER}\n")));
+        assert!(header.contains(&format!("#define SPEC_K_BUFFER {}\n", spec_constant::K_BUFFER)));
         for (ty, name) in FRAME_MEMBERS {
             assert!(header.contains(&format!("    {ty} {name};\n")), "{name}");
         }
         assert!(header.contains("#define LOAD_FRAME frame = frame_block;\n"));
+        assert!(header.contains("#define frame frame_block\n"));
     }
 }

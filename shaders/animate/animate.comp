@@ -1,4 +1,5 @@
 #version 460
+#define FRAME_IN_PRIVATE_MEMORY
 // Wind sway: every vertex moves from its rest position by a displacement that grows with
 // the square of its distance along the strand (roots stay on the scalp) and varies in phase
 // per strand. Tangents are recomputed from the moved neighbours, as preparation does.

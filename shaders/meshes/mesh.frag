@@ -15,7 +15,6 @@ layout(location = 0) out vec4 out_color;
 const float AMBIENT = 0.18;
 
 void main() {
-    LOAD_FRAME
     vec3 n = normalize(world_normal);
     // Two-sided: an open mesh seen from behind is lit like its front.
     if (!gl_FrontFacing) n = -n;

@@ -13,7 +13,6 @@ layout(location = 1) out vec3 world_normal;
 layout(location = 2) out vec3 surface_albedo;
 
 void main() {
-    LOAD_FRAME
     vec3 world = positions[gl_VertexIndex].xyz + instances[gl_InstanceIndex].xyz;
     world_position = world;
     world_normal = normals[gl_VertexIndex].xyz;

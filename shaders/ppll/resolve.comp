@@ -1,4 +1,5 @@
 #version 460
+#define FRAME_IN_PRIVATE_MEMORY
 // Resolve the per-pixel linked list: keep the nearest `k` fragments, sort them and blend
 // them back to front over what the colour target holds; the fragments behind them are
 // merged order-independently first. Everything is integer or sorted, so the result does not

@@ -12,7 +12,6 @@ const int FACES[36] = int[36](
     2, 6, 3, 3, 6, 7,   0, 4, 2, 2, 4, 6,   1, 3, 5, 3, 7, 5);
 
 void main() {
-    LOAD_FRAME
     int corner = FACES[gl_VertexIndex];
     vec3 unit = vec3(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
     vec3 extent = frame.volume_origin.w * vec3(frame.volume_size.xyz);

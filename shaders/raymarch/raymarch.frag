@@ -1,4 +1,5 @@
 #version 460
+#define FRAME_IN_PRIVATE_MEMORY
 // The raymarcher's linked-list output (march.glsl): the result (colour, 1 - transmittance)
 // goes into the linked list at the depth where half the light is stopped, so it sorts with
 // strands and with other raymarched copies.

@@ -1,4 +1,5 @@
 #version 460
+#define FRAME_IN_PRIVATE_MEMORY
 // The raymarcher's direct output (march.glsl): with one raymarched copy and no strands in the
 // frame there is nothing to sort, so the result is blended (premultiplied, over) into the
 // colour target and the frame skips the linked list's clear and resolve.

@@ -8,7 +8,6 @@ layout(early_fragment_tests) in;
 #include "ppll/ppll.glsl"
 
 void main() {
-    LOAD_FRAME
     // The opacity of one drawn strand: the hair alpha, raised where the level of detail
     // draws a subset (the vertex stage's, from frame.lod and the strand's density).
     vec4 c = strand_fragment(lod_strand_alpha);

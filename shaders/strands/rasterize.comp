@@ -3,6 +3,7 @@
 #extension GL_KHR_shader_subgroup_vote : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_ballot : require
+#define FRAME_IN_PRIVATE_MEMORY
 // The compute rasterizer for transparent, anti-aliased strands (`strand_rasterizer =
 // compute`): one invocation per strand and copy walks its segments in order (each shared
 // vertex shaded once), and for each segment the pixels its anti-aliased band covers,

@@ -19,7 +19,6 @@ layout(location = 5) flat out float strand_level;  // this instance's level of d
 layout(location = 6) flat out float lod_strand_alpha;  // the strand's opacity (frame.lod)
 
 void main() {
-    LOAD_FRAME
     vec4 instance = instances[gl_InstanceIndex];
     StrandVertex v = strand_vertex(gl_VertexIndex, instance);
     strand_level = instance.w;

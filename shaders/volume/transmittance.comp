@@ -1,4 +1,5 @@
 #version 460
+#define FRAME_IN_PRIVATE_MEMORY
 // Volume lighting once per cell of a small volume per frame, instead of once per shaded
 // point: the light's transmittance (a march towards the light through the strands' optical
 // depth) and the ambient occlusion (the mean transmittance within the AO radius over a fixed

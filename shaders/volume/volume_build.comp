@@ -1,4 +1,5 @@
 #version 460
+#define FRAME_IN_PRIVATE_MEMORY
 // Turn the atomic sums into sampled volumes: the weighted strand length per voxel (the
 // density D, in voxels of length), the tangent second moments normalised per cell (trace 1;
 // isotropic where a cell is empty), and a coarse occupancy grid dilated by one voxel, so that

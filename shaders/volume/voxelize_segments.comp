@@ -1,4 +1,5 @@
 #version 460
+#define FRAME_IN_PRIVATE_MEMORY
 // Segment voxelization: every segment walks every voxel it crosses (an exact 3D DDA in
 // fixed point) and adds to each the length it runs inside it (between the faces it enters
 // and leaves by), times its opacity weight; so the volume holds the strands' length per voxel

@@ -1,4 +1,5 @@
 #version 460
+#define FRAME_IN_PRIVATE_MEMORY
 // Vertex voxelization (the paper's method): each segment leaves half its length (times its
 // weight) in the voxel of each of its two vertices, with its tangent. A strand's length is all
 // in the volume, but long segments leave gaps between their vertices' voxels.
