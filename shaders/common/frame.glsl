@@ -3,14 +3,11 @@
 // "interface.glsl" (src/shader_interface.rs).
 #include "interface.glsl"
 
-// What a shaded point shows under shading mode `mode` (the `shading` setting).
-vec3 apply_shading_mode_as(int mode, vec3 kajiya_kay_color, float shadow, float ao) {
+// What a shaded point shows (the `shading` setting).
+vec3 apply_shading_mode(vec3 kajiya_kay_color, float shadow, float ao) {
+    int mode = int(frame.animation.w);
     if (mode == SHADE_OCCLUSION) return vec3(shadow * ao);
     if (mode == SHADE_SHADOWS) return vec3(shadow);
     if (mode == SHADE_AO) return vec3(ao);
     return kajiya_kay_color * shadow * ao;
-}
-
-vec3 apply_shading_mode(vec3 kajiya_kay_color, float shadow, float ao) {
-    return apply_shading_mode_as(int(frame.animation.w), kajiya_kay_color, shadow, ao);
 }

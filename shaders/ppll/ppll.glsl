@@ -28,19 +28,9 @@ layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 7, std430) coherent buffer PpllC
 #define PPLL_STORE(chunk_block) { chunk_block.words[at] = value.x; chunk_block.words[at + 1u] = value.y; chunk_block.words[at + 2u] = value.z; }
 #define PPLL_LOAD(chunk_block) uvec3(chunk_block.words[at], chunk_block.words[at + 1u], chunk_block.words[at + 2u])
 
-// The pool's size: its capacity and the nodes each storage chunk holds.
-struct PpllPool {
-    uint capacity;     // frame.flags.w
-    uint chunk_nodes;  // frame.pool.x
-};
-
-PpllPool ppll_pool() {
-    return PpllPool(frame.flags.w, frame.pool.x);
-}
-
-void ppll_store(PpllPool pool, uint node, uvec3 value) {
-    uint chunk = node / pool.chunk_nodes;
-    uint at = (node - chunk * pool.chunk_nodes) * uint(PPLL_NODE_WORDS);
+void ppll_store(uint node, uvec3 value) {
+    uint chunk = node / frame.pool.x;
+    uint at = (node - chunk * frame.pool.x) * uint(PPLL_NODE_WORDS);
     switch (chunk) {
         case 0u: PPLL_STORE(chunk0) break;
         case 1u: PPLL_STORE(chunk1) break;
@@ -53,9 +43,11 @@ void ppll_store(PpllPool pool, uint node, uvec3 value) {
     }
 }
 
-uvec3 ppll_load(PpllPool pool, uint node) {
-    uint chunk = node / pool.chunk_nodes;
-    uint at = (node - chunk * pool.chunk_nodes) * uint(PPLL_NODE_WORDS);
+// `chunk_nodes` is frame.pool.x, passed in so that a loop over a list loads it once (the
+// frame block is a storage buffer, which a compiler reloads around coherent accesses).
+uvec3 ppll_load(uint node, uint chunk_nodes) {
+    uint chunk = node / chunk_nodes;
+    uint at = (node - chunk * chunk_nodes) * uint(PPLL_NODE_WORDS);
     switch (chunk) {
         case 0u: return PPLL_LOAD(chunk0);
         case 1u: return PPLL_LOAD(chunk1);
@@ -82,15 +74,15 @@ vec4 ppll_unpack_color(uint packed) {
 }
 
 // Link node `node` (already counted in ppll_fragments) in at the head of `pixel`'s list.
-void ppll_insert_at(PpllPool pool, uint node, ivec2 pixel, vec4 color, float depth) {
+void ppll_insert_at(uint node, ivec2 pixel, vec4 color, float depth) {
     // `node < capacity`: the reference's check was off by one.
-    if (node >= pool.capacity) return;
+    if (node >= frame.flags.w) return;
     uint previous = imageAtomicExchange(ppll_heads, pixel, node);
-    ppll_store(pool, node, uvec3(previous, floatBitsToUint(depth), ppll_pack_color(color)));
+    ppll_store(node, uvec3(previous, floatBitsToUint(depth), ppll_pack_color(color)));
 }
 
 // Append a fragment. Past the pool's capacity the fragment is only counted: the host sees
 // the count, grows the pool and renders the frame again, so no delivered frame drops any.
 void ppll_insert(ivec2 pixel, vec4 color, float depth) {
-    ppll_insert_at(ppll_pool(), atomicAdd(ppll_fragments, 1u), pixel, color, depth);
+    ppll_insert_at(atomicAdd(ppll_fragments, 1u), pixel, color, depth);
 }

@@ -71,9 +71,10 @@ void main() {
     uvec2 tail_alpha = uvec2(0u);
     uvec2 tail_log = uvec2(0u);
 
-    PpllPool pool = ppll_pool();
-    while (node != PPLL_END && node < pool.capacity) {
-        uvec3 n = ppll_load(pool, node);
+    uint capacity = frame.flags.w;
+    uint chunk_nodes = frame.pool.x;
+    while (node != PPLL_END && node < capacity) {
+        uvec3 n = ppll_load(node, chunk_nodes);
         node = n.x;
         float depth = uintBitsToFloat(n.y);
         uint color = n.z;

@@ -112,7 +112,6 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
     // Coverage is zero from half a width plus half a pixel off the centre line; in world
     // widths the width is widest at one end (thickness over depth is monotonic).
     StrandLook look = strand_look();
-    PpllPool pool = ppll_pool();
     float widest = max(strand_width_and_fade(look, mix(a.world, b.world, t0), mix(a.thickness, b.thickness, t0)).x,
                        strand_width_and_fade(look, mix(a.world, b.world, t1), mix(a.thickness, b.thickness, t1)).x);
     float reach = 0.5 * widest + 0.5;
@@ -164,9 +163,9 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
         alpha *= strand_level_weight(look, pixel, level);
         alpha *= box_coverage(distance, width_fade.x);
         if (alpha < MIN_ALPHA) continue;
-        vec3 color = strand_color(look, mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
+        vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
                                   mix(a.visibility, b.visibility, u));
-        ppll_insert_at(pool, take_node(uint(pixels - k)), pixel, vec4(color, alpha), z);
+        ppll_insert_at(take_node(uint(pixels - k)), pixel, vec4(color, alpha), z);
     }
 }
 

@@ -43,5 +43,5 @@ vec4 strand_fragment(float strand_alpha) {
     }
     // Fragments too faint to change an 8-bit pixel skip the shading.
     if (alpha < 0.5 / 255.0) return vec4(0.0);
-    return vec4(strand_color(look, base_color.rgb, world_tangent, world_position, light_visibility), alpha);
+    return vec4(strand_color(base_color.rgb, world_tangent, world_position, light_visibility), alpha);
 }

@@ -17,10 +17,6 @@ struct StrandLook {
     // x: 1 in world widths (y: the projection's depth scale), 0 in pixel widths (y: the width).
     vec2 widths;
     bool dither;
-    vec3 light_intensity;
-    vec3 to_light;
-    float exponent;
-    int shading_mode;
 };
 
 StrandLook strand_look() {
@@ -29,10 +25,6 @@ StrandLook strand_look() {
     look.forward = frame.view_forward.xyz;
     look.widths = frame.widths.x > 0.5 ? vec2(1.0, frame.widths.y) : vec2(0.0, frame.shading.y);
     look.dither = frame.pool.y != 0u;
-    look.light_intensity = frame.light_intensity.rgb;
-    look.to_light = frame.light_direction.xyz;
-    look.exponent = frame.shading.x;
-    look.shading_mode = int(frame.animation.w);
     return look;
 }
 
@@ -57,8 +49,9 @@ float strand_level_weight(StrandLook look, ivec2 pixel, float level) {
 
 // Linear colour of a strand point: Kajiya-Kay under its shadow and AO, or what the shading
 // mode shows instead.
-vec3 strand_color(StrandLook look, vec3 base_rgb, vec3 tangent, vec3 world, vec2 visibility) {
-    vec3 from_eye = normalize(world - look.eye);
-    vec3 color = kajiya_kay(base_rgb, look.light_intensity, look.exponent, normalize(tangent), look.to_light, from_eye);
-    return apply_shading_mode_as(look.shading_mode, color, visibility.x, visibility.y);
+vec3 strand_color(vec3 base_rgb, vec3 tangent, vec3 world, vec2 visibility) {
+    vec3 from_eye = normalize(world - frame.eye.xyz);
+    vec3 color = kajiya_kay(base_rgb, frame.light_intensity.rgb, frame.shading.x,
+                            normalize(tangent), frame.light_direction.xyz, from_eye);
+    return apply_shading_mode(color, visibility.x, visibility.y);
 }
