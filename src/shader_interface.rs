@@ -115,6 +115,10 @@ pub const MOMENT_FIXED_ONE: u32 = 4096;
 /// Moment sums the scatter keeps per half-resolution cell: xx, yy, xy, xz, yz. The build
 /// takes zz from the trace, the cell's length (the lengths image holds it already).
 pub const MOMENT_SUMS: u32 = 5;
+/// Consecutive segments each voxelize invocation walks. Its additions to the voxel (and the
+/// half-resolution cell) it is in wait until its walk leaves it, so a strand's segments that
+/// share a voxel cost one atomic add (and one set of moment adds), not one per segment.
+pub const SCATTER_SEGMENTS: u32 = 8;
 /// Ambient-occlusion directions (and steps along each) per volume cell.
 pub const AO_DIRECTIONS: u32 = 14;
 pub const AO_STEPS: u32 = 4;
@@ -271,6 +275,7 @@ pub fn glsl_header() -> String {
         ("LENGTH_FIXED_ONE", LENGTH_FIXED_ONE),
         ("MOMENT_FIXED_ONE", MOMENT_FIXED_ONE),
         ("MOMENT_SUMS", MOMENT_SUMS),
+        ("SCATTER_SEGMENTS", SCATTER_SEGMENTS),
         ("AO_DIRECTIONS", AO_DIRECTIONS),
         ("AO_STEPS", AO_STEPS),
         ("STRAND_LOD_MIN_DIVISOR", STRAND_LOD_MIN_DIVISOR),

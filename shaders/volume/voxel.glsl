@@ -13,6 +13,7 @@ layout(set = 0, binding = BINDING_VOXEL_LENGTH, r32ui) uniform coherent uimage3D
 layout(set = 0, binding = BINDING_VOXEL_MOMENTS, r32i) uniform coherent iimage3D voxel_moments;
 layout(set = 0, binding = BINDING_VOLUME_INFO, std430) readonly buffer VolumeInfo { uint elements; } info;
 #include "volume/bricks.glsl"
+#include "common/linear.glsl"
 
 ivec3 to_fixed(vec3 world) {
     vec3 q = floor((world - frame.volume_origin.xyz) * frame.voxel_scale.xyz);
@@ -30,40 +31,71 @@ float point_weight(uint i) {
     return weight / strand_lod_kept(frame.voxel_scale.w, tangents[i].w);
 }
 
-// The length a segment's walk has left in its current half-resolution cell: its tangent
-// moments go to the image once the walk leaves the cell (five atomics per cell, not per voxel).
-struct MomentRun {
+// What an invocation's walk has yet to add: the length in the voxel it is in (added once the
+// walk leaves it) and the tangent moments of the half-resolution cell it is in (five atomics
+// once it leaves the cell). Consecutive visits, within a segment or across the invocation's
+// segments, merge; each visit's length is rounded to fixed point on its own, as the CPU
+// reference does, so the lengths equal it whatever merges.
+struct ScatterRun {
+    ivec3 voxel;
+    uint units;
     ivec3 cell;
-    float length_voxels;
+    vec4 moments_xx_yy_xy_xz;
+    float moment_yz;
 };
 
-MomentRun no_moments() {
-    return MomentRun(ivec3(-1), 0.0);
+ScatterRun empty_run() {
+    return ScatterRun(ivec3(-1), 0u, ivec3(-1), vec4(0.0), 0.0);
 }
 
-void flush_moments(inout MomentRun run, vec3 t) {
-    if (run.cell.x < 0 || run.length_voxels == 0.0) return;
-    float m = run.length_voxels * float(MOMENT_FIXED_ONE);
+void flush_length(inout ScatterRun run) {
+    if (run.units == 0u) return;
+    if (imageAtomicAdd(voxel_length, run.voxel, run.units) == 0u) mark_brick(run.voxel);
+    run.units = 0u;
+}
+
+void flush_moments(inout ScatterRun run) {
+    if (run.cell.x < 0) return;
+    vec4 a = run.moments_xx_yy_xy_xz * float(MOMENT_FIXED_ONE);
+    float yz = run.moment_yz * float(MOMENT_FIXED_ONE);
     ivec3 c = run.cell;
     int x = MOMENT_SUMS * c.x;
-    imageAtomicAdd(voxel_moments, ivec3(x + 0, c.yz), int(round(m * t.x * t.x)));
-    imageAtomicAdd(voxel_moments, ivec3(x + 1, c.yz), int(round(m * t.y * t.y)));
-    imageAtomicAdd(voxel_moments, ivec3(x + 2, c.yz), int(round(m * t.x * t.y)));
-    imageAtomicAdd(voxel_moments, ivec3(x + 3, c.yz), int(round(m * t.x * t.z)));
-    imageAtomicAdd(voxel_moments, ivec3(x + 4, c.yz), int(round(m * t.y * t.z)));
-    run.length_voxels = 0.0;
+    imageAtomicAdd(voxel_moments, ivec3(x + 0, c.yz), int(round(a.x)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 1, c.yz), int(round(a.y)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 2, c.yz), int(round(a.z)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 3, c.yz), int(round(a.w)));
+    imageAtomicAdd(voxel_moments, ivec3(x + 4, c.yz), int(round(yz)));
+    run.cell = ivec3(-1);
+    run.moments_xx_yy_xy_xz = vec4(0.0);
+    run.moment_yz = 0.0;
 }
 
-// Add `length_voxels` (already times the weight) of a strand with unit tangent `t` to voxel v;
-// its moments join `run` (flushed when the cell changes, and by the caller at the end).
-void add_to_voxel(ivec3 v, float length_voxels, vec3 t, inout MomentRun run) {
+// Everything the walk still holds (at the end of the invocation).
+void flush_run(inout ScatterRun run) {
+    flush_length(run);
+    flush_moments(run);
+}
+
+// Add `length_voxels` (already times the weight) of a strand with unit tangent `t` to voxel v.
+void add_to_voxel(ivec3 v, float length_voxels, vec3 t, inout ScatterRun run) {
     uint units = uint(round(length_voxels * float(LENGTH_FIXED_ONE)));
     if (units == 0u) return;
-    if (imageAtomicAdd(voxel_length, v, units) == 0u) mark_brick(v);
+    if (v != run.voxel) {
+        flush_length(run);
+        run.voxel = v;
+    }
+    run.units += units;
     ivec3 cell = v / 2;
     if (cell != run.cell) {
-        flush_moments(run, t);
+        flush_moments(run);
         run.cell = cell;
     }
-    run.length_voxels += length_voxels;
+    run.moments_xx_yy_xy_xz += length_voxels * vec4(t.x * t.x, t.y * t.y, t.x * t.y, t.x * t.z);
+    run.moment_yz += length_voxels * t.y * t.z;
+}
+
+// The segments [first, end) of the index list this invocation walks.
+uvec2 scatter_range() {
+    uint first = linear_invocation() * SCATTER_SEGMENTS;
+    return uvec2(first, min(first + SCATTER_SEGMENTS, info.elements));
 }

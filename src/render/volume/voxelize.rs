@@ -11,7 +11,7 @@ use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Sh
 use crate::render::geometry::{DrawCounts, HairGeometry};
 use crate::render::graph::{buffer, image, FrameRecorder, Stage, Use};
 use crate::settings::Voxelization;
-use crate::shader_interface::binding;
+use crate::shader_interface::{binding, SCATTER_SEGMENTS};
 use anyhow::Result;
 use ash::vk;
 
@@ -126,7 +126,8 @@ impl VoxelizePass {
             ],
             |ctx, cmd| {
                 scatter.bind(ctx, cmd, &self.descriptors);
-                scatter.dispatch_linear(ctx, cmd, elements);
+                // SCATTER_SEGMENTS consecutive segments per invocation.
+                scatter.dispatch_linear(ctx, cmd, elements.div_ceil(SCATTER_SEGMENTS));
             },
         )?;
         frame.step(
