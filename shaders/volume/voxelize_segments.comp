@@ -9,13 +9,8 @@ layout(local_size_x = 64) in;
 #include "common/frame.glsl"
 #include "volume/voxel.glsl"
 
-// Walk segment `segment` of the index list into `run`.
-void walk_segment(uint segment, inout ScatterRun run) {
-    uint ia = indices[2u * segment];
-    uint ib = indices[2u * segment + 1u];
-    vec3 a = positions[ia].xyz;
-    vec3 b = positions[ib].xyz;
-    float weight = 0.5 * (point_weight(ia) + point_weight(ib));
+// Walk the segment a→b of opacity weight `weight` into `run`.
+void walk_segment(vec3 a, vec3 b, float weight, inout ScatterRun run) {
     vec3 t = normalize(b - a + vec3(0.0, 1e-20, 0.0));
     float length_voxels = length(b - a) / frame.volume_origin.w * weight;
     ivec3 p0 = to_fixed(a);
@@ -55,6 +50,24 @@ void main() {
     LOAD_FRAME
     uvec2 range = scatter_range();
     ScatterRun run = empty_run();
-    for (uint segment = range.x; segment < range.y; ++segment) walk_segment(segment, run);
+    // A segment starts where the previous one ended unless a strand (or a dropped zero-length
+    // segment) lies between them: its start is then loaded again.
+    uint previous = 0xffffffffu;
+    vec3 b = vec3(0.0);
+    float weight_b = 0.0;
+    for (uint segment = range.x; segment < range.y; ++segment) {
+        uint ia = indices[2u * segment];
+        uint ib = indices[2u * segment + 1u];
+        vec3 a = b;
+        float weight_a = weight_b;
+        if (ia != previous) {
+            a = positions[ia].xyz;
+            weight_a = point_weight(ia);
+        }
+        b = positions[ib].xyz;
+        weight_b = point_weight(ib);
+        previous = ib;
+        walk_segment(a, b, 0.5 * (weight_a + weight_b), run);
+    }
     flush_run(run);
 }

@@ -12,8 +12,6 @@ pub mod report;
 pub mod scenarios;
 
 use crate::gpu::GpuContext;
-use crate::hair::{self, prepare::prepare};
-use crate::render::camera::Camera;
 use crate::render::{ppll, Renderer, Submission};
 use crate::settings::RenderSettings;
 use anyhow::Result;
@@ -75,17 +73,16 @@ pub fn median(values: &mut [f64]) -> f64 {
 /// Render each case `warmup + frames` times and keep the medians of the last `frames`.
 pub fn run(ctx: &Arc<GpuContext>, cases: &[Case], width: u32, height: u32, warmup: usize, frames: usize) -> Result<Vec<Row>> {
     let mut rows = Vec::new();
-    let mut loaded: Option<(String, hair::HairStyle, hair::PreparedHair)> = None;
+    // Loaded and prepared as `vkhr INPUT` does (shuffled into the level of detail's order,
+    // centred): the order decides which strands a subset holds and how its atomics collide.
+    let mut loaded: Option<(String, crate::render::SceneContent)> = None;
     for case in cases {
-        if loaded.as_ref().map(|(input, _, _)| input != &case.input).unwrap_or(true) {
-            let (style, _) = hair::load(&case.input)?;
-            let prepared = prepare(&style);
-            loaded = Some((case.input.clone(), style, prepared));
+        if loaded.as_ref().map(|(input, _)| input != &case.input).unwrap_or(true) {
+            loaded = Some((case.input.clone(), crate::input::load_input(&case.input)?.prepare()));
         }
-        let (_, style, prepared) = loaded.as_ref().unwrap();
-        let (center, radius) = crate::render::framing_sphere(prepared, &case.settings);
-        let camera = Camera::framing(center, radius, Some(case.distance), &case.settings, width as f32 / height as f32);
-        let mut renderer = Renderer::new(ctx.clone(), prepared, &style.shading, &case.settings, &camera, width, height)?;
+        let (_, content) = loaded.as_ref().unwrap();
+        let camera = measure::camera(content, &case.settings, case.distance, width, height);
+        let mut renderer = Renderer::for_scene(ctx.clone(), &content.refs(), &content.meshes, &case.settings, &camera, width, height)?;
         let mut per_pass: Vec<(&'static str, Vec<f64>)> = Vec::new();
         let mut totals = Vec::new();
         let mut last = None;
@@ -111,8 +108,8 @@ pub fn run(ctx: &Arc<GpuContext>, cases: &[Case], width: u32, height: u32, warmu
             device: ctx.device_name.clone(),
             width,
             height,
-            strands: prepared.strands,
-            segments: prepared.segments,
+            strands: content.styles.iter().map(|s| s.hair.strands).sum(),
+            segments: content.styles.iter().map(|s| s.hair.segments).sum(),
             frames,
             passes: per_pass.into_iter().map(|(n, mut v)| (n, median(&mut v))).collect(),
             frame_ms: median(&mut totals),
