@@ -183,6 +183,31 @@ fn the_occupancy_covers_one_voxel_around_the_hair_and_no_more() {
     assert!(occupied > 8 && occupied < cpu.len() / 2 && dilated > 0, "{occupied} occupied, {dilated} by dilation alone, of {}", cpu.len());
 }
 
+#[test]
+fn the_occupancy_is_exact_where_each_build_workgroup_takes_many_bricks() {
+    // More touched bricks than the build dispatches workgroups (BUILD_GROUPS): each workgroup
+    // walks several, reusing its shared neighbour mask, and every brick must still be dilated
+    // exactly as the CPU does (a missing barrier between two bricks lost most of the marks).
+    let style = random_strands(3000, 4, 5);
+    let s = settings(&["renderer=raymarch", "volume_resolution=160"]);
+    let f = frames(&style, &[s], 96, 64, None, true).pop().unwrap();
+    let lengths = f.counts.unwrap();
+    let gpu = f.occupancy.unwrap();
+    let (cpu, extent) = cpu_occupancy(&f.grid, &lengths);
+    let cell = OCCUPANCY_CELL as usize;
+    let d = [f.grid.dims.x as usize, f.grid.dims.y as usize, f.grid.dims.z as usize];
+    let mut touched = std::collections::HashSet::new();
+    for (i, &l) in lengths.iter().enumerate() {
+        if l > 0 {
+            touched.insert(((i % d[0]) / cell, ((i / d[0]) % d[1]) / cell, (i / (d[0] * d[1])) / cell));
+        }
+    }
+    let groups = vkhr::shader_interface::BUILD_GROUPS as usize;
+    assert!(touched.len() > 2 * groups, "{} touched bricks: the case needs more than {} per pass", touched.len(), 2 * groups);
+    let mismatched = (0..cpu.len()).filter(|&i| (gpu[i] != 0) != (cpu[i] != 0)).count();
+    assert_eq!(mismatched, 0, "{mismatched} of {} cells ({extent:?}) differ from the CPU dilation", cpu.len());
+}
+
 /// Parallel strands along `direction`: a 6 × 6 bundle, 8 segments each.
 fn parallel_strands(direction: Vec3) -> HairStyle {
     let d = direction.normalize();

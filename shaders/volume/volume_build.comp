@@ -89,5 +89,7 @@ void main() {
             ivec3 offset = ivec3(k % 3u, (k / 3u) % 3u, k / 9u) - 1;
             imageStore(occupancy, clamp(ivec3(brick) + offset, ivec3(0), grid - 1), uvec4(1u));
         }
+        // Every invocation has read this brick's `neighbours` before the next brick resets it.
+        barrier();
     }
 }
