@@ -93,11 +93,20 @@ fn moving_the_light_moves_the_specular_highlight() {
 #[test]
 fn the_same_input_renders_bit_identically_twice() {
     let (style, _) = hair::load("builtin:curly").unwrap();
-    let settings = RenderSettings::default();
-    let first = render(&style, &settings, 320, 180);
-    let second = render(&style, &settings, 320, 180);
-    assert!(first.output.hair_pixels > 0);
-    assert!(first.pixels == second.pixels, "two renders of the same input differ");
+    // The strands, and the raymarcher over a volume of thousands of bricks (its build walks
+    // several per workgroup, in the order the scatter's threads first touched them).
+    let raymarch = {
+        let mut s = RenderSettings::default();
+        s.apply("renderer=raymarch").unwrap();
+        s.apply("volume_resolution=192").unwrap();
+        s
+    };
+    for settings in [RenderSettings::default(), raymarch] {
+        let first = render(&style, &settings, 320, 180);
+        let second = render(&style, &settings, 320, 180);
+        assert!(first.output.hair_pixels > 0);
+        assert!(first.pixels == second.pixels, "two renders of the same input differ ({:?})", settings.renderer);
+    }
 }
 
 fn srgb_to_linear(c: f32) -> f32 {
