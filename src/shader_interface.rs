@@ -117,7 +117,9 @@ pub const MOMENT_FIXED_ONE: u32 = 4096;
 pub const MOMENT_SUMS: u32 = 5;
 /// Consecutive segments each voxelize invocation walks. Its additions to the voxel (and the
 /// half-resolution cell) it is in wait until its walk leaves it, so a strand's segments that
-/// share a voxel cost one atomic add (and one set of moment adds), not one per segment.
+/// share a voxel cost one atomic add (and one set of moment adds), not one per segment. On
+/// lavapipe (moving bear, 8 radii, clear + scatter) 1, 4, 8 and 32 took 82, 63, 48 and 46 ms;
+/// on a GPU it leaves an eighth of the segments' threads (not measured there).
 pub const SCATTER_SEGMENTS: u32 = 8;
 /// Ambient-occlusion directions (and steps along each) per volume cell.
 pub const AO_DIRECTIONS: u32 = 14;
