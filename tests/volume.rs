@@ -154,21 +154,19 @@ fn cpu_occupancy(grid: &VolumeGrid, lengths: &[u32]) -> (Vec<u32>, [usize; 3]) {
     (occupied, extent)
 }
 
-#[test]
-fn the_occupancy_covers_one_voxel_around_the_hair_and_no_more() {
-    // A dozen short strands at 64 voxels: most cells empty, some occupied only because hair
-    // ends a voxel from their face.
-    let style = random_strands(12, 4, 3);
-    let s = settings(&["renderer=raymarch", "volume_resolution=64"]);
+/// `count` random strands voxelized at `resolution`: the GPU's occupancy must equal the CPU
+/// dilation of its lengths. Returns the CPU occupancy and which of its cells hold hair
+/// themselves (not only by dilation).
+fn occupancy_matches_the_cpu(count: usize, seed: u64, resolution: u32) -> (Vec<u32>, Vec<bool>) {
+    let style = random_strands(count, 4, seed);
+    let s = settings(&["renderer=raymarch", &format!("volume_resolution={resolution}")]);
     let f = frames(&style, &[s], 96, 64, None, true).pop().unwrap();
     let lengths = f.counts.unwrap();
     let gpu = f.occupancy.unwrap();
     let (cpu, extent) = cpu_occupancy(&f.grid, &lengths);
     assert_eq!(gpu.len(), cpu.len());
     let mismatched: Vec<usize> = (0..cpu.len()).filter(|&i| (gpu[i] != 0) != (cpu[i] != 0)).collect();
-    assert!(mismatched.is_empty(), "cells {mismatched:?} of {extent:?} differ from the CPU dilation");
-    // The case must mean something: occupied and empty cells, and cells occupied by dilation
-    // alone (no voxel of theirs holds hair).
+    assert!(mismatched.is_empty(), "{} cells of {extent:?} differ from the CPU dilation: {:?}", mismatched.len(), &mismatched[..mismatched.len().min(16)]);
     let cell = OCCUPANCY_CELL as usize;
     let d = [f.grid.dims.x as usize, f.grid.dims.y as usize, f.grid.dims.z as usize];
     let mut own = vec![false; cpu.len()];
@@ -178,6 +176,16 @@ fn the_occupancy_covers_one_voxel_around_the_hair_and_no_more() {
             own[((z / cell) * extent[1] + y / cell) * extent[0] + x / cell] = true;
         }
     }
+    (cpu, own)
+}
+
+#[test]
+fn the_occupancy_covers_one_voxel_around_the_hair_and_no_more() {
+    // A dozen short strands at 64 voxels: most cells empty, some occupied only because hair
+    // ends a voxel from their face.
+    let (cpu, own) = occupancy_matches_the_cpu(12, 3, 64);
+    // The case must mean something: occupied and empty cells, and cells occupied by dilation
+    // alone (no voxel of theirs holds hair).
     let occupied = cpu.iter().filter(|&&c| c != 0).count();
     let dilated = (0..cpu.len()).filter(|&i| cpu[i] != 0 && !own[i]).count();
     assert!(occupied > 8 && occupied < cpu.len() / 2 && dilated > 0, "{occupied} occupied, {dilated} by dilation alone, of {}", cpu.len());
@@ -188,24 +196,10 @@ fn the_occupancy_is_exact_where_each_build_workgroup_takes_many_bricks() {
     // More touched bricks than the build dispatches workgroups (BUILD_GROUPS): each workgroup
     // walks several, reusing its shared neighbour mask, and every brick must still be dilated
     // exactly as the CPU does (a missing barrier between two bricks lost most of the marks).
-    let style = random_strands(3000, 4, 5);
-    let s = settings(&["renderer=raymarch", "volume_resolution=160"]);
-    let f = frames(&style, &[s], 96, 64, None, true).pop().unwrap();
-    let lengths = f.counts.unwrap();
-    let gpu = f.occupancy.unwrap();
-    let (cpu, extent) = cpu_occupancy(&f.grid, &lengths);
-    let cell = OCCUPANCY_CELL as usize;
-    let d = [f.grid.dims.x as usize, f.grid.dims.y as usize, f.grid.dims.z as usize];
-    let mut touched = std::collections::HashSet::new();
-    for (i, &l) in lengths.iter().enumerate() {
-        if l > 0 {
-            touched.insert(((i % d[0]) / cell, ((i / d[0]) % d[1]) / cell, (i / (d[0] * d[1])) / cell));
-        }
-    }
+    let (_, own) = occupancy_matches_the_cpu(3000, 5, 160);
+    let touched = own.iter().filter(|&&o| o).count();
     let groups = vkhr::shader_interface::BUILD_GROUPS as usize;
-    assert!(touched.len() > 2 * groups, "{} touched bricks: the case needs more than {} per pass", touched.len(), 2 * groups);
-    let mismatched = (0..cpu.len()).filter(|&i| (gpu[i] != 0) != (cpu[i] != 0)).count();
-    assert_eq!(mismatched, 0, "{mismatched} of {} cells ({extent:?}) differ from the CPU dilation", cpu.len());
+    assert!(touched > 2 * groups, "{touched} touched bricks: the case needs more than {}", 2 * groups);
 }
 
 /// Parallel strands along `direction`: a 6 × 6 bundle, 8 segments each.
