@@ -222,8 +222,8 @@ frame_block! {
     viewport: vec4,
     /// x map size, y occluders per unit of light depth, z kernel taps, w tap stride (texels).
     shadow: vec4,
-    /// x antialiasing, y shadow mode, z k-buffer size (unread: the resolve is specialized for
-    /// it, render/resolve.rs), w pool capacity.
+    /// x antialiasing, y shadow mode, z unused (the k-buffer's size is the resolve's
+    /// specialization constant, render/resolve.rs), w pool capacity.
     flags: uvec4,
     /// x nodes per storage chunk, y hybrid switches by dither (1) or cross-fades (0).
     pool: uvec4,
@@ -316,8 +316,9 @@ pub fn glsl_header() -> String {
     );
     out.push_str("layout(set = 0, binding = BINDING_FRAME, std430) readonly buffer FrameBlock { FrameData frame_block; };\n");
     out.push_str(
-        "// A shader whose loops read the frame defines FRAME_IN_PRIVATE_MEMORY and starts main()\n\
-         // with LOAD_FRAME: the constants it reads are copied into private memory once per\n\
+        "// A shader that measured faster with it (the compute passes and the raymarcher, whose\n\
+         // loops read the frame) defines FRAME_IN_PRIVATE_MEMORY and starts main() with\n\
+         // LOAD_FRAME: the constants it reads are copied into private memory once per\n\
          // invocation. A compiler reloads a storage buffer inside loops that store to other\n\
          // buffers, and lavapipe loads each lane's value on its own: reading the block there took\n\
          // up to half of a loop's time. Other shaders read the block in place: the copy loads\n\

@@ -94,6 +94,35 @@ void add_to_voxel(ivec3 v, float length_voxels, vec3 t, inout ScatterRun run) {
     run.moment_yz += length_voxels * t.y * t.z;
 }
 
+// Where the previous segment of this invocation ended, so that a segment starting there (the
+// next one of the same strand) does not load its start again.
+struct SegmentCursor {
+    uint previous;
+    vec3 end;
+    float end_weight;
+};
+
+SegmentCursor no_segment() {
+    return SegmentCursor(0xffffffffu, vec3(0.0), 0.0);
+}
+
+// Segment `segment` of the index list: its ends a and b and its opacity weight (the mean of
+// its points'); a strand's next segment reuses this one's end.
+void load_segment(uint segment, inout SegmentCursor cursor, out vec3 a, out vec3 b, out float weight) {
+    uint ia = indices[2u * segment];
+    uint ib = indices[2u * segment + 1u];
+    a = cursor.end;
+    float weight_a = cursor.end_weight;
+    if (ia != cursor.previous) {
+        a = positions[ia].xyz;
+        weight_a = point_weight(ia);
+    }
+    b = positions[ib].xyz;
+    float weight_b = point_weight(ib);
+    cursor = SegmentCursor(ib, b, weight_b);
+    weight = 0.5 * (weight_a + weight_b);
+}
+
 // The segments [first, end) of the index list this invocation walks.
 uvec2 scatter_range() {
     uint first = linear_invocation() * SCATTER_SEGMENTS;

@@ -50,24 +50,12 @@ void main() {
     LOAD_FRAME
     uvec2 range = scatter_range();
     ScatterRun run = empty_run();
-    // A segment starts where the previous one ended unless a strand (or a dropped zero-length
-    // segment) lies between them: its start is then loaded again.
-    uint previous = 0xffffffffu;
-    vec3 b = vec3(0.0);
-    float weight_b = 0.0;
+    SegmentCursor cursor = no_segment();
     for (uint segment = range.x; segment < range.y; ++segment) {
-        uint ia = indices[2u * segment];
-        uint ib = indices[2u * segment + 1u];
-        vec3 a = b;
-        float weight_a = weight_b;
-        if (ia != previous) {
-            a = positions[ia].xyz;
-            weight_a = point_weight(ia);
-        }
-        b = positions[ib].xyz;
-        weight_b = point_weight(ib);
-        previous = ib;
-        walk_segment(a, b, 0.5 * (weight_a + weight_b), run);
+        vec3 a, b;
+        float weight;
+        load_segment(segment, cursor, a, b, weight);
+        walk_segment(a, b, weight, run);
     }
     flush_run(run);
 }

@@ -12,13 +12,13 @@ void main() {
     LOAD_FRAME
     uvec2 range = scatter_range();
     ScatterRun run = empty_run();
+    SegmentCursor cursor = no_segment();
     for (uint segment = range.x; segment < range.y; ++segment) {
-        uint ia = indices[2u * segment];
-        uint ib = indices[2u * segment + 1u];
-        vec3 a = positions[ia].xyz;
-        vec3 b = positions[ib].xyz;
+        vec3 a, b;
+        float weight;
+        load_segment(segment, cursor, a, b, weight);
         vec3 t = normalize(b - a + vec3(0.0, 1e-20, 0.0));
-        float half_length = 0.5 * length(b - a) / frame.volume_origin.w * 0.5 * (point_weight(ia) + point_weight(ib));
+        float half_length = 0.5 * length(b - a) / frame.volume_origin.w * weight;
         add_to_voxel(to_fixed(a) / VOXEL_FIXED_ONE, half_length, t, run);
         add_to_voxel(to_fixed(b) / VOXEL_FIXED_ONE, half_length, t, run);
     }

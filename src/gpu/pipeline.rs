@@ -110,8 +110,10 @@ pub fn compute(ctx: &GpuContext, shader: &Shader, layout: &Arc<PipelineLayout>) 
 pub fn compute_specialized(ctx: &GpuContext, shader: &Shader, layout: &Arc<PipelineLayout>, constants: &[(u32, u32)]) -> Result<Pipeline> {
     let Some(local_size) = shader.reflection.local_size else { bail!("{} is not a compute shader", shader.path) };
     let module = shader.module(ctx)?;
-    let entries: Vec<vk::SpecializationMapEntry> = (0..constants.len())
-        .map(|i| vk::SpecializationMapEntry { constant_id: constants[i].0, offset: 4 * i as u32, size: 4 })
+    let entries: Vec<vk::SpecializationMapEntry> = constants
+        .iter()
+        .enumerate()
+        .map(|(i, &(constant_id, _))| vk::SpecializationMapEntry { constant_id, offset: 4 * i as u32, size: 4 })
         .collect();
     let data: Vec<u32> = constants.iter().map(|c| c.1).collect();
     let specialization = vk::SpecializationInfo::default().map_entries(&entries).data(bytemuck::cast_slice(&data));

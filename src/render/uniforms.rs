@@ -93,7 +93,7 @@ impl FrameUniforms {
             shading: [specular_exponent(settings, hints), settings.strand_width, settings.hair_alpha, 1.0 / scene.base_thickness.max(1e-12)],
             viewport: [width as f32, height as f32, 1.0 / width as f32, 1.0 / height as f32],
             shadow: [settings.shadow_map_size as f32, occluders_per_depth, settings.shadow_kernel as f32, settings.shadow_stride],
-            flags: [settings.antialiasing as u32, shadows, settings.k_buffer, scene.pool_capacity],
+            flags: [settings.antialiasing as u32, shadows, 0, scene.pool_capacity],
             pool: [scene.pool_chunk_nodes.max(1), settings.lod_dither as u32, 0, 0],
             volume_origin: v4(grid.origin.extend(grid.voxel)),
             volume_size: grid.dims.extend(OCCUPANCY_CELL).to_array(),
