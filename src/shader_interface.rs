@@ -16,8 +16,8 @@ pub mod binding {
     pub const SHADOW_MAP: u32 = 4;
     pub const PPLL_HEADS: u32 = 5;
     pub const PPLL_COUNTER: u32 = 6;
-    /// `PPLL_MAX_CHUNKS` node chunks from here on.
-    pub const PPLL_CHUNK0: u32 = 7;
+    /// The node pool: an rgba32ui storage image, `PPLL_NODES_ROW_NODES` nodes per row.
+    pub const PPLL_NODES: u32 = 7;
     pub const HAIR_INDICES: u32 = 15;
     pub const DENSITY: u32 = 16;
     /// Tangent second moments xx, yy, zz, xy (`MOMENTS_B`: xz, yz), at half resolution.
@@ -60,7 +60,7 @@ pub mod binding {
         ("SHADOW_MAP", SHADOW_MAP),
         ("PPLL_HEADS", PPLL_HEADS),
         ("PPLL_COUNTER", PPLL_COUNTER),
-        ("PPLL_CHUNK0", PPLL_CHUNK0),
+        ("PPLL_NODES", PPLL_NODES),
         ("HAIR_INDICES", HAIR_INDICES),
         ("DENSITY", DENSITY),
         ("MOMENTS_A", MOMENTS_A),
@@ -93,10 +93,16 @@ pub mod binding {
     ];
 }
 
-/// Storage buffers of linked-list nodes (each within `maxStorageBufferRange`).
-pub const PPLL_MAX_CHUNKS: u32 = 8;
-/// Words per linked-list node: next index, depth, packed colour.
-pub const PPLL_NODE_WORDS: u32 = 3;
+/// Words per linked-list node: next index, depth, packed colour and one unused, so that a
+/// node is one rgba32ui texel of the pool image. On lavapipe an image load or store is one
+/// gather or scatter for all lanes, where a storage buffer's is a loop over the lanes, each
+/// with its own bounds check: the resolve took 1.9x and the compute rasterizer 1.25x as long
+/// with 12-byte nodes in storage buffers (the default view).
+pub const PPLL_NODE_WORDS: u32 = 4;
+/// Node n lies at texel (n mod 2^shift, n / 2^shift) of the pool image. 4096 is the width
+/// every Vulkan device supports; the rows are limited by `maxImageDimension2D`.
+pub const PPLL_NODES_ROW_SHIFT: u32 = 12;
+pub const PPLL_NODES_ROW_NODES: u32 = 1 << PPLL_NODES_ROW_SHIFT;
 /// Largest k-buffer the resolve keeps (the `k_buffer` setting's upper bound; the resolve's
 /// pipeline is specialized for the setting, so the shaders need no bound of their own).
 pub const MAX_K_BUFFER: u32 = 64;
@@ -225,7 +231,7 @@ frame_block! {
     /// x antialiasing, y shadow mode, z unused (the k-buffer's size is the resolve's
     /// specialization constant, render/resolve.rs), w pool capacity.
     flags: uvec4,
-    /// x nodes per storage chunk, y hybrid switches by dither (1) or cross-fades (0).
+    /// x unused, y hybrid switches by dither (1) or cross-fades (0).
     pool: uvec4,
     /// xyz min corner of the volume (world), w voxel size (world).
     volume_origin: vec4,
@@ -269,8 +275,8 @@ pub fn glsl_header() -> String {
         out.push_str(&format!("#define BINDING_{name} {value}\n"));
     }
     let defines: &[(&str, u32)] = &[
-        ("PPLL_MAX_CHUNKS", PPLL_MAX_CHUNKS),
         ("PPLL_NODE_WORDS", PPLL_NODE_WORDS),
+        ("PPLL_NODES_ROW_SHIFT", PPLL_NODES_ROW_SHIFT),
         ("SPEC_K_BUFFER", spec_constant::K_BUFFER),
         ("VOXEL_FIXED_ONE", VOXEL_FIXED_ONE),
         ("OCCUPANCY_CELL", OCCUPANCY_CELL),
@@ -351,9 +357,6 @@ mod tests {
         let n = values.len();
         values.dedup();
         assert_eq!(values.len(), n, "two resources share a binding number");
-        let chunks_end = binding::PPLL_CHUNK0 + PPLL_MAX_CHUNKS;
-        let inside = |v: u32| v > binding::PPLL_CHUNK0 && v < chunks_end;
-        assert!(binding::ALL.iter().all(|(_, v)| !inside(*v)), "a binding inside the node chunks' range");
         assert!(values.iter().all(|v| *v < 64), "bindings past the 64 the descriptor sets track");
     }
 

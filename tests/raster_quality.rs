@@ -169,7 +169,8 @@ fn a_pool_beyond_one_storage_binding_still_works() {
     let ctx = context();
     let limit = ctx.properties.limits.max_storage_buffer_range as u64;
     drop(ctx);
-    // More nodes than one binding can address: the pool must split into chunks.
+    // More nodes than one storage buffer binding could address (the pool's chunks before its
+    // nodes became an image): thousands of rows of the node image.
     let nodes = (limit / vkhr::render::ppll::NODE_BYTES) * 3 / 2;
     let big = settings(&[&format!("ppll_nodes={nodes}")]);
     let b = render(&style, &big, 160, 90);
@@ -275,7 +276,7 @@ fn the_first_pool_follows_what_the_renderer_draws_far_away() {
         let p = far.output.ppll.unwrap();
         eprintln!("{renderer} at 200 radii: {p:?}");
         assert_eq!(p.grows, 0, "{p:?}");
-        // The smallest pool (65,536 nodes) rounded to the device's chunks; the strands'
+        // The smallest pool (65,536 nodes, 16 rows of the node image); the strands'
         // estimate would be 100,000 segments x 2 fragments, a node per pixel 230,400.
         assert!(p.capacity <= 2 * 65_536, "{renderer}: {p:?}");
     }

@@ -1,6 +1,6 @@
-// The per-pixel linked list: a head image, a node pool split into storage-buffer chunks
-// (one binding may hold at most maxStorageBufferRange bytes: 128 MiB on lavapipe) and an
-// atomic fragment counter. A node is PPLL_NODE_WORDS words: next index, depth, packed colour.
+// The per-pixel linked list: a head image, a node pool and an atomic fragment counter. A
+// node is one rgba32ui texel of the pool image (src/shader_interface.rs, PPLL_NODE_WORDS,
+// says why an image): next index, depth, packed colour, unused.
 const uint PPLL_END = 0xffffffffu;
 
 layout(set = 0, binding = BINDING_PPLL_HEADS, r32ui) uniform coherent uimage2D ppll_heads;
@@ -9,55 +9,21 @@ layout(set = 0, binding = BINDING_PPLL_COUNTER, std430) coherent buffer PpllCoun
 #define raymarch_rays ppll_counts[PPLL_COUNTER_RAYMARCH_RAYS]
 #define raymarch_samples ppll_counts[PPLL_COUNTER_RAYMARCH_SAMPLES]
 #define ppll_unused ppll_counts[PPLL_COUNTER_UNUSED]
-layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 0, std430) coherent buffer PpllChunk0 { uint words[]; } chunk0;
-layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 1, std430) coherent buffer PpllChunk1 { uint words[]; } chunk1;
-layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 2, std430) coherent buffer PpllChunk2 { uint words[]; } chunk2;
-layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 3, std430) coherent buffer PpllChunk3 { uint words[]; } chunk3;
-layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 4, std430) coherent buffer PpllChunk4 { uint words[]; } chunk4;
-layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 5, std430) coherent buffer PpllChunk5 { uint words[]; } chunk5;
-layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 6, std430) coherent buffer PpllChunk6 { uint words[]; } chunk6;
-layout(set = 0, binding = BINDING_PPLL_CHUNK0 + 7, std430) coherent buffer PpllChunk7 { uint words[]; } chunk7;
-#if PPLL_MAX_CHUNKS != 8
-#error "ppll.glsl declares 8 node chunks: update it with PPLL_MAX_CHUNKS"
-#endif
-#if PPLL_NODE_WORDS != 3
-#error "ppll.glsl stores 3 words per node: update it with PPLL_NODE_WORDS"
+layout(set = 0, binding = BINDING_PPLL_NODES, rgba32ui) uniform coherent uimage2D ppll_nodes;
+#if PPLL_NODE_WORDS != 4
+#error "ppll.glsl stores a node as one rgba32ui texel: update it with PPLL_NODE_WORDS"
 #endif
 
-// One chunk's three words at `at`; a macro because GLSL cannot index separate blocks.
-#define PPLL_STORE(chunk_block) { chunk_block.words[at] = value.x; chunk_block.words[at + 1u] = value.y; chunk_block.words[at + 2u] = value.z; }
-#define PPLL_LOAD(chunk_block) uvec3(chunk_block.words[at], chunk_block.words[at + 1u], chunk_block.words[at + 2u])
-
-void ppll_store(uint node, uvec3 value) {
-    uint chunk = node / frame.pool.x;
-    uint at = (node - chunk * frame.pool.x) * uint(PPLL_NODE_WORDS);
-    switch (chunk) {
-        case 0u: PPLL_STORE(chunk0) break;
-        case 1u: PPLL_STORE(chunk1) break;
-        case 2u: PPLL_STORE(chunk2) break;
-        case 3u: PPLL_STORE(chunk3) break;
-        case 4u: PPLL_STORE(chunk4) break;
-        case 5u: PPLL_STORE(chunk5) break;
-        case 6u: PPLL_STORE(chunk6) break;
-        default: PPLL_STORE(chunk7) break;
-    }
+ivec2 ppll_texel(uint node) {
+    return ivec2(node & ((1u << PPLL_NODES_ROW_SHIFT) - 1u), node >> PPLL_NODES_ROW_SHIFT);
 }
 
-// `chunk_nodes` is frame.pool.x, passed in so that a loop over a list loads it once (the
-// frame block is a storage buffer, which a compiler reloads around coherent accesses).
-uvec3 ppll_load(uint node, uint chunk_nodes) {
-    uint chunk = node / chunk_nodes;
-    uint at = (node - chunk * chunk_nodes) * uint(PPLL_NODE_WORDS);
-    switch (chunk) {
-        case 0u: return PPLL_LOAD(chunk0);
-        case 1u: return PPLL_LOAD(chunk1);
-        case 2u: return PPLL_LOAD(chunk2);
-        case 3u: return PPLL_LOAD(chunk3);
-        case 4u: return PPLL_LOAD(chunk4);
-        case 5u: return PPLL_LOAD(chunk5);
-        case 6u: return PPLL_LOAD(chunk6);
-        default: return PPLL_LOAD(chunk7);
-    }
+void ppll_store(uint node, uvec3 value) {
+    imageStore(ppll_nodes, ppll_texel(node), uvec4(value, 0u));
+}
+
+uvec3 ppll_load(uint node) {
+    return imageLoad(ppll_nodes, ppll_texel(node)).xyz;
 }
 
 // Colour and alpha are stored as their square roots in 8 bits each: dark hair keeps its

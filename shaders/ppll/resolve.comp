@@ -72,9 +72,8 @@ void main() {
     uvec2 tail_log = uvec2(0u);
 
     uint capacity = frame.flags.w;
-    uint chunk_nodes = frame.pool.x;
     while (node != PPLL_END && node < capacity) {
-        uvec3 n = ppll_load(node, chunk_nodes);
+        uvec3 n = ppll_load(node);
         node = n.x;
         float depth = uintBitsToFloat(n.y);
         uint color = n.z;

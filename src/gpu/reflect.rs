@@ -261,9 +261,8 @@ mod tests {
             let r = reflect(&words).unwrap_or_else(|e| panic!("{path}: {e}"));
             assert_eq!(r.local_size.is_some(), path.ends_with(".comp"), "{path}");
             assert!(r.bindings.iter().all(|b| b.set == 0), "{path}: one descriptor set per pass");
-            use crate::shader_interface::{binding, PPLL_MAX_CHUNKS};
-            let mut known: Vec<u32> = binding::ALL.iter().map(|(_, v)| *v).collect();
-            known.extend(binding::PPLL_CHUNK0..binding::PPLL_CHUNK0 + PPLL_MAX_CHUNKS);
+            use crate::shader_interface::binding;
+            let known: Vec<u32> = binding::ALL.iter().map(|(_, v)| *v).collect();
             for b in &r.bindings {
                 assert!(known.contains(&b.binding), "{path}: binding {} is not one of shader_interface::binding", b.binding);
             }

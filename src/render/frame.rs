@@ -38,7 +38,6 @@ impl Renderer {
         let compute_strands = settings.antialiasing && settings.transparency && settings.strand_rasterizer == StrandRasterizer::Compute;
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
-            slot.scene.pool_chunk_nodes = self.pool.chunk_nodes as u32;
             let width = slot.width.unwrap_or(settings.strand_width);
             let mut frame_uniforms = FrameUniforms::new(camera, settings, &slot.hints, &slot.scene, self.width, self.height);
             frame_uniforms.shading[1] = width;

@@ -149,10 +149,7 @@ pub fn check_scene(
 
     // Beyond the largest pool the list is rendered in screen tiles: no refusal, only the pool.
     let nodes = initial_nodes(styles, settings, camera, width, height, offsets);
-    let (chunks, per_chunk) = PpllPool::layout_for(ctx, nodes);
-    for _ in 0..chunks {
-        budget.allocation("linked-list node chunk", per_chunk * NODE_BYTES, &view)?;
-    }
+    budget.allocation("linked-list nodes", PpllPool::capacity_for(ctx, nodes) * NODE_BYTES, &view)?;
 
     let heap = ctx.device_local_heap;
     if heap > 0 && budget.total > heap {

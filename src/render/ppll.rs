@@ -3,25 +3,27 @@
 //!
 //! The pool starts from an estimate (or `ppll_nodes`), the fragment counter is read back
 //! every frame, a frame that overflowed grows the pool and is rendered again, and the pool
-//! shrinks when the need stays well below capacity. Nodes are 12 bytes and spread over up
-//! to `PPLL_MAX_CHUNKS` storage buffers, each within the device's `maxStorageBufferRange`.
-//! A reallocation builds the new chunks before dropping the old ones, so a failure leaves the
-//! pool as it was.
+//! shrinks when the need stays well below capacity. A node is one 16-byte rgba32ui texel of
+//! a storage image `PPLL_NODES_ROW_NODES` wide, with as many rows as the pool needs (at most
+//! the device's `maxImageDimension2D`). A reallocation builds the new image before dropping
+//! the old one, so a failure leaves the pool as it was.
 //!
 //! The clear pass writes: heads (to "end of list"), counter (to zero).
 
 use super::graph::{buffer, image, FrameRecorder, Resource, Use};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Image};
-use crate::shader_interface::{binding, ppll_counter, PPLL_MAX_CHUNKS, PPLL_NODE_WORDS};
+use crate::shader_interface::{binding, ppll_counter, PPLL_NODES_ROW_NODES, PPLL_NODE_WORDS};
 use anyhow::{bail, Result};
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 pub const NODE_BYTES: u64 = PPLL_NODE_WORDS as u64 * 4;
-pub const MAX_CHUNKS: usize = PPLL_MAX_CHUNKS as usize;
 pub const HEADS_FORMAT: vk::Format = vk::Format::R32_UINT;
-/// The smallest pool worth having (also the granularity of growth).
+pub const NODES_FORMAT: vk::Format = vk::Format::R32G32B32A32_UINT;
+const ROW_NODES: u64 = PPLL_NODES_ROW_NODES as u64;
+/// The smallest pool worth having (also the granularity of growth: whole rows).
 const MIN_NODES: u64 = 1 << 16;
+const _: () = assert!(MIN_NODES % ROW_NODES == 0);
 /// Frames the need must stay under a quarter of capacity before the pool shrinks.
 const SHRINK_AFTER_FRAMES: u32 = 8;
 
@@ -29,11 +31,8 @@ const SHRINK_AFTER_FRAMES: u32 = 8;
 pub struct PpllPool {
     pub heads: Image,
     pub counter: Buffer,
-    pub chunks: Vec<Buffer>,
-    /// Placeholder bound to chunk slots the pool does not use.
-    spare: Buffer,
+    pub nodes: Image,
     pub capacity: u64,
-    pub chunk_nodes: u64,
     pub grows: u32,
     pub shrinks: u32,
     /// Bumped on every reallocation, so owners know to rebind and forget old handles.
@@ -69,73 +68,66 @@ impl PpllPool {
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuOnly,
         )?;
-        let spare = Buffer::new(ctx, "ppll spare chunk", 16, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuOnly)?;
+        let (node_image, capacity) = Self::node_image(ctx, nodes)?;
         let mut pool = PpllPool {
             heads,
             counter,
-            chunks: Vec::new(),
-            spare,
-            capacity: 0,
-            chunk_nodes: 0,
+            nodes: node_image,
+            capacity,
             grows: 0,
             shrinks: 0,
-            generation: 0,
+            generation: 1,
             tiles: 1,
             low_frames: 0,
         };
-        pool.allocate(ctx, nodes)?;
         // A first estimate beyond the largest pool: start in tiles.
         pool.tiles = nodes.div_ceil(pool.capacity).clamp(1, height.max(1) as u64) as u32;
         Ok(pool)
     }
 
-    /// The most nodes the pool may hold on this device.
+    /// The most nodes the pool may hold on this device (whole rows of the node image, in one
+    /// allocation).
     pub fn max_nodes(ctx: &GpuContext) -> u64 {
-        let per_chunk = ctx.properties.limits.max_storage_buffer_range as u64 / NODE_BYTES;
+        let image = ROW_NODES * ctx.properties.limits.max_image_dimension2_d as u64;
+        let allocation = ctx.max_allocation_size.min(ctx.shared.pool_cap_bytes()) / NODE_BYTES;
         // Node indices are 32-bit and 0xffffffff marks the end of a list.
-        (per_chunk * MAX_CHUNKS as u64).min(u32::MAX as u64 - 1).min(ctx.shared.pool_cap_bytes() / NODE_BYTES)
+        let nodes = image.min(allocation).min(u32::MAX as u64 - 1);
+        (nodes / ROW_NODES * ROW_NODES).max(ROW_NODES)
     }
 
-    /// Nodes the pool would hold when asked for `nodes` (rounded, capped): (chunks, per chunk).
-    pub fn layout_for(ctx: &GpuContext, nodes: u64) -> (u64, u64) {
-        let nodes = round_up(nodes.max(MIN_NODES), MIN_NODES).min(Self::max_nodes(ctx)).max(1);
-        let per_chunk_limit = ctx.properties.limits.max_storage_buffer_range as u64 / NODE_BYTES;
-        let count = nodes.div_ceil(per_chunk_limit);
-        (count, nodes.div_ceil(count))
+    /// Nodes the pool holds when asked for `nodes`: rounded up, capped at `max_nodes`.
+    pub fn capacity_for(ctx: &GpuContext, nodes: u64) -> u64 {
+        round_up(nodes.max(MIN_NODES), MIN_NODES).min(Self::max_nodes(ctx))
+    }
+
+    /// A node image for `nodes` (rounded): the image and the nodes it holds.
+    fn node_image(ctx: &GpuContext, nodes: u64) -> Result<(Image, u64)> {
+        let capacity = Self::capacity_for(ctx, nodes);
+        let extent = vk::Extent3D { width: ROW_NODES as u32, height: (capacity / ROW_NODES) as u32, depth: 1 };
+        let image = Image::new(ctx, "ppll nodes", extent, NODES_FORMAT, vk::ImageUsageFlags::STORAGE)?;
+        log::info!("ppll pool: {capacity} nodes ({} rows)", extent.height);
+        Ok((image, capacity))
     }
 
     fn allocate(&mut self, ctx: &GpuContext, nodes: u64) -> Result<()> {
-        let (count, chunk_nodes) = Self::layout_for(ctx, nodes);
-        // The new chunks first: if one fails the old ones stay bound and valid.
-        let mut chunks = Vec::with_capacity(count as usize);
-        for i in 0..count {
-            let name = format!("ppll nodes {i}");
-            chunks.push(Buffer::new(ctx, &name, chunk_nodes * NODE_BYTES, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuOnly)?);
-        }
-        self.chunks = chunks;
-        self.chunk_nodes = chunk_nodes;
+        // The new image first: if it fails the old one stays bound and valid.
+        let (image, capacity) = Self::node_image(ctx, nodes)?;
+        self.nodes = image;
+        self.capacity = capacity;
         self.generation += 1;
-        self.capacity = chunk_nodes * count;
-        log::info!("ppll pool: {} nodes in {count} chunk(s)", self.capacity);
         Ok(())
     }
 
-    /// Bind heads, counter and chunks in `set` (unused chunk slots get a placeholder).
+    /// Bind heads, counter and nodes in `set`.
     pub fn bind(&self, set: &DescriptorSet) -> Result<()> {
         set.bind_storage_image(binding::PPLL_HEADS, &self.heads)?;
         set.bind_buffer(binding::PPLL_COUNTER, &self.counter)?;
-        for slot in 0..MAX_CHUNKS {
-            let chunk = self.chunks.get(slot).unwrap_or(&self.spare);
-            set.bind_buffer(binding::PPLL_CHUNK0 + slot as u32, chunk)?;
-        }
-        Ok(())
+        set.bind_storage_image(binding::PPLL_NODES, &self.nodes)
     }
 
     /// Every pool resource, used as `how` (the pass's declaration).
     pub fn uses(&self, how: Use) -> Vec<(Resource<'_>, Use)> {
-        let mut uses = vec![image(&self.heads, how), buffer(&self.counter, how)];
-        uses.extend(self.chunks.iter().map(|c| buffer(c, how)));
-        uses
+        vec![image(&self.heads, how), buffer(&self.counter, how), image(&self.nodes, how)]
     }
 
     /// After a frame whose largest tile reserved `nodes` (its fragments and the compute
@@ -173,8 +165,7 @@ impl PpllPool {
             }
             return Ok(false);
         }
-        let (count, per_chunk) = Self::layout_for(ctx, nodes + nodes / 2);
-        if nodes < self.capacity / 4 && count * per_chunk < self.capacity {
+        if nodes < self.capacity / 4 && Self::capacity_for(ctx, nodes + nodes / 2) < self.capacity {
             self.low_frames += 1;
             if self.low_frames >= SHRINK_AFTER_FRAMES {
                 self.allocate(ctx, nodes + nodes / 2)?;

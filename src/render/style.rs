@@ -168,7 +168,6 @@ impl StyleSlot {
             hair_radius: hair.radius,
             base_thickness: if base_thickness > 0.0 { base_thickness } else { 1.0 },
             pool_capacity: 0,
-            pool_chunk_nodes: 0,
             volume: volume.grid,
             volume_color: mean_color(&hair.colors),
             time: 0.0,

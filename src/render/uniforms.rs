@@ -29,9 +29,8 @@ pub struct SceneInfo {
     pub hair_radius: f32,
     /// The thickness at which a strand is fully opaque (the style's largest).
     pub base_thickness: f32,
-    /// Linked-list pool capacity and nodes per storage chunk.
+    /// Linked-list pool capacity.
     pub pool_capacity: u32,
-    pub pool_chunk_nodes: u32,
     /// The volume's grid (world min corner, voxel size, voxels per axis).
     pub volume: super::volume::VolumeGrid,
     /// Linear colour of the raymarched surface (the style's mean colour).
@@ -94,7 +93,7 @@ impl FrameUniforms {
             viewport: [width as f32, height as f32, 1.0 / width as f32, 1.0 / height as f32],
             shadow: [settings.shadow_map_size as f32, occluders_per_depth, settings.shadow_kernel as f32, settings.shadow_stride],
             flags: [settings.antialiasing as u32, shadows, 0, scene.pool_capacity],
-            pool: [scene.pool_chunk_nodes.max(1), settings.lod_dither as u32, 0, 0],
+            pool: [0, settings.lod_dither as u32, 0, 0],
             volume_origin: v4(grid.origin.extend(grid.voxel)),
             volume_size: grid.dims.extend(OCCUPANCY_CELL).to_array(),
             raymarch: [step_voxels, max_steps as f32, (settings.volume_shading == VolumeShading::Lobes) as u32 as f32, shadows as f32],
