@@ -49,6 +49,8 @@ layout(push_constant) uniform Push {
 
 // Fragments too faint to change an 8-bit pixel (as the line pipeline's).
 const float MIN_ALPHA = 0.5 / 255.0;
+// Pixels of a band column counted past its exact edge, against rounding.
+const float BAND_MARGIN = 1e-3;
 
 // This invocation's reserved nodes: the next one and how many are left.
 uint next_node = 0u;
@@ -86,6 +88,15 @@ void clip_to(float fa, float fb, inout float t0, inout float t1) {
     } else if (fb < 0.0) {
         t1 = min(t1, fa / (fa - fb));
     }
+}
+
+// Column m of a band (major axis m, centre line q0 + t (1, slope)): its first pixel along
+// the minor axis and how many (at least 1, so that the walk always moves on).
+ivec2 band_column(vec2 q0, float slope, float half_minor, int m) {
+    float centre = q0.y + (float(m) + 0.5 - q0.x) * slope;
+    int first = int(floor(centre - half_minor - 0.5)) + 1;
+    int last = int(ceil(centre + half_minor - 0.5 + BAND_MARGIN)) - 1;
+    return ivec2(first, max(last - first + 1, 1));
 }
 
 void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float strand_alpha) {
@@ -130,21 +141,24 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
     int major_begin = max(int(ceil(min(q0.x, q0.x + dq.x) - overhang - 0.5)), lo.x);
     int major_end = min(int(floor(max(q0.x, q0.x + dq.x) + overhang - 0.5)) + 1, hi.x);
     float level = instance.w;
-    // One flat loop over the band's columns × the pixels a column can hold: lanes of a SIMD
-    // CPU driver then diverge only in their trip counts, not in a nested loop's.
-    int columns = max(major_end - major_begin, 0);
-    int span = int(ceil(2.0 * half_minor));
-    int pixels = columns * span;
+    // One flat loop over the band's columns and each column's pixels: lanes of a SIMD CPU
+    // driver then diverge only in their trip counts, not in a nested loop's. A column holds
+    // the pixels whose centres lie within half_minor of the centre line, with a margin for
+    // rounding (the distance test below decides): a tilted thin strand's columns hold 2 or 3
+    // pixels, where a fixed ceil(2 half_minor) walked 3 in each.
+    int span = int(ceil(2.0 * half_minor)) + 1;
     int m = major_begin;
     int j = 0;
-    int minor_first = int(floor(q0.y + (float(m) + 0.5 - q0.x) * slope - half_minor - 0.5)) + 1;
-    for (int k = 0; k < pixels; ++k) {
-        int n = minor_first + j;
+    ivec2 minor = band_column(q0, slope, half_minor, m);
+    while (m < major_end) {
+        int n = minor.x + j;
         ivec2 pixel = x_major ? ivec2(m, n) : ivec2(n, m);
-        if (++j == span) {
+        // At most this many pixels of the band are left, this one included.
+        uint left = uint((major_end - m) * span - j);
+        if (++j >= minor.y) {
             j = 0;
             ++m;
-            minor_first = int(floor(q0.y + (float(m) + 0.5 - q0.x) * slope - half_minor - 0.5)) + 1;
+            minor = band_column(q0, slope, half_minor, m);
         }
         if (n < lo.y || n >= hi.y) continue;
         vec2 offset = vec2(pixel) + 0.5 - p0;
@@ -165,7 +179,7 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
         if (alpha < MIN_ALPHA) continue;
         vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
                                   mix(a.visibility, b.visibility, u));
-        ppll_insert_at(take_node(uint(pixels - k)), pixel, vec4(color, alpha), z);
+        ppll_insert_at(take_node(left), pixel, vec4(color, alpha), z);
     }
 }
 
