@@ -161,3 +161,28 @@ fn measuring_in_turn_renders_what_measuring_alone_does() {
     assert!(in_turn[1].strands < in_turn[0].strands, "{} against {}", in_turn[1].strands, in_turn[0].strands);
     assert_no_validation_errors(&ctx.validation);
 }
+
+/// Animation rewrites the positions and tangents every frame; a sway of zero must leave the
+/// image as it is, level of detail included: each kept strand's opacity follows its density
+/// factor, which the tangents carry through the animation pass untouched.
+#[test]
+fn hair_animated_by_a_sway_of_zero_draws_the_still_image() {
+    let (style, _) = vkhr::hair::load("builtin:curly").unwrap();
+    // The strands alone: without a volume (AO) or shadow map the two differ only in animation.
+    let still = settings(&["ambient_occlusion=off", "shadows=none"]);
+    let moving = settings(&["ambient_occlusion=off", "shadows=none", "animate=on", "animation_amplitude=0"]);
+    // Near enough that each strand's kept share follows its density factor (far away most
+    // are clamped to the smallest share, whatever their factor).
+    let (w, h) = (320, 180);
+    let a = render_many(&style, std::slice::from_ref(&still), w, h, Some(1.5)).pop().unwrap();
+    let b = render_many(&style, std::slice::from_ref(&moving), w, h, Some(1.5)).pop().unwrap();
+    let factors = &a.prepared.lod.factors;
+    let spread = factors.iter().cloned().fold(f32::MIN, f32::max) / factors.iter().cloned().fold(f32::MAX, f32::min);
+    let ratio = a.output.lod.strand_ratios[0];
+    assert!(ratio < 0.9 && spread > 2.0, "the level of detail must thin strands of unequal density: ratio {ratio}, factors {spread:.1}x apart");
+    assert_eq!(b.output.lod.strand_ratios[0], ratio);
+    // Tangents recomputed on the GPU differ from the CPU's in the last bits only.
+    let difference = mean_linear_difference(&a.pixels, &b.pixels);
+    eprintln!("strands drawn {ratio:.3}; the moving frame differs by {difference:.6} (linear, mean)");
+    assert!(difference < 1e-5, "a sway of zero changed the image by {difference} (linear, mean)");
+}

@@ -7,11 +7,12 @@ layout(local_size_x = 64) in;
 #include "common/frame.glsl"
 #include "common/linear.glsl"
 
-layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) writeonly buffer Positions { vec4 positions[]; };
+// Texel buffers (common/hair_data.glsl says why).
+layout(set = 0, binding = BINDING_HAIR_POSITIONS, rgba32f) uniform writeonly imageBuffer positions;
 // w holds the strand's density factor (hair/lod_order.rs), kept as it is.
-layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) buffer Tangents { vec4 tangents[]; };
-layout(set = 0, binding = BINDING_REST_POSITIONS, std430) readonly buffer Rest { vec4 rest[]; };
-layout(set = 0, binding = BINDING_STRAND_TABLE, std430) readonly buffer Strands { uvec2 strand_of[]; };  // first vertex, count
+layout(set = 0, binding = BINDING_HAIR_TANGENTS, rgba32f) uniform imageBuffer tangents;
+layout(set = 0, binding = BINDING_REST_POSITIONS) uniform samplerBuffer rest;
+layout(set = 0, binding = BINDING_STRAND_TABLE) uniform usamplerBuffer strand_of;  // first vertex, count
 layout(push_constant) uniform Push { uint vertices; } push;
 
 vec3 moved(uint v, uint first, uint count) {
@@ -19,20 +20,20 @@ vec3 moved(uint v, uint first, uint count) {
     float phase = float(first) * 0.618034 * 6.2831853;
     float t = frame.animation.x;
     vec3 sway = vec3(sin(2.1 * t + phase), 0.0, 0.6 * cos(1.3 * t + 0.5 * phase));
-    return rest[v].xyz + sway * (frame.animation.y * s * s);
+    return texelFetch(rest, int(v)).xyz + sway * (frame.animation.y * s * s);
 }
 
 void main() {
     LOAD_FRAME
     uint v = linear_invocation();
     if (v >= push.vertices) return;
-    uvec2 strand = strand_of[v];
+    uvec2 strand = texelFetch(strand_of, int(v)).xy;
     uint first = strand.x;
     uint last = strand.x + strand.y - 1u;
     vec3 p = moved(v, first, strand.y);
     vec3 before = v > first ? moved(v - 1u, first, strand.y) : p;
     vec3 after = v < last ? moved(v + 1u, first, strand.y) : p;
     vec3 d = after - before;
-    positions[v] = vec4(p, rest[v].w);
-    if (dot(d, d) > 0.0) tangents[v] = vec4(normalize(d), tangents[v].w);
+    imageStore(positions, int(v), vec4(p, texelFetch(rest, int(v)).w));
+    if (dot(d, d) > 0.0) imageStore(tangents, int(v), vec4(normalize(d), imageLoad(tangents, int(v)).w));
 }

@@ -31,8 +31,8 @@ layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "ppll/ppll.glsl"
 #include "common/strand_lod.glsl"
 
-layout(set = 0, binding = BINDING_HAIR_INDICES, std430) readonly buffer Indices { uint indices[]; };
-layout(set = 0, binding = BINDING_STRAND_SEGMENT_ENDS, std430) readonly buffer StrandEnds { uint strand_segment_ends[]; };
+// Per strand, where its segments end in the index list (in segments).
+layout(set = 0, binding = BINDING_STRAND_SEGMENT_ENDS) uniform usamplerBuffer strand_segment_ends;
 layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
 
 layout(push_constant) uniform Push {
@@ -193,15 +193,15 @@ void main() {
     uint strands = min(uint(copy_lod.x + 0.5), push.strands);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
     for (uint strand = gl_GlobalInvocationID.x; strand < strands; strand += stride) {
-        uint first = strand == 0u ? 0u : strand_segment_ends[strand - 1u];
-        uint last = strand_segment_ends[strand];
+        uint first = strand == 0u ? 0u : texelFetch(strand_segment_ends, int(strand) - 1).r;
+        uint last = texelFetch(strand_segment_ends, int(strand)).r;
         if (first == last) continue;
-        float strand_alpha = strand_lod_alpha(copy_lod.y, copy_lod.z, tangents[indices[2u * first]].w);
+        float strand_alpha = strand_lod_alpha(copy_lod.y, copy_lod.z, hair_tangent(hair_index(2u * first)).w);
         uint shaded = 0xffffffffu;
         StrandVertex b;
         for (uint segment = first; segment < last; ++segment) {
-            uint ia = indices[2u * segment];
-            uint ib = indices[2u * segment + 1u];
+            uint ia = hair_index(2u * segment);
+            uint ib = hair_index(2u * segment + 1u);
             // The previous segment's end is this one's start unless a zero-length one between
             // them was dropped.
             StrandVertex a = ia == shaded ? b : strand_vertex(ia, instance);

@@ -1,12 +1,10 @@
 // One strand vertex as both strand rasterizers see it (the line pipeline's vertex stage and
-// the compute rasterizer): pulled from the storage buffers that the compute passes
-// (animation, voxelization) read and write, with its shadow and AO evaluated once per vertex.
-// Needs common/frame.glsl, common/color.glsl, the shadow map, common/adsm.glsl,
-// volume/sample_volume.glsl and common/instances.glsl included before it.
+// the compute rasterizer): pulled from the hair's buffers (common/hair_data.glsl), with its
+// shadow and AO evaluated once per vertex. Needs common/frame.glsl, common/color.glsl, the
+// shadow map, common/adsm.glsl, volume/sample_volume.glsl and common/instances.glsl included
+// before it.
 
-layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) readonly buffer Positions { vec4 positions[]; };  // xyz, w thickness
-layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
-layout(set = 0, binding = BINDING_HAIR_COLORS, std430) readonly buffer Colors { uint colors[]; };        // RGBA8, sRGB rgb
+#include "common/hair_data.glsl"
 
 struct StrandVertex {
     vec3 world;
@@ -23,12 +21,12 @@ struct StrandVertex {
 };
 
 StrandVertex strand_vertex(uint index, vec4 instance) {
-    vec4 p = positions[index];
-    vec4 packed = unpackUnorm4x8(colors[index]);
+    vec4 p = hair_position(index);
+    vec4 packed = unpackUnorm4x8(hair_color(index));
     vec3 srgb = frame.hair_tint.w > 0.5 ? frame.hair_tint.rgb : packed.rgb;
     StrandVertex v;
     v.world = p.xyz + instance.xyz;
-    vec4 t = tangents[index];
+    vec4 t = hair_tangent(index);
     v.tangent = t.xyz;
     v.lod_factor = t.w;
     v.color = vec4(srgb_to_linear(srgb), packed.a);

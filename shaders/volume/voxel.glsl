@@ -4,10 +4,7 @@
 // relative thickness: the tip fade in pixel mode, the taper in world mode) to the voxel's
 // length, and that length times the tangent's outer product t tᵀ to the tangent moments of
 // its half-resolution cell: the far-field model of the strands (see sample_volume.glsl).
-layout(set = 0, binding = BINDING_HAIR_POSITIONS, std430) readonly buffer Positions { vec4 positions[]; };
-layout(set = 0, binding = BINDING_HAIR_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
-layout(set = 0, binding = BINDING_HAIR_COLORS, std430) readonly buffer Colors { uint colors[]; };
-layout(set = 0, binding = BINDING_HAIR_INDICES, std430) readonly buffer Indices { uint indices[]; };
+#include "common/hair_data.glsl"
 layout(set = 0, binding = BINDING_VOXEL_LENGTH, r32ui) uniform coherent uimage3D voxel_length;
 // MOMENT_SUMS moments per half-resolution cell side by side along x (an image: no binding-size limit).
 layout(set = 0, binding = BINDING_VOXEL_MOMENTS, r32i) uniform coherent iimage3D voxel_moments;
@@ -27,8 +24,8 @@ ivec3 to_fixed(vec3 world) {
 // its strand's kept share where the volume is built from the level of detail's subset (each
 // drawn strand stands for 1 / share of them: the density stays).
 float point_weight(uint i) {
-    float weight = unpackUnorm4x8(colors[i]).a * min(positions[i].w * frame.shading.w, 1.0);
-    return weight / strand_lod_kept(frame.voxel_scale.w, tangents[i].w);
+    float weight = unpackUnorm4x8(hair_color(i)).a * min(hair_position(i).w * frame.shading.w, 1.0);
+    return weight / strand_lod_kept(frame.voxel_scale.w, hair_tangent(i).w);
 }
 
 // What an invocation's walk has yet to add: the length in the voxel it is in (added once the
@@ -109,15 +106,15 @@ SegmentCursor no_segment() {
 // Segment `segment` of the index list: its ends a and b and its opacity weight (the mean of
 // its points'); a strand's next segment reuses this one's end.
 void load_segment(uint segment, inout SegmentCursor cursor, out vec3 a, out vec3 b, out float weight) {
-    uint ia = indices[2u * segment];
-    uint ib = indices[2u * segment + 1u];
+    uint ia = hair_index(2u * segment);
+    uint ib = hair_index(2u * segment + 1u);
     a = cursor.end;
     float weight_a = cursor.end_weight;
     if (ia != cursor.previous) {
-        a = positions[ia].xyz;
+        a = hair_position(ia).xyz;
         weight_a = point_weight(ia);
     }
-    b = positions[ib].xyz;
+    b = hair_position(ib).xyz;
     float weight_b = point_weight(ib);
     cursor = SegmentCursor(ib, b, weight_b);
     weight = 0.5 * (weight_a + weight_b);

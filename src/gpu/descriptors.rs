@@ -116,14 +116,24 @@ impl DescriptorSet {
         self.written.set(self.written.get() | 1 << binding);
     }
 
-    /// Bind a whole buffer at `binding` (a uniform or storage buffer there).
+    /// Bind a whole buffer at `binding`: a uniform or storage buffer there, or a texel buffer
+    /// through the buffer's texel view (the shaders choose how they read it).
     pub fn bind_buffer(&self, binding: u32, buffer: &Buffer) -> Result<()> {
         let Some(kind) = self.kind(binding) else { return Ok(()) };
-        if !matches!(kind, vk::DescriptorType::STORAGE_BUFFER | vk::DescriptorType::UNIFORM_BUFFER) {
-            bail!("binding {binding} is {kind:?}, not a buffer ({})", buffer.name);
+        match kind {
+            vk::DescriptorType::STORAGE_BUFFER | vk::DescriptorType::UNIFORM_BUFFER => {
+                let info = [vk::DescriptorBufferInfo::default().buffer(buffer.raw).range(vk::WHOLE_SIZE)];
+                self.write(binding, vk::WriteDescriptorSet::default().descriptor_type(kind).buffer_info(&info));
+            }
+            vk::DescriptorType::UNIFORM_TEXEL_BUFFER | vk::DescriptorType::STORAGE_TEXEL_BUFFER => {
+                let Some(view) = buffer.texel_view() else {
+                    bail!("binding {binding} reads {} as texels, and it has no texel view", buffer.name);
+                };
+                let views = [view];
+                self.write(binding, vk::WriteDescriptorSet::default().descriptor_type(kind).texel_buffer_view(&views));
+            }
+            _ => bail!("binding {binding} is {kind:?}, not a buffer ({})", buffer.name),
         }
-        let info = [vk::DescriptorBufferInfo::default().buffer(buffer.raw).range(vk::WHOLE_SIZE)];
-        self.write(binding, vk::WriteDescriptorSet::default().descriptor_type(kind).buffer_info(&info));
         Ok(())
     }
 

@@ -190,6 +190,7 @@ device_objects! {
     vk::Semaphore => destroy_semaphore,
     vk::ShaderModule => destroy_shader_module,
     vk::ImageView => destroy_image_view,
+    vk::BufferView => destroy_buffer_view,
 }
 
 /// One Vulkan object and the device that destroys it when this is dropped.

@@ -5,7 +5,7 @@
 
 use super::device::{DeviceShared, Owned};
 use super::GpuContext;
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
@@ -102,7 +102,8 @@ pub struct Buffer {
     pub size: u64,
     pub name: String,
     pub id: ResourceId,
-    // Drop order: the buffer before its memory.
+    // Drop order: the texel view, the buffer, then its memory.
+    texels: Option<Owned<vk::BufferView>>,
     _handle: RawBuffer,
     memory: Memory,
 }
@@ -122,7 +123,7 @@ impl Buffer {
         let memory = Memory::allocate(ctx, name, requirements, location, true)?;
         // SAFETY: the allocation satisfies the buffer's requirements and is bound once.
         unsafe { device.bind_buffer_memory(raw, memory.get().memory(), memory.get().offset())? };
-        Ok(Buffer { raw, size, name: name.to_string(), id: ResourceId::new(), _handle: handle, memory })
+        Ok(Buffer { raw, size, name: name.to_string(), id: ResourceId::new(), texels: None, _handle: handle, memory })
     }
 
     /// A device-local buffer filled with `data` through a staging copy.
@@ -137,6 +138,28 @@ impl Buffer {
             unsafe { ctx.device.cmd_copy_buffer(cmd, staging.raw, buffer.raw, &[region]) };
         })?;
         Ok(buffer)
+    }
+
+    /// Give the buffer a view of all of it as `format` texels (created with UNIFORM_ or
+    /// STORAGE_TEXEL_BUFFER usage), so that shaders may access it as a texel buffer: on lavapipe
+    /// a texel fetch is one gather for a SIMD row, where a storage buffer load is a loop over
+    /// the lanes with a bounds check each.
+    pub fn with_texel_view(mut self, ctx: &GpuContext, format: vk::Format, texel_bytes: u64) -> Result<Buffer> {
+        let texels = self.size / texel_bytes;
+        let max = ctx.properties.limits.max_texel_buffer_elements as u64;
+        if texels == 0 || texels > max {
+            bail!("{} ({} bytes) as {format:?} texels: a texel buffer holds 1 to {max} on {}", self.name, self.size, ctx.device_name);
+        }
+        let info = vk::BufferViewCreateInfo::default().buffer(self.raw).format(format).offset(0).range(texels * texel_bytes);
+        let what = format!("a texel view of {}", self.name);
+        // SAFETY: a live buffer with texel-buffer usage; the range lies within it.
+        self.texels = Some(Owned::create(&ctx.shared, &what, |d| unsafe { d.create_buffer_view(&info, None) })?);
+        Ok(self)
+    }
+
+    /// The texel view (`with_texel_view`), if the buffer has one.
+    pub fn texel_view(&self) -> Option<vk::BufferView> {
+        self.texels.as_ref().map(|v| v.raw())
     }
 
     /// The host-visible bytes of a CpuToGpu / GpuToCpu buffer.

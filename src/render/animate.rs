@@ -22,15 +22,18 @@ pub struct AnimatePass {
 
 impl AnimatePass {
     pub fn new(ctx: &GpuContext, hair: &PreparedHair, geometry: &HairGeometry, uniforms: &Buffer) -> Result<AnimatePass> {
-        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let rest = Buffer::with_data(ctx, "rest positions", bytemuck::cast_slice(&hair.positions), storage)?;
+        let texels = vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
+        let rest = Buffer::with_data(ctx, "rest positions", bytemuck::cast_slice(&hair.positions), texels)?.with_texel_view(
+            ctx,
+            vk::Format::R32G32B32A32_SFLOAT,
+            16,
+        )?;
         let table = strand_table(hair);
-        let strands = Buffer::with_data(ctx, "strand table", bytemuck::cast_slice(&table), storage)?;
+        let strands = Buffer::with_data(ctx, "strand table", bytemuck::cast_slice(&table), texels)?.with_texel_view(ctx, vk::Format::R32G32_UINT, 8)?;
         let shader = Shader::load("animate/animate.comp")?;
         let descriptors = DescriptorSet::for_shaders(ctx, &[&shader])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
-        descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
-        descriptors.bind_buffer(binding::HAIR_TANGENTS, &geometry.tangents)?;
+        geometry.bind_points(&descriptors)?;
         descriptors.bind_buffer(binding::REST_POSITIONS, &rest)?;
         descriptors.bind_buffer(binding::STRAND_TABLE, &strands)?;
         descriptors.check_complete("animate")?;
@@ -42,8 +45,8 @@ impl AnimatePass {
     pub fn add(&self, frame: &mut FrameRecorder, geometry: &HairGeometry, uniforms: &Buffer) -> Result<()> {
         let uses = [
             buffer(uniforms, Use::StorageRead(Stage::Compute)),
-            buffer(&self.rest, Use::StorageRead(Stage::Compute)),
-            buffer(&self.strands, Use::StorageRead(Stage::Compute)),
+            buffer(&self.rest, Use::Sampled(Stage::Compute)),
+            buffer(&self.strands, Use::Sampled(Stage::Compute)),
             buffer(&geometry.positions, Use::StorageWrite(Stage::Compute)),
             buffer(&geometry.tangents, Use::StorageWrite(Stage::Compute)),
         ];

@@ -1,6 +1,7 @@
 //! The hair's GPU buffers, built from a `PreparedHair` and rebuildable from it.
 
-use crate::gpu::{Buffer, GpuContext};
+use crate::gpu::{Buffer, DescriptorSet, GpuContext};
+use crate::shader_interface::binding;
 use crate::hair::PreparedHair;
 use anyhow::{bail, Result};
 use ash::vk;
@@ -46,20 +47,22 @@ impl HairGeometry {
                 ctx.device_name
             );
         }
-        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let positions = Buffer::with_data(ctx, "hair positions", bytemuck::cast_slice(&hair.positions), storage)?;
-        let tangents = Buffer::with_data(ctx, "hair tangents", bytemuck::cast_slice(&hair.tangents), storage)?;
-        let colors = Buffer::with_data(ctx, "hair colors", bytemuck::cast_slice(&hair.colors), storage)?;
-        let indices = Buffer::with_data(
-            ctx,
-            "hair indices",
-            bytemuck::cast_slice(&hair.indices),
-            vk::BufferUsageFlags::INDEX_BUFFER | storage,
-        )?;
+        // The passes read them as texel buffers; animation writes positions and tangents as
+        // storage texel buffers.
+        let usage = vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER | vk::BufferUsageFlags::STORAGE_TEXEL_BUFFER;
+        let (vec4, word) = (vk::Format::R32G32B32A32_SFLOAT, vk::Format::R32_UINT);
+        let upload = |name: &str, data: &[u8], usage: vk::BufferUsageFlags, format: vk::Format, texel: u64| {
+            // A buffer may not be empty: no data keeps one zero texel.
+            let zero = vec![0u8; texel as usize];
+            let data = if data.is_empty() { &zero } else { data };
+            Buffer::with_data(ctx, name, data, usage)?.with_texel_view(ctx, format, texel)
+        };
+        let positions = upload("hair positions", bytemuck::cast_slice(&hair.positions), usage, vec4, 16)?;
+        let tangents = upload("hair tangents", bytemuck::cast_slice(&hair.tangents), usage, vec4, 16)?;
+        let colors = upload("hair colors", bytemuck::cast_slice(&hair.colors), usage, word, 4)?;
+        let indices = upload("hair indices", bytemuck::cast_slice(&hair.indices), usage | vk::BufferUsageFlags::INDEX_BUFFER, word, 4)?;
         let ends: Vec<u32> = hair.strand_ends.iter().map(|e| e[1] / 2).collect();
-        // A storage buffer may not be empty: a hair without strands keeps one zero.
-        let ends = if ends.is_empty() { vec![0] } else { ends };
-        let strand_segment_ends = Buffer::with_data(ctx, "hair strand ends", bytemuck::cast_slice(&ends), storage)?;
+        let strand_segment_ends = upload("hair strand ends", bytemuck::cast_slice(&ends), usage, word, 4)?;
         Ok(HairGeometry {
             positions,
             tangents,
@@ -71,6 +74,15 @@ impl HairGeometry {
             strand_ends: hair.strand_ends.clone(),
             lod_keys: hair.lod.keys.clone(),
         })
+    }
+
+    /// Bind the points (positions, tangents, colours) and the index list wherever `set`'s
+    /// shaders declare them, each as they read it (storage or texel buffer).
+    pub fn bind_points(&self, set: &DescriptorSet) -> Result<()> {
+        set.bind_buffer(binding::HAIR_POSITIONS, &self.positions)?;
+        set.bind_buffer(binding::HAIR_TANGENTS, &self.tangents)?;
+        set.bind_buffer(binding::HAIR_COLORS, &self.colors)?;
+        set.bind_buffer(binding::HAIR_INDICES, &self.indices)
     }
 
     /// The first round(ratio · strands) strands (at least one).

@@ -38,6 +38,7 @@ pub enum Use {
     DepthAttachment,
     /// Depth test without depth writes.
     DepthTest,
+    /// A sampled image, or a buffer read as a uniform texel buffer.
     Sampled(Stage),
     StorageRead(Stage),
     /// Storage write (or read-modify-write, atomics).

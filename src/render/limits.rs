@@ -139,6 +139,11 @@ pub fn check_scene(
         if hair.indices.len() as u64 > u32::MAX as u64 {
             return refuse(format!("{why}: more segments than 32-bit indices address"));
         }
+        // The shaders read points and indices as texel buffers.
+        let texels = ctx.properties.limits.max_texel_buffer_elements as u64;
+        if hair.positions.len().max(hair.indices.len()) as u64 > texels {
+            return refuse(format!("{why}: {} indices; {} reads at most {texels} texels per buffer", hair.indices.len(), ctx.device_name));
+        }
         for (what, bytes) in [("positions", point_bytes), ("tangents", point_bytes), ("colours", point_bytes / 4), ("indices", hair.indices.len() as u64 * 4)] {
             budget.allocation(what, bytes, &why)?;
         }

@@ -23,7 +23,7 @@ pub const NODES_FORMAT: vk::Format = vk::Format::R32G32B32A32_UINT;
 const ROW_NODES: u64 = PPLL_NODES_ROW_NODES as u64;
 /// The smallest pool worth having (also the granularity of growth: whole rows).
 const MIN_NODES: u64 = 1 << 16;
-const _: () = assert!(MIN_NODES % ROW_NODES == 0);
+const _: () = assert!(MIN_NODES.is_multiple_of(ROW_NODES));
 /// Frames the need must stay under a quarter of capacity before the pool shrinks.
 const SHRINK_AFTER_FRAMES: u32 = 8;
 

@@ -157,7 +157,7 @@ impl ShadowMapPass {
         let vertex = Shader::load("shadow_map/shadow_map.vert")?;
         let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
-        descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
+        geometry.bind_points(&descriptors)?;
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
         descriptors.check_complete("shadow_map")?;
         let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
@@ -186,7 +186,7 @@ impl ShadowMapPass {
         let uses = [
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
             buffer(uniforms, Use::StorageRead(Stage::Vertex)),
-            buffer(&geometry.positions, Use::StorageRead(Stage::Vertex)),
+            buffer(&geometry.positions, Use::Sampled(Stage::Vertex)),
             buffer(&geometry.indices, Use::IndexInput),
             image(&map.map, Use::DepthAttachment),
         ];

@@ -87,11 +87,8 @@ impl StrandPass {
         let rasterize = Shader::load("strands/rasterize.comp")?;
         let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex, &opaque_fragment, &list_fragment, &rasterize])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
-        descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
-        descriptors.bind_buffer(binding::HAIR_TANGENTS, &geometry.tangents)?;
-        descriptors.bind_buffer(binding::HAIR_COLORS, &geometry.colors)?;
+        geometry.bind_points(&descriptors)?;
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
-        descriptors.bind_buffer(binding::HAIR_INDICES, &geometry.indices)?;
         descriptors.bind_buffer(binding::STRAND_SEGMENT_ENDS, &geometry.strand_segment_ends)?;
         descriptors.bind_sampled(binding::SCENE_DEPTH, &targets.depth, ctx.nearest_sampler())?;
         shadow.bind(&descriptors)?;
@@ -149,9 +146,9 @@ impl StrandPass {
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
             buffer(draw.uniforms, Use::StorageRead(Stage::Vertex)),
             buffer(draw.uniforms, Use::StorageRead(Stage::Fragment)),
-            buffer(&geometry.positions, Use::StorageRead(Stage::Vertex)),
-            buffer(&geometry.tangents, Use::StorageRead(Stage::Vertex)),
-            buffer(&geometry.colors, Use::StorageRead(Stage::Vertex)),
+            buffer(&geometry.positions, Use::Sampled(Stage::Vertex)),
+            buffer(&geometry.tangents, Use::Sampled(Stage::Vertex)),
+            buffer(&geometry.colors, Use::Sampled(Stage::Vertex)),
             buffer(&geometry.indices, Use::IndexInput),
             image(&draw.shadow.map, Use::Sampled(Stage::Vertex)),
         ];
@@ -212,11 +209,11 @@ impl StrandPass {
         let mut uses = vec![
             buffer(instance_buffer, Use::StorageRead(stage)),
             buffer(draw.uniforms, Use::StorageRead(stage)),
-            buffer(&geometry.positions, Use::StorageRead(stage)),
-            buffer(&geometry.tangents, Use::StorageRead(stage)),
-            buffer(&geometry.colors, Use::StorageRead(stage)),
-            buffer(&geometry.indices, Use::StorageRead(stage)),
-            buffer(&geometry.strand_segment_ends, Use::StorageRead(stage)),
+            buffer(&geometry.positions, Use::Sampled(stage)),
+            buffer(&geometry.tangents, Use::Sampled(stage)),
+            buffer(&geometry.colors, Use::Sampled(stage)),
+            buffer(&geometry.indices, Use::Sampled(stage)),
+            buffer(&geometry.strand_segment_ends, Use::Sampled(stage)),
             image(&draw.shadow.map, Use::Sampled(stage)),
             image(&targets.depth, Use::Sampled(stage)),
         ];

@@ -29,10 +29,7 @@ impl VoxelizePass {
         let build = Shader::load("volume/volume_build.comp")?;
         let descriptors = DescriptorSet::for_shaders(ctx, &[&segments, &vertices, &build])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
-        descriptors.bind_buffer(binding::HAIR_POSITIONS, &geometry.positions)?;
-        descriptors.bind_buffer(binding::HAIR_TANGENTS, &geometry.tangents)?;
-        descriptors.bind_buffer(binding::HAIR_COLORS, &geometry.colors)?;
-        descriptors.bind_buffer(binding::HAIR_INDICES, &geometry.indices)?;
+        geometry.bind_points(&descriptors)?;
         let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
         let pass = VoxelizePass {
             segments: pipeline::compute(ctx, &segments, &layout)?,
@@ -115,10 +112,10 @@ impl VoxelizePass {
         frame.step(
             &[
                 buffer(uniforms, Use::StorageRead(Stage::Compute)),
-                buffer(&geometry.positions, Use::StorageRead(Stage::Compute)),
-                buffer(&geometry.tangents, Use::StorageRead(Stage::Compute)),
-                buffer(&geometry.colors, Use::StorageRead(Stage::Compute)),
-                buffer(&geometry.indices, Use::StorageRead(Stage::Compute)),
+                buffer(&geometry.positions, Use::Sampled(Stage::Compute)),
+                buffer(&geometry.tangents, Use::Sampled(Stage::Compute)),
+                buffer(&geometry.colors, Use::Sampled(Stage::Compute)),
+                buffer(&geometry.indices, Use::Sampled(Stage::Compute)),
                 image(&volume.lengths, Use::StorageWrite(Stage::Compute)),
                 image(&volume.moment_sums, Use::StorageWrite(Stage::Compute)),
                 buffer(&volume.info, Use::StorageRead(Stage::Compute)),
