@@ -144,7 +144,13 @@ impl Buffer {
     /// STORAGE_TEXEL_BUFFER usage), so that shaders may access it as a texel buffer: on lavapipe
     /// a texel fetch is one gather for a SIMD row, where a storage buffer load is a loop over
     /// the lanes with a bounds check each.
-    pub fn with_texel_view(mut self, ctx: &GpuContext, format: vk::Format, texel_bytes: u64) -> Result<Buffer> {
+    pub fn with_texel_view(mut self, ctx: &GpuContext, format: vk::Format) -> Result<Buffer> {
+        let texel_bytes = match format {
+            vk::Format::R32G32B32A32_SFLOAT | vk::Format::R32G32B32A32_UINT => 16,
+            vk::Format::R32G32_UINT => 8,
+            vk::Format::R32_UINT | vk::Format::R32_SFLOAT => 4,
+            _ => bail!("{}: no texel size known for {format:?}", self.name),
+        };
         let texels = self.size / texel_bytes;
         let max = ctx.properties.limits.max_texel_buffer_elements as u64;
         if texels == 0 || texels > max {

@@ -23,13 +23,9 @@ pub struct AnimatePass {
 impl AnimatePass {
     pub fn new(ctx: &GpuContext, hair: &PreparedHair, geometry: &HairGeometry, uniforms: &Buffer) -> Result<AnimatePass> {
         let texels = vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER;
-        let rest = Buffer::with_data(ctx, "rest positions", bytemuck::cast_slice(&hair.positions), texels)?.with_texel_view(
-            ctx,
-            vk::Format::R32G32B32A32_SFLOAT,
-            16,
-        )?;
+        let rest = Buffer::with_data(ctx, "rest positions", bytemuck::cast_slice(&hair.positions), texels)?.with_texel_view(ctx, vk::Format::R32G32B32A32_SFLOAT)?;
         let table = strand_table(hair);
-        let strands = Buffer::with_data(ctx, "strand table", bytemuck::cast_slice(&table), texels)?.with_texel_view(ctx, vk::Format::R32G32_UINT, 8)?;
+        let strands = Buffer::with_data(ctx, "strand table", bytemuck::cast_slice(&table), texels)?.with_texel_view(ctx, vk::Format::R32G32_UINT)?;
         let shader = Shader::load("animate/animate.comp")?;
         let descriptors = DescriptorSet::for_shaders(ctx, &[&shader])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;

@@ -51,18 +51,17 @@ impl HairGeometry {
         // storage texel buffers.
         let usage = vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER | vk::BufferUsageFlags::STORAGE_TEXEL_BUFFER;
         let (vec4, word) = (vk::Format::R32G32B32A32_SFLOAT, vk::Format::R32_UINT);
-        let upload = |name: &str, data: &[u8], usage: vk::BufferUsageFlags, format: vk::Format, texel: u64| {
-            // A buffer may not be empty: no data keeps one zero texel.
-            let zero = vec![0u8; texel as usize];
-            let data = if data.is_empty() { &zero } else { data };
-            Buffer::with_data(ctx, name, data, usage)?.with_texel_view(ctx, format, texel)
+        let upload = |name: &str, data: &[u8], usage: vk::BufferUsageFlags, format: vk::Format| {
+            // A buffer may not be empty: no data keeps one zero texel (16 bytes hold any).
+            let data = if data.is_empty() { &[0u8; 16][..] } else { data };
+            Buffer::with_data(ctx, name, data, usage)?.with_texel_view(ctx, format)
         };
-        let positions = upload("hair positions", bytemuck::cast_slice(&hair.positions), usage, vec4, 16)?;
-        let tangents = upload("hair tangents", bytemuck::cast_slice(&hair.tangents), usage, vec4, 16)?;
-        let colors = upload("hair colors", bytemuck::cast_slice(&hair.colors), usage, word, 4)?;
-        let indices = upload("hair indices", bytemuck::cast_slice(&hair.indices), usage | vk::BufferUsageFlags::INDEX_BUFFER, word, 4)?;
+        let positions = upload("hair positions", bytemuck::cast_slice(&hair.positions), usage, vec4)?;
+        let tangents = upload("hair tangents", bytemuck::cast_slice(&hair.tangents), usage, vec4)?;
+        let colors = upload("hair colors", bytemuck::cast_slice(&hair.colors), usage, word)?;
+        let indices = upload("hair indices", bytemuck::cast_slice(&hair.indices), usage | vk::BufferUsageFlags::INDEX_BUFFER, word)?;
         let ends: Vec<u32> = hair.strand_ends.iter().map(|e| e[1] / 2).collect();
-        let strand_segment_ends = upload("hair strand ends", bytemuck::cast_slice(&ends), usage, word, 4)?;
+        let strand_segment_ends = upload("hair strand ends", bytemuck::cast_slice(&ends), usage, word)?;
         Ok(HairGeometry {
             positions,
             tangents,
