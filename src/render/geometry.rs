@@ -3,7 +3,7 @@
 use crate::gpu::{Buffer, DescriptorSet, GpuContext};
 use crate::shader_interface::binding;
 use crate::hair::PreparedHair;
-use anyhow::{bail, Result};
+use anyhow::Result;
 use ash::vk;
 
 pub struct HairGeometry {
@@ -38,15 +38,6 @@ impl DrawCounts {
 
 impl HairGeometry {
     pub fn new(ctx: &GpuContext, hair: &PreparedHair) -> Result<HairGeometry> {
-        let limit = ctx.properties.limits.max_storage_buffer_range as u64;
-        let position_bytes = std::mem::size_of_val(hair.positions.as_slice()) as u64;
-        if position_bytes > limit {
-            bail!(
-                "the hair has {} points ({position_bytes} bytes per attribute), more than one storage buffer binding holds on {} ({limit} bytes)",
-                hair.positions.len(),
-                ctx.device_name
-            );
-        }
         // The passes read them as texel buffers; animation writes positions and tangents as
         // storage texel buffers.
         let usage = vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER | vk::BufferUsageFlags::STORAGE_TEXEL_BUFFER;

@@ -123,26 +123,23 @@ pub fn check_scene(
     }
     budget.image_2d("shadow map", settings.shadow_map_size, settings.shadow_map_size, 4, &format!("setting shadow_map_size={}", settings.shadow_map_size))?;
 
-    let range = ctx.properties.limits.max_storage_buffer_range as u64;
+    // The shaders read the hair's points and indices as texel buffers (render/geometry.rs).
+    let texels = ctx.properties.limits.max_texel_buffer_elements as u64;
     for (i, style) in styles.iter().enumerate() {
         let hair = style.hair;
         let why = format!("hair style {} ({} strands, {} points)", i + 1, hair.strands, hair.positions.len());
         let point_bytes = std::mem::size_of_val(hair.positions.as_slice()) as u64;
-        if point_bytes > range {
-            return refuse(format!(
-                "{why}: its positions need {} in one storage buffer; {} binds at most {}",
-                show_bytes(point_bytes),
-                ctx.device_name,
-                show_bytes(range)
-            ));
-        }
         if hair.indices.len() as u64 > u32::MAX as u64 {
             return refuse(format!("{why}: more segments than 32-bit indices address"));
         }
-        // The shaders read points and indices as texel buffers.
-        let texels = ctx.properties.limits.max_texel_buffer_elements as u64;
-        if hair.positions.len().max(hair.indices.len()) as u64 > texels {
-            return refuse(format!("{why}: {} indices; {} reads at most {texels} texels per buffer", hair.indices.len(), ctx.device_name));
+        let most = hair.positions.len().max(hair.indices.len()) as u64;
+        if most > texels {
+            return refuse(format!(
+                "{why}: {} points and {} indices; {} reads at most {texels} texels per buffer",
+                hair.positions.len(),
+                hair.indices.len(),
+                ctx.device_name
+            ));
         }
         for (what, bytes) in [("positions", point_bytes), ("tangents", point_bytes), ("colours", point_bytes / 4), ("indices", hair.indices.len() as u64 * 4)] {
             budget.allocation(what, bytes, &why)?;
