@@ -2,9 +2,9 @@
 // sorted with strands; raymarch_direct.frag: blended straight into the colour target when
 // the frame has nothing to sort). The hair volume from the eye as a participating medium: at
 // each sample the strands' optical depth (sample_volume.glsl) gives the light the step stops,
-// shaded with Kajiya-Kay averaged over the strands' directions there, times the shadow (the
-// strands' own model: ADSM or the volume's transmittance) and the volume's AO; front to back
-// until nothing gets through.
+// shaded (once per pair of samples at the automatic step) with Kajiya-Kay averaged over the
+// strands' directions there, times the shadow (the strands' own model: ADSM or the volume's
+// transmittance) and the volume's AO; front to back until nothing gets through.
 #include "common/frame.glsl"
 #include "common/kajiya_kay.glsl"
 #include "volume/sample_volume.glsl"
@@ -30,11 +30,6 @@ vec2 box_hit(vec3 origin, vec3 dir, vec3 lo, vec3 hi) {
 // The march runs in the style's own space; `offset` places this instance in the world.
 vec3 offset;
 
-float projected_depth(vec3 local) {
-    vec4 clip = frame.view_proj * vec4(local + offset, 1.0);
-    return clip.z / clip.w;
-}
-
 // Where, in voxels from the sample, the strands it sees lie on average: the filtered density
 // at p is the strands' length weighted by the filter around p, whose centroid sits
 // sigma^2 * grad(rho) / rho from p (sigma^2 the filter's variance per axis: a box splat, 1/12,
@@ -59,7 +54,7 @@ struct Marched {
     int samples;
 };
 
-Marched march_ray() {
+Marched march_ray_lit(bool cached_lighting) {
     vec3 size = vec3(frame.volume_size.xyz);
     float voxel = frame.volume_origin.w;
     offset = instance.xyz;
@@ -87,12 +82,23 @@ Marched march_ray() {
     uint shadows = uint(frame.raymarch.w);
     bool ao_on = frame.ao.y > 0.5;
 
+    // Shading reads inputs coarser than the density: the moments at half resolution, the
+    // cached lighting coarser still. At the automatic step (a voxel or less) each pair of
+    // samples keeps its own density but is shaded once, at the point where it stops its light
+    // (shading took about 5/6 of the march's time on lavapipe; FLIP against the reference
+    // moved by under 0.004). Pairs sit on the lattice too, so skipping still leaves the image
+    // unchanged. A coarser step shades every sample.
+    int group = frame.raymarch.x <= 1.0 ? 2 : 1;
+    // Clip z and w are affine along the ray: a sample's depth is two fused multiply-adds.
+    vec4 clip_eye = frame.view_proj * vec4(eye + offset, 1.0);
+    vec4 clip_dir = frame.view_proj * vec4(dir, 0.0);
+
     float transmittance = 1.0;
     vec3 color = vec3(0.0);
     float surface_depth = -1.0;
     float last_depth = -1.0;
     int samples = 0;
-    for (int k = 0; k < max_steps; ++k) {
+    for (int k = 0; k < max_steps; k += group) {
         float t = t_start + (float(k) + 0.5) * step_world;
         if (t > hit.y) break;
         vec3 p = eye + dir * t;
@@ -100,37 +106,78 @@ Marched march_ray() {
         if (frame.volume_flags.x != 0u) {
             ivec3 c = clamp(ivec3(floor(pv)) / cell, ivec3(0), cells - 1);
             if (texelFetch(occupancy, c, 0).r == 0u) {
-                // Leave this empty cell: jump to the last lattice sample inside it.
+                // Leave this empty cell: on to the pair that holds the first lattice sample
+                // past it (this one, if its second sample is).
                 vec3 lo = vec3(c * cell) * voxel + frame.volume_origin.xyz;
                 vec2 cell_hit = box_hit(eye, dir, lo, lo + vec3(cell) * voxel);
-                float k_exit = floor((cell_hit.y - t_start) / step_world - 0.5);
-                k = max(k, int(k_exit));
-                continue;
+                int past = max(k, int(floor((cell_hit.y - t_start) / step_world - 0.5))) + 1;
+                int next = past / group * group;
+                if (next > k) {
+                    k = next - group;
+                    continue;
+                }
             }
         }
-        float depth = projected_depth(p);
-        if (depth > opaque_depth) break;
-        samples++;
-        vec3 uvw = pv / size;
-        float density = density_at(uvw);
-        if (density <= 0.0) continue;
-        mat3 m = moments_at(uvw);
-        float tau = density * width_voxels(p + offset) * frame.shading.z * crossing_factor(m, dir) * step_voxels;
-        float stopped = 1.0 - exp(-tau);
-        if (stopped <= 0.0) continue;
-        vec3 shade = kajiya_kay_moments(m, frame.volume_color.rgb, frame.light_intensity.rgb, frame.shading.x, frame.light_direction.xyz, dir, lobes);
-        vec3 q = p + strand_mass_offset(uvw, density) * voxel;
-        float shadow = 1.0;
-        if (shadows == SHADOWS_ADSM) shadow = adsm_visibility(q + offset, frame.shading.z);
-        else if (shadows == SHADOWS_VOLUME) shadow = volume_visibility(q, offset);
-        float ao = ao_on ? volume_ambient_occlusion(q, offset) : 1.0;
-        color += transmittance * stopped * apply_shading_mode(shade, shadow, ao);
-        transmittance *= 1.0 - stopped;
-        last_depth = depth;
-        if (surface_depth < 0.0 && transmittance <= 0.5) surface_depth = depth;
+        vec2 zw = clip_eye.zw + t * clip_dir.zw;
+        float depth_a = zw.x / zw.y;
+        if (depth_a > opaque_depth) break;
+        // The pair's second sample, where there is one before the box's far side and the
+        // scene's opaque depth (past it the ray ends after this pair).
+        float t_b = t + step_world;
+        vec2 zw_b = clip_eye.zw + t_b * clip_dir.zw;
+        float depth_b = zw_b.x / zw_b.y;
+        bool second = group == 2 && k + 1 < max_steps && t_b <= hit.y;
+        bool ends = second && depth_b > opaque_depth;
+        second = second && !ends;
+        vec3 p_b = p + dir * step_world;
+        vec3 uvw_a = pv / size;
+        vec3 uvw_b = uvw_a + dir * (step_voxels / size);
+        samples += second ? 2 : 1;
+        float density_a = density_at(uvw_a);
+        float density_b = second ? density_at(uvw_b) : 0.0;
+        if (density_a <= 0.0 && density_b <= 0.0) {
+            if (ends) break;
+            continue;
+        }
+        // The pair's moments at its middle (their own resolution is two voxels).
+        mat3 m = moments_at(second ? 0.5 * (uvw_a + uvw_b) : uvw_a);
+        float per_density = frame.shading.z * crossing_factor(m, dir) * step_voxels;
+        float stopped_a = 1.0 - exp(-density_a * width_voxels(p + offset) * per_density);
+        float stopped_b = 1.0 - exp(-density_b * width_voxels(p_b + offset) * per_density);
+        float light_a = transmittance * stopped_a;
+        float light_b = transmittance * (1.0 - stopped_a) * stopped_b;
+        float light = light_a + light_b;
+        if (light > 0.0) {
+            // Shade where the pair stops its light.
+            float share_b = light_b / light;
+            vec3 ps = mix(p, p_b, share_b);
+            vec3 uvw = mix(uvw_a, uvw_b, share_b);
+            vec3 shade = kajiya_kay_moments(m, frame.volume_color.rgb, frame.light_intensity.rgb, frame.shading.x, frame.light_direction.xyz, dir, lobes);
+            float density = density_at(uvw);
+            vec3 q = density > 0.0 ? ps + strand_mass_offset(uvw, density) * voxel : ps;
+            float shadow = 1.0;
+            if (shadows == SHADOWS_ADSM) shadow = adsm_visibility(q + offset, frame.shading.z);
+            else if (shadows == SHADOWS_VOLUME) shadow = volume_visibility_from(cached_lighting, q, offset);
+            float ao = ao_on ? volume_ambient_occlusion_from(cached_lighting, q, offset) : 1.0;
+            color += light * apply_shading_mode(shade, shadow, ao);
+            if (surface_depth < 0.0) {
+                if (transmittance - light_a <= 0.5) surface_depth = depth_a;
+                else if (transmittance - light <= 0.5) surface_depth = depth_b;
+            }
+            last_depth = stopped_b > 0.0 ? depth_b : depth_a;
+            transmittance -= light;
+        }
+        if (ends) break;
         if (frame.volume_flags.z != 0u && transmittance < 1.0 / 512.0) break;
     }
     float alpha = 1.0 - transmittance;
     float coverage = dithered ? alpha : alpha * level;
     return Marched(color, alpha, coverage, surface_depth >= 0.0 ? surface_depth : last_depth, samples);
+}
+
+// One copy of the march per lighting source (the cached volumes or a march per sample), each
+// with only its own lookups in its loop (sample_volume.glsl: volume_visibility_from).
+Marched march_ray() {
+    if (frame.volume_flags.y != 0u) return march_ray_lit(true);
+    return march_ray_lit(false);
 }

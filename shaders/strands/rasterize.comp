@@ -183,8 +183,8 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
     }
 }
 
-void main() {
-    LOAD_FRAME
+// This workgroup's share of its copy's strands, their volume lighting cached or marched.
+void rasterize_strands(bool cached_lighting) {
     // One row of workgroups per rasterized copy (they come first in the instance list), each
     // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];
@@ -204,11 +204,21 @@ void main() {
             uint ib = hair_index(2u * segment + 1u);
             // The previous segment's end is this one's start unless a zero-length one between
             // them was dropped.
-            StrandVertex a = ia == shaded ? b : strand_vertex(ia, instance);
-            b = strand_vertex(ib, instance);
+            StrandVertex a = ia == shaded ? b : strand_vertex_lit(cached_lighting, ia, instance);
+            b = strand_vertex_lit(cached_lighting, ib, instance);
             shaded = ib;
             rasterize_segment(a, b, instance, strand_alpha);
         }
+    }
+}
+
+void main() {
+    LOAD_FRAME
+    // One copy of the walk per lighting source, each with only its own lookups in its loop.
+    if (frame.volume_flags.y != 0u) {
+        rasterize_strands(true);
+    } else {
+        rasterize_strands(false);
     }
     // The rest of the last chunk stays unused: counted, so that the stats report fragments.
     if (nodes_left > 0u) atomicAdd(ppll_unused, nodes_left);

@@ -20,7 +20,9 @@ struct StrandVertex {
     float lod_factor;
 };
 
-StrandVertex strand_vertex(uint index, vec4 instance) {
+// `cached_lighting`: volume shadows and AO from the cached volumes, else marched per vertex
+// (a constant where the caller loops: sample_volume.glsl, volume_visibility_from).
+StrandVertex strand_vertex_lit(bool cached_lighting, uint index, vec4 instance) {
     vec4 p = hair_position(index);
     vec4 packed = unpackUnorm4x8(hair_color(index));
     vec3 srgb = frame.hair_tint.w > 0.5 ? frame.hair_tint.rgb : packed.rgb;
@@ -37,10 +39,14 @@ StrandVertex strand_vertex(uint index, vec4 instance) {
         v.visibility.x = adsm_visibility(v.world, frame.shading.z);
     } else if (frame.flags.y == SHADOWS_VOLUME) {
         // The volume lies in the style's own space: it is sampled at the untranslated point.
-        v.visibility.x = volume_visibility(p.xyz, instance.xyz);
+        v.visibility.x = volume_visibility_from(cached_lighting, p.xyz, instance.xyz);
     }
     if (frame.ao.y > 0.5) {
-        v.visibility.y = volume_ambient_occlusion(p.xyz, instance.xyz);
+        v.visibility.y = volume_ambient_occlusion_from(cached_lighting, p.xyz, instance.xyz);
     }
     return v;
+}
+
+StrandVertex strand_vertex(uint index, vec4 instance) {
+    return strand_vertex_lit(frame.volume_flags.y != 0u, index, instance);
 }

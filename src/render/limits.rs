@@ -94,6 +94,14 @@ pub fn check_shadow_map(ctx: &GpuContext, size: u32) -> anyhow::Result<()> {
     Budget { ctx, total: 0 }.image_2d("shadow map", size, size, 4, &format!("setting shadow_map_size={size}"))
 }
 
+/// The hair's points and indices against the texel-buffer reads' element limit (`texels`).
+fn texel_buffers_fit(why: &str, points: u64, indices: u64, texels: u64, device: &str) -> anyhow::Result<()> {
+    if points.max(indices) > texels {
+        return refuse(format!("{why}: {points} points and {indices} indices; {device} reads at most {texels} texels per buffer"));
+    }
+    Ok(())
+}
+
 /// Check everything a renderer for this scene allocates before it draws its first frame;
 /// `offsets` are the crowd's copies. Returns the first linked-list pool's size in nodes (the
 /// renderer allocates the pool checked here).
@@ -132,15 +140,7 @@ pub fn check_scene(
         if hair.indices.len() as u64 > u32::MAX as u64 {
             return refuse(format!("{why}: more segments than 32-bit indices address"));
         }
-        let most = hair.positions.len().max(hair.indices.len()) as u64;
-        if most > texels {
-            return refuse(format!(
-                "{why}: {} points and {} indices; {} reads at most {texels} texels per buffer",
-                hair.positions.len(),
-                hair.indices.len(),
-                ctx.device_name
-            ));
-        }
+        texel_buffers_fit(&why, hair.positions.len() as u64, hair.indices.len() as u64, texels, &ctx.device_name)?;
         for (what, bytes) in [("positions", point_bytes), ("tangents", point_bytes), ("colours", point_bytes / 4), ("indices", hair.indices.len() as u64 * 4)] {
             budget.allocation(what, bytes, &why)?;
         }
@@ -163,4 +163,19 @@ pub fn check_scene(
         ));
     }
     Ok(nodes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn texel_buffers_hold_up_to_the_limit_and_refuse_one_more() {
+        assert!(texel_buffers_fit("hair style 1", 100, 99, 100, "gpu").is_ok());
+        for (points, indices) in [(101, 50), (50, 101)] {
+            let err = texel_buffers_fit("hair style 1", points, indices, 100, "gpu").unwrap_err();
+            assert!(err.downcast_ref::<LimitError>().is_some(), "a limit refusal exits 2");
+            assert_eq!(err.to_string(), format!("hair style 1: {points} points and {indices} indices; gpu reads at most 100 texels per buffer"));
+        }
+    }
 }
