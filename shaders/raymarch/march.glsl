@@ -165,7 +165,7 @@ Marched march_ray_lit(bool cached_lighting) {
                 else if (transmittance - light <= 0.5) surface_depth = depth_b;
             }
             last_depth = stopped_b > 0.0 ? depth_b : depth_a;
-            transmittance -= light;
+            transmittance *= (1.0 - stopped_a) * (1.0 - stopped_b);
         }
         if (ends) break;
         if (frame.volume_flags.z != 0u && transmittance < 1.0 / 512.0) break;
