@@ -114,17 +114,14 @@ float march_ambient_occlusion(vec3 p, vec3 offset) {
 }
 
 // Self-shadowing from the volume at style-space `p`: the cached light transmittance
-// (`cached`), or a march per call. A loop that reads it passes a constant (march.glsl): with
-// the march's code in the loop, even untaken, the cached loop ran a third slower on lavapipe.
+// (`cached`), or a march per call. Callers that loop pass a constant, one copy of the loop
+// per value (march.glsl, rasterize.comp): with the march's code in the loop, even untaken,
+// the cached loop ran a third slower on lavapipe.
 float volume_visibility_from(bool cached, vec3 p, vec3 offset) {
     if (cached) {
         return textureLod(transmittance_volume, volume_uvw(p), 0.0).r;
     }
     return march_transmittance(p, offset, frame.light_direction.xyz, 1e30, 1.0);
-}
-
-float volume_visibility(vec3 p, vec3 offset) {
-    return volume_visibility_from(frame.volume_flags.y != 0u, p, offset);
 }
 
 // Ambient occlusion at style-space `p`: cached per cell with the transmittance, or a march.
@@ -133,8 +130,4 @@ float volume_ambient_occlusion_from(bool cached, vec3 p, vec3 offset) {
         return textureLod(ao_volume, volume_uvw(p), 0.0).r;
     }
     return march_ambient_occlusion(p, offset);
-}
-
-float volume_ambient_occlusion(vec3 p, vec3 offset) {
-    return volume_ambient_occlusion_from(frame.volume_flags.y != 0u, p, offset);
 }
