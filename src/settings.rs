@@ -224,6 +224,41 @@ impl SettingValue for VolumeShading {
     }
 }
 
+/// How many rays the raymarcher casts where one copy is raymarched alone (nothing to sort).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RaymarchResolution {
+    /// Coarse where a voxel of the volume covers at least two pixels across at the hair's
+    /// centre (render/raymarch_scale.rs), else one ray per pixel.
+    Auto,
+    /// One ray per pixel.
+    Full,
+    /// One ray per 2x2 pixels, upsampled bilinearly.
+    Coarse,
+}
+
+impl SettingValue for RaymarchResolution {
+    fn parse_setting(text: &str) -> Result<Self, String> {
+        match text.to_ascii_lowercase().as_str() {
+            "auto" => Ok(RaymarchResolution::Auto),
+            "full" => Ok(RaymarchResolution::Full),
+            "coarse" => Ok(RaymarchResolution::Coarse),
+            _ => Err(format!("expected auto, full or coarse, got {text:?}")),
+        }
+    }
+    fn show_setting(&self) -> String {
+        match self {
+            RaymarchResolution::Auto => "auto",
+            RaymarchResolution::Full => "full",
+            RaymarchResolution::Coarse => "coarse",
+        }
+        .into()
+    }
+    fn kind() -> &'static str {
+        "auto|full|coarse"
+    }
+}
+
 /// A value that can be set from text (`--set key=value`) and shown back.
 pub trait SettingValue: Sized {
     fn parse_setting(text: &str) -> Result<Self, String>;
@@ -690,6 +725,9 @@ render_settings! {
     volume_resolution: u32 = 0 => Bounds::between(4.0, 1024.0).or_zero(),
     /// Raymarch samples across the volume's diagonal; 0 takes one per voxel.
     raymarch_steps: u32 = 0 => Bounds::between(0.0, 16384.0),
+    /// Rays where one copy is raymarched alone: one per pixel (full), one per 2x2 pixels
+    /// upsampled (coarse), or coarse where a voxel covers at least two pixels (auto).
+    raymarch_resolution: RaymarchResolution = RaymarchResolution::Auto,
     /// Raymarch shading: Kajiya-Kay averaged over the voxel's strand directions (lobes: the
     /// three axes of their second moments), or along their main axis alone.
     volume_shading: VolumeShading = VolumeShading::Lobes,

@@ -50,6 +50,8 @@ pub mod binding {
     pub const STRAND_SEGMENT_ENDS: u32 = 42;
     /// The bricks (occupancy cells) the scatter touched: flags and a list (voxelize).
     pub const VOLUME_BRICKS: u32 = 43;
+    /// The coarse raymarch's colour (one ray per `COARSE_SCALE`² pixels), for the composite.
+    pub const COARSE_RAYMARCH: u32 = 44;
 
     /// (GLSL name, value) of every binding, for the header.
     pub const ALL: &[(&str, u32)] = &[
@@ -90,6 +92,7 @@ pub mod binding {
         ("AO_OUT", AO_OUT),
         ("STRAND_SEGMENT_ENDS", STRAND_SEGMENT_ENDS),
         ("VOLUME_BRICKS", VOLUME_BRICKS),
+        ("COARSE_RAYMARCH", COARSE_RAYMARCH),
     ];
 }
 

@@ -508,3 +508,41 @@ fn moving_hair_is_voxelized_from_a_weighted_subset_that_keeps_its_density() {
     eprintln!("{} dense voxels, mean relative deviation {deviation:.3}, total {:.4}", dense.len(), t_lod / t_all);
     assert!(deviation < 0.15, "the subset's voxels deviate by {deviation} on average");
 }
+
+#[test]
+fn the_coarse_raymarch_casts_a_ray_per_four_pixels_and_keeps_the_image() {
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    // 64 voxels over the hair's 2 radii, 1.5 radii away in a view 180 pixels tall: a voxel
+    // covers about 4.5 pixels at the centre.
+    let base = ["renderer=raymarch", "volume_resolution=64"];
+    let with = |value: &str| settings(&[&base[..], &[value]].concat());
+    let list = [with("raymarch_resolution=full"), with("raymarch_resolution=coarse"), with("raymarch_resolution=auto")];
+    let (w, h) = (320, 180);
+    let f = frames(&style, &list, w, h, Some(1.5), false);
+    let volume = |i: usize| f[i].output.volume.unwrap();
+    let (full, coarse, auto) = (volume(0), volume(1), volume(2));
+    assert_eq!((full.raymarch_scale, coarse.raymarch_scale, auto.raymarch_scale), (1, 2, 2), "{full:?} {coarse:?} {auto:?}");
+    assert!(auto.voxel_pixels > 3.0 && auto.voxel_pixels < 6.0, "{auto:?}");
+    // One ray per 2x2 pixels (the box's edges round a little either way).
+    let ratio = full.rays as f64 / coarse.rays as f64;
+    assert!((3.8..4.2).contains(&ratio), "{} rays at full resolution against {} coarse", full.rays, coarse.rays);
+    // Auto and coarse are the same frame.
+    assert_eq!(max_diff(&f[1].pixels, &f[2].pixels), 0);
+    // The upsampled image keeps the silhouette and the look: the same hair pixels within 2%,
+    // FLIP against one ray per pixel low inside the hair, the mean colour within an 8-bit step.
+    let bg = background_u8(&list[0]);
+    let hair = |p: &[u8]| p.chunks_exact(4).filter(|q| q[..3] != bg).count() as f64;
+    let (hair_full, hair_coarse) = (hair(&f[0].pixels), hair(&f[1].pixels));
+    assert!((hair_coarse / hair_full - 1.0).abs() < 0.02, "{hair_coarse} hair pixels coarse against {hair_full}");
+    let mask: Vec<bool> = f[0].pixels.chunks_exact(4).zip(f[1].pixels.chunks_exact(4)).map(|(a, b)| a[..3] != bg || b[..3] != bg).collect();
+    let flip = vkhr::metrics::mean_flip_masked(&f[0].pixels, &f[1].pixels, w, h, &mask);
+    let mean = |p: &[u8]| p.iter().map(|&c| c as f64).sum::<f64>() / p.len() as f64;
+    let shift = (mean(&f[1].pixels) - mean(&f[0].pixels)).abs();
+    eprintln!("coarse against full: FLIP {flip:.4} inside the hair, mean shift {shift:.3}, hair pixels {hair_coarse} / {hair_full}");
+    // Measured 0.0052; upsampling half a coarse texel off (a pixel) gave 0.0125.
+    assert!(flip < 0.008 && shift < 1.0, "coarse against full: FLIP {flip:.4} inside the hair, mean shift {shift:.3}");
+    // Far away a voxel is under two pixels: auto casts a ray per pixel.
+    let far = frames(&style, &[settings(&["renderer=raymarch"])], w, h, Some(8.0), false);
+    let far = far[0].output.volume.unwrap();
+    assert!(far.raymarch_scale == 1 && far.voxel_pixels < 2.0, "{far:?}");
+}

@@ -18,6 +18,29 @@ layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
 layout(location = 0) in vec3 world_position;
 layout(location = 1) flat in vec4 instance;
 
+// View pixels per ray along each axis: 1, or render/raymarch_scale.rs's coarse scale, where
+// the march draws into a smaller target that the composite upsamples.
+layout(push_constant) uniform RaymarchPush { uint pixel_scale; } raymarch_push;
+
+// The first view pixel of this ray's block.
+ivec2 view_pixel() {
+    return ivec2(gl_FragCoord.xy) * int(raymarch_push.pixel_scale);
+}
+
+// The opaque depth the ray stops at: its pixel's, or the farthest in its block (each of the
+// block's pixels then keeps its hair; automatic coarse marches run only without meshes).
+float opaque_depth_of_block() {
+    ivec2 first = view_pixel();
+    ivec2 last = min(first + int(raymarch_push.pixel_scale), textureSize(scene_depth, 0)) - 1;
+    float depth = 0.0;
+    for (int y = first.y; y <= last.y; ++y) {
+        for (int x = first.x; x <= last.x; ++x) {
+            depth = max(depth, texelFetch(scene_depth, ivec2(x, y), 0).r);
+        }
+    }
+    return depth;
+}
+
 vec2 box_hit(vec3 origin, vec3 dir, vec3 lo, vec3 hi) {
     vec3 inv = 1.0 / dir;
     vec3 t0 = (lo - origin) * inv;
@@ -60,7 +83,7 @@ Marched march_ray_lit(bool cached_lighting) {
     offset = instance.xyz;
     float level = instance.w;
     bool dithered = frame.pool.y != 0u;
-    if (dithered && lod_dither_threshold(ivec2(gl_FragCoord.xy)) >= level) discard;
+    if (dithered && lod_dither_threshold(view_pixel()) >= level) discard;
     vec3 eye = frame.eye.xyz - offset;
     vec3 dir = normalize(world_position - frame.eye.xyz);
     vec2 hit = box_hit(eye, dir, frame.volume_origin.xyz, frame.volume_origin.xyz + size * voxel);
@@ -75,7 +98,7 @@ Marched march_ray_lit(bool cached_lighting) {
     float step_voxels = step_world / voxel;
     int max_steps = int(frame.raymarch.y);
     bool lobes = frame.raymarch.z > 0.5;
-    float opaque_depth = texelFetch(scene_depth, ivec2(gl_FragCoord.xy), 0).r;
+    float opaque_depth = opaque_depth_of_block();
     int cell = int(frame.volume_size.w);
     ivec3 cells = (ivec3(frame.volume_size.xyz) + cell - 1) / cell;
     // The strands' shadow model where the frame has their shadow map (render/plan.rs).

@@ -17,7 +17,9 @@ use std::sync::Arc;
 pub struct BenchArgs {
     /// quick (CI, under a minute on a CPU driver) | distances (raster, raymarch and hybrid at
     /// 1.5..32 radii: the README's table) | shadows (each shadow model's term alone against the
-    /// reference's transmittance) | lod (strand level of detail on and off at 1280x720) | standard (the accuracy study: every family on the
+    /// reference's transmittance) | lod (strand level of detail on and off at 1280x720) | rays
+    /// (the raymarcher at one ray per pixel, per 2x2 pixels and auto, 1.5..8 radii, 1280x720) |
+    /// standard (the accuracy study: every family on the
     /// ponytail, the bear and builtin:straight at 640x360) | paper (the reference program's
     /// queue at 1280x720).
     #[arg(long, default_value = "standard")]

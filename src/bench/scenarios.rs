@@ -95,10 +95,12 @@ impl Preset {
     }
 }
 
-pub const PRESETS: &[&str] = &["quick", "distances", "shadows", "lod", "standard", "paper"];
+pub const PRESETS: &[&str] = &["quick", "distances", "shadows", "lod", "rays", "standard", "paper"];
 
 /// Distances of the `lod` preset (bounding radii): near, the default view's (4.0 at 45°), far.
 const LOD_DISTANCES: [f32; 3] = [2.0, 4.0, 8.0];
+/// The raymarcher's rays: near, where a voxel covers several pixels, out to where it covers one.
+const RAYS_DISTANCES: [f32; 4] = [1.5, 2.0, 4.0, 8.0];
 
 /// Settings `base` with `assignments` applied (all valid by construction).
 fn with(base: &RenderSettings, assignments: &[String]) -> Result<RenderSettings> {
@@ -289,6 +291,21 @@ pub fn preset(name: &str) -> Result<Preset> {
             }
             Preset { name: "lod", width: 1280, height: 720, warmup: 1, frames: 5, interleave: true, samples: 128, accuracy_distances: LOD_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
         }
+        // The raymarcher's rays (`raymarch_resolution`): one per pixel against one per 2x2
+        // pixels, alternated, at the viewer's size (64 reference samples: near, a reference
+        // frame of the straight hair takes minutes on two cores).
+        "rays" => {
+            let scenes = study_scenes(&assets);
+            for scene in 0..scenes.len() {
+                for d in RAYS_DISTANCES {
+                    for (value, x) in [("full", 1.0), ("coarse", 2.0), ("auto", 0.0)] {
+                        let a = ["renderer=raymarch".into(), format!("raymarch_resolution={value}")];
+                        b.add("raymarch_resolution", scene, &a, d, value.into(), x, true)?;
+                    }
+                }
+            }
+            Preset { name: "rays", width: 1280, height: 720, warmup: 1, frames: 3, interleave: true, samples: 64, accuracy_distances: RAYS_DISTANCES.to_vec(), scenes, scenarios: Vec::new() }
+        }
         // The accuracy study: every family at every standard distance, three styles.
         "standard" => {
             let scenes = study_scenes(&assets);
@@ -348,6 +365,10 @@ mod tests {
         let standard = preset("standard").unwrap();
         for family in ["distance", "strands", "strand_lod", "k_buffer", "volume_resolution", "antialiasing", "width", "shadows", "ambient_occlusion", "lod", "steps"] {
             assert!(standard.scenarios.iter().any(|s| s.family == family), "{family}");
+        }
+        let rays = preset("rays").unwrap();
+        for value in ["full", "coarse", "auto"] {
+            assert!(rays.scenarios.iter().any(|s| s.family == "raymarch_resolution" && s.value == value && s.accuracy), "{value}");
         }
         assert!(preset("nonsense").is_err());
     }

@@ -7,6 +7,7 @@ use super::graph::{self, FrameRecorder, Submission};
 use super::lod;
 use super::plan::{raymarch_shadows, FramePlan};
 use super::renderer::{line_width_for, strand_pixels, Renderer};
+use super::raymarch_scale;
 use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use super::strands::StrandDraw;
 use super::shadow_map::{ShadowKey, ShadowStyleKey};
@@ -102,6 +103,12 @@ impl Renderer {
         let instances: Vec<(u32, u32)> = lists.iter().map(|l| (l.raster, l.volume)).collect();
         let plan = FramePlan::new(settings, &instances, self.meshes.is_some(), readback);
         let mesh_instances = (&self.mesh_instances, self.offsets.len() as u32);
+        // The direct raymarch's rays: coarse where a voxel of its one copy covers enough pixels.
+        let voxel_pixels = self.slots.iter().zip(&lists).zip(&plan.styles).find(|(_, style)| style.volume_instances > 0).map(|((slot, list), _)| {
+            let e = list.entries[list.raster as usize];
+            raymarch_scale::voxel_pixels(camera, self.height, slot.volume.grid.voxel, slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]))
+        });
+        let pixel_scale = raymarch_scale::choose(settings, plan.direct_raymarch, plan.meshes, voxel_pixels.unwrap_or(0.0));
         // The volume is voxelized only when what it is built from changed, and its lighting
         // recomputed only when the volume or the uniforms it reads did: a static frame runs
         // neither pass.
@@ -227,7 +234,7 @@ impl Renderer {
                 for (slot, style) in self.slots.iter().zip(&plan.styles) {
                     if style.volume_instances > 0 {
                         let instances = (&slot.instances, style.raster_instances, style.volume_instances);
-                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &self.shadow_map, &slot.volume, tile, plan.direct_raymarch)?;
+                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &self.shadow_map, &slot.volume, tile, plan.direct_raymarch, pixel_scale)?;
                     }
                 }
                 frame.end_pass()?;
@@ -237,7 +244,7 @@ impl Renderer {
                 self.resolve.add(&mut frame, &self.targets, &self.slots[0].uniforms, &self.pool, resolved)?;
             }
         }
-        self.composite.add(&mut frame, &self.targets, background, plan.meshes)?;
+        self.composite.add(&mut frame, &self.targets, background, plan.meshes, plan.raymarch && pixel_scale > 1)?;
         if plan.readback {
             readback::add(&mut frame, &self.targets)?;
         } else {
@@ -276,6 +283,8 @@ impl Renderer {
                 rebuilt: revoxelize.iter().any(|&v| v),
                 relit: relight.iter().any(|&v| v),
                 strand_ratio: volume_counts[first].strands as f32 / self.slots[first].geometry.strands.max(1) as f32,
+                raymarch_scale: if plan.raymarch { pixel_scale } else { 0 },
+                voxel_pixels: voxel_pixels.unwrap_or(0.0),
             }
         });
         let ppll = plan.linked_list.then(|| {

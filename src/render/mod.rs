@@ -29,6 +29,7 @@ pub mod meshes;
 pub mod plan;
 pub mod ppll;
 pub mod raymarch;
+pub mod raymarch_scale;
 pub mod readback;
 mod rebuild;
 pub mod renderer;

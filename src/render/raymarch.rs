@@ -2,11 +2,13 @@
 //! shaded with Kajiya-Kay over the voxel's tangent distribution (shaders/raymarch/march.glsl).
 //! The result goes into the linked list with its depth, so it sorts with strands (the hybrid
 //! cross-fade) and other copies; or, when the frame has nothing to sort (one raymarched copy,
-//! no strands: `FramePlan::direct_raymarch`), it is blended straight into the colour target.
+//! no strands: `FramePlan::direct_raymarch`), it is blended straight into the colour target,
+//! or, where a voxel covers at least two pixels, into the coarse target with one ray per 2x2
+//! pixels (`raymarch_scale.rs`), which the composite upsamples.
 //!
 //! Reads: frame uniforms, instances, density / tangent / transmittance / occupancy volumes,
 //! the shadow map (ADSM: the same self-shadowing as the strands), scene depth. Writes: the
-//! PPLL, or the colour target and the frame counters (direct).
+//! PPLL, or the colour or coarse target and the frame counters (direct).
 
 use super::draw::set_viewport_scissor;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
@@ -19,6 +21,15 @@ use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Sh
 use crate::shader_interface::binding;
 use anyhow::Result;
 use ash::vk;
+use bytemuck::{Pod, Zeroable};
+
+/// march.glsl's `RaymarchPush`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Push {
+    /// View pixels per ray along each axis.
+    pixel_scale: u32,
+}
 
 pub struct RaymarchPass {
     /// Into the linked list (no attachments).
@@ -48,7 +59,7 @@ impl RaymarchPass {
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
         descriptors.bind_sampled(binding::SCENE_DEPTH, &targets.depth, ctx.nearest_sampler())?;
         descriptors.bind_buffer(binding::COUNTERS, &targets.counters)?;
-        let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
+        let layout = PipelineLayout::new(ctx, &descriptors, std::mem::size_of::<Push>() as u32, vk::ShaderStageFlags::FRAGMENT)?;
         let mut desc = GraphicsDesc {
             vertex: &vertex,
             fragment: Some(&fragment),
@@ -102,8 +113,11 @@ impl RaymarchPass {
         volume: &VolumeResources,
         tile: vk::Rect2D,
         direct: bool,
+        pixel_scale: u32,
     ) -> Result<()> {
         let (instance_buffer, first, count) = instances;
+        // Only the direct path marches coarse (the linked list takes a fragment per pixel).
+        let coarse = direct && pixel_scale > 1;
         let mut uses = vec![
             buffer(uniforms, Use::StorageRead(Stage::Vertex)),
             buffer(uniforms, Use::StorageRead(Stage::Fragment)),
@@ -115,18 +129,27 @@ impl RaymarchPass {
         ];
         uses.extend(volume.sampled_uses(Stage::Fragment));
         if direct {
-            uses.push(image(&targets.color, Use::ColorAttachment));
+            uses.push(image(if coarse { &targets.coarse_raymarch } else { &targets.color }, Use::ColorAttachment));
             uses.push(buffer(&targets.counters, Use::StorageWrite(Stage::Fragment)));
         } else {
             uses.extend(pool.uses(Use::StorageWrite(Stage::Fragment)));
         }
         frame.pass("raymarch", &uses, |ctx, cmd| {
-            let extent = targets.extent();
+            // The coarse target starts transparent each frame; the colour target keeps what
+            // the frame drew before.
+            let (extent, view, load) = if coarse {
+                (targets.coarse_extent(), targets.coarse_raymarch.view, vk::AttachmentLoadOp::CLEAR)
+            } else {
+                (targets.extent(), targets.color.view, vk::AttachmentLoadOp::LOAD)
+            };
             let color = [vk::RenderingAttachmentInfo::default()
-                .image_view(targets.color.view)
+                .image_view(view)
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::LOAD)
-                .store_op(vk::AttachmentStoreOp::STORE)];
+                .load_op(load)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } })];
+            // The direct path draws the whole view in one tile.
+            let scissor = if coarse { vk::Rect2D { offset: vk::Offset2D::default(), extent } } else { tile };
             let mut rendering = vk::RenderingInfo::default()
                 .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
                 .layer_count(1);
@@ -134,12 +157,13 @@ impl RaymarchPass {
                 rendering = rendering.color_attachments(&color);
             }
             let device = &ctx.device;
-            // SAFETY: `cmd` is recording; the colour target (direct) is in the layout the pass
-            // declared, and the linked-list scope has no attachments.
+            // SAFETY: `cmd` is recording; the colour or coarse target (direct) is in the layout
+            // the pass declared, and the linked-list scope has no attachments.
             unsafe { device.cmd_begin_rendering(cmd, &rendering) };
-            set_viewport_scissor(device, cmd, extent, tile);
+            set_viewport_scissor(device, cmd, extent, scissor);
             let pipeline = if direct { &self.direct } else { &self.listed };
             pipeline.bind(ctx, cmd, &self.descriptors);
+            pipeline.push(ctx, cmd, bytemuck::bytes_of(&Push { pixel_scale: if coarse { pixel_scale } else { 1 } }));
             // SAFETY: inside the scope with the pipeline bound; 36 vertices make the box.
             unsafe {
                 device.cmd_draw(cmd, 36, count, 0, first);

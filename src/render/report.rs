@@ -43,6 +43,12 @@ pub struct VolumeStats {
     /// The share of the style's strands it is built from: all (within `strand_ratio`) for
     /// still hair, the strand level of detail's weighted subset for moving hair.
     pub strand_ratio: f32,
+    /// View pixels per ray along each axis (`raymarch_resolution`: 1, or 2 for the coarse
+    /// march); 0 when nothing was raymarched.
+    pub raymarch_scale: u32,
+    /// Pixels across one voxel at the first raymarched copy's centre, what `auto` chose the
+    /// scale from (render/raymarch_scale.rs); 0 when nothing was raymarched.
+    pub voxel_pixels: f32,
 }
 
 /// Level-of-detail figures of a frame: which paths ran for how many instances.

@@ -1,6 +1,7 @@
 //! The frame's images: a linear premultiplied hair colour target, depth, the sRGB output
 //! and its host-visible readback copy. Sized to the view.
 
+use super::raymarch_scale;
 use crate::gpu::{Buffer, GpuContext, Image};
 use crate::shader_interface::frame_counter;
 use anyhow::Result;
@@ -21,6 +22,9 @@ pub struct Targets {
     pub output: Image,
     /// The meshes' opaque colour (alpha 1 where one drew); 1x1 and unused without meshes.
     pub mesh_color: Image,
+    /// The coarse raymarch's premultiplied colour, one texel per `COARSE_SCALE`² pixels
+    /// (render/raymarch_scale.rs); the composite upsamples it.
+    pub coarse_raymarch: Image,
     pub readback: Buffer,
     /// Small host-visible counters written by the composite pass (hair pixels).
     pub counters: Buffer,
@@ -62,6 +66,8 @@ impl Targets {
             COLOR_FORMAT,
             vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_DST,
         )?;
+        let coarse_extent = vk::Extent3D { width: raymarch_scale::coarse_side(width), height: raymarch_scale::coarse_side(height), depth: 1 };
+        let coarse_raymarch = Image::new(ctx, "coarse raymarch", coarse_extent, COLOR_FORMAT, vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::STORAGE)?;
         let readback = Buffer::new(
             ctx,
             "readback",
@@ -71,11 +77,15 @@ impl Targets {
             MemoryLocation::GpuToCpu,
         )?;
         let counters = Buffer::new(ctx, "counters", 4 * frame_counter::SLOTS as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
-        Ok(Targets { width, height, color, depth, output, mesh_color, readback, counters })
+        Ok(Targets { width, height, color, depth, output, mesh_color, coarse_raymarch, readback, counters })
     }
 
     pub fn extent(&self) -> vk::Extent2D {
         vk::Extent2D { width: self.width, height: self.height }
+    }
+
+    pub fn coarse_extent(&self) -> vk::Extent2D {
+        vk::Extent2D { width: raymarch_scale::coarse_side(self.width), height: raymarch_scale::coarse_side(self.height) }
     }
 
     pub fn memory(&self) -> Vec<(&'static str, u64)> {
@@ -84,6 +94,7 @@ impl Targets {
             ("depth_target", self.depth.bytes),
             ("output_image", self.output.bytes),
             ("mesh_color", self.mesh_color.bytes),
+            ("coarse_raymarch", self.coarse_raymarch.bytes),
             ("readback_buffer", self.readback.size),
         ]
     }

@@ -8,7 +8,7 @@
 
 use crate::render::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use crate::settings::{
-    LodMode, RenderSettings, RendererKind, SettingValue, SettingsDraft, ShadingMode, ShadowMode, VolumeShading, Voxelization, WidthMode,
+    LodMode, RaymarchResolution, RenderSettings, RendererKind, SettingValue, SettingsDraft, ShadingMode, ShadowMode, VolumeShading, Voxelization, WidthMode,
 };
 use egui::{Color32, ComboBox, Slider, SliderClamping, Ui};
 use std::collections::VecDeque;
@@ -257,6 +257,7 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
         slider_u32(ui, &mut s.raymarch_steps, 0..=1024, "raymarch_steps", false);
         ui.label("0 = automatic").on_hover_text("volume_resolution and raymarch_steps: 0 picks them automatically");
         combo(ui, &mut s.volume_shading, &[VolumeShading::Lobes, VolumeShading::Axis], "volume_shading");
+        combo(ui, &mut s.raymarch_resolution, &[RaymarchResolution::Auto, RaymarchResolution::Full, RaymarchResolution::Coarse], "raymarch_resolution");
         checkbox(ui, &mut s.empty_space_skipping, "empty_space_skipping");
         checkbox(ui, &mut s.transmittance_cache, "transmittance_cache");
         checkbox(ui, &mut s.early_termination, "early_termination");
