@@ -3,9 +3,11 @@
 //! capped, so a voxel covers several pixels: one ray per pixel then samples the volume more
 //! finely than it varies. Where one copy is raymarched alone (nothing to sort: the direct
 //! path), the march can cast one ray per `COARSE_SCALE`² pixels into a smaller target, which
-//! the composite upsamples bilinearly (shaders/composite/composite.comp). Measured against the
-//! reference renderer at 1280x720, the coarse march moved the ponytail's FLIP inside the hair
-//! by under 0.0015 at 2, 4 and 8 radii, for a quarter of the rays (README "Measured").
+//! the composite upsamples bilinearly (shaders/composite/composite.comp). Against the
+//! reference renderer at 1280x720 (`vkhr bench --preset rays`), where `auto` marches coarse
+//! FLIP inside the hair moved by at most +0.0014 for a quarter of the rays; forced coarse
+//! where a voxel covers under two pixels, by up to +0.0022 (README "Measured: the coarse
+//! raymarch").
 
 use super::camera::Camera;
 use crate::settings::{RaymarchResolution, RenderSettings};
