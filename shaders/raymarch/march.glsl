@@ -113,7 +113,7 @@ Marched march_ray_lit(bool cached_lighting) {
     // unchanged. A coarser step shades every sample.
     int group = frame.raymarch.x <= 1.0 ? 2 : 1;
     // Clip z and w are affine along the ray: a sample's depth is two fused multiply-adds.
-    vec4 clip_eye = frame.view_proj * vec4(eye + offset, 1.0);
+    vec4 clip_eye = frame.view_proj * vec4(frame.eye.xyz, 1.0);
     vec4 clip_dir = frame.view_proj * vec4(dir, 0.0);
 
     float transmittance = 1.0;
@@ -166,7 +166,8 @@ Marched march_ray_lit(bool cached_lighting) {
         mat3 m = moments_at(second ? 0.5 * (uvw_a + uvw_b) : uvw_a);
         float per_density = frame.shading.z * crossing_factor(m, dir) * step_voxels;
         float stopped_a = 1.0 - exp(-density_a * width_voxels(p + offset) * per_density);
-        float stopped_b = 1.0 - exp(-density_b * width_voxels(p_b + offset) * per_density);
+        // A coarse step (one sample per iteration) has no second sample to weigh.
+        float stopped_b = second ? 1.0 - exp(-density_b * width_voxels(p_b + offset) * per_density) : 0.0;
         float light_a = transmittance * stopped_a;
         float light_b = transmittance * (1.0 - stopped_a) * stopped_b;
         float light = light_a + light_b;
