@@ -25,10 +25,11 @@ uvec3 brick_coords(uint b) {
     return uvec3(b % g.x, (b / g.x) % g.y, b / (g.x * g.y));
 }
 
-// Called when voxel v receives its first length: list its brick once.
+// Called when voxel v receives its first length: list its brick once. The plain read first:
+// most voxels lie in a brick listed already, and an atomic on the shared flag costs more.
 void mark_brick(ivec3 v) {
     uint b = brick_of(v);
-    if (atomicOr(bricks.data[b], 1u) == 0u) {
+    if (bricks.data[b] == 0u && atomicOr(bricks.data[b], 1u) == 0u) {
         uint slot = atomicAdd(bricks.count, 1u);
         bricks.data[bricks.cells + slot] = b;
     }

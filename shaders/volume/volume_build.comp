@@ -1,4 +1,6 @@
 #version 460
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #define FRAME_IN_PRIVATE_MEMORY
 // Turn the atomic sums into sampled volumes: the weighted strand length per voxel (the
 // density D, in voxels of length), the tangent second moments normalised per cell (trace 1;
@@ -7,7 +9,10 @@
 // Only the bricks the scatter touched: the rest were cleared (density 0, isotropic moments).
 // Each workgroup is one brick at a time, walking the list with a stride of the group count;
 // each invocation one half-resolution cell (2³ voxels and their moments), so no invocation
-// idles, and the brick's occupancy is gathered in shared memory and written once per cell.
+// idles. The bricks a subgroup's cells dilate into are gathered across it (subgroupOr) and
+// stored by one of its lanes. No shared memory and no barrier: lavapipe runs a workgroup with
+// a barrier as coroutines that switch at each one, which took a fifth of this pass at 8 radii
+// (the bear) even where the brick list was empty.
 #include "common/frame.glsl"
 #include "volume/bricks.glsl"
 layout(local_size_x = OCCUPANCY_CELL / 2, local_size_y = OCCUPANCY_CELL / 2, local_size_z = OCCUPANCY_CELL / 2) in;
@@ -19,10 +24,6 @@ layout(set = 0, binding = BINDING_MOMENTS_A_OUT, rgba16f) uniform writeonly imag
 layout(set = 0, binding = BINDING_MOMENTS_B_OUT, rgba16f) uniform writeonly image3D moments_b_out;
 layout(set = 0, binding = BINDING_OCCUPANCY_OUT, r32ui) uniform writeonly uimage3D occupancy;
 
-// Bit (x + 3 y + 9 z) for the brick at offset (x, y, z) - 1 from this one: which of the 27
-// bricks around it hold a voxel within one voxel of a non-empty one.
-shared uint neighbours;
-
 // Per axis, the offsets {-1, 0, +1} (bits 0, 1, 2) of the bricks that hold v - 1 and v + 1.
 uvec3 axis_offsets(uvec3 local) {
     uvec3 low = uvec3(equal(local, uvec3(0u)));
@@ -30,7 +31,8 @@ uvec3 axis_offsets(uvec3 local) {
     return uvec3(2u) | low | (high << 2u);
 }
 
-// The 27-bit set of bricks whose offset lies in the product of the three axes' sets.
+// The 27-bit set of bricks whose offset lies in the product of the three axes' sets: bit
+// (x + 3 y + 9 z) for the brick at offset (x, y, z) - 1 from this one.
 uint neighbour_mask(uvec3 s) {
     uint x = 0u, y = 0u, z = 0u;
     for (uint j = 0u; j < 3u; ++j) {
@@ -41,7 +43,8 @@ uint neighbour_mask(uvec3 s) {
     return x & y & z;
 }
 
-// Density for the voxels of cell c, the moments of c; the bricks its hair dilates into.
+// Density for the voxels of cell c, the moments of c; the bricks its hair dilates into (the
+// bricks that hold a voxel within one voxel of a non-empty one).
 uint build_cell(uvec3 brick, uvec3 c, uvec3 size) {
     uint touched = 0u;
     float cell_units = 0.0;
@@ -78,18 +81,15 @@ void main() {
     uvec3 size = frame.volume_size.xyz;
     ivec3 grid = ivec3(brick_grid());
     for (uint i = gl_WorkGroupID.x; i < bricks.count; i += gl_NumWorkGroups.x) {
-        if (gl_LocalInvocationIndex == 0u) neighbours = 0u;
-        barrier();
         uvec3 brick = brick_coords(bricks.data[bricks.cells + i]);
-        uint touched = build_cell(brick, brick * (OCCUPANCY_CELL / 2u) + gl_LocalInvocationID, size);
-        if (touched != 0u) atomicOr(neighbours, touched);
-        barrier();
-        uint k = gl_LocalInvocationIndex;
-        if (k < 27u && (neighbours & (1u << k)) != 0u) {
-            ivec3 offset = ivec3(k % 3u, (k / 3u) % 3u, k / 9u) - 1;
-            imageStore(occupancy, clamp(ivec3(brick) + offset, ivec3(0), grid - 1), uvec4(1u));
+        uint touched = subgroupOr(build_cell(brick, brick * (OCCUPANCY_CELL / 2u) + gl_LocalInvocationID, size));
+        if (subgroupElect()) {
+            while (touched != 0u) {
+                int k = findLSB(touched);
+                touched &= touched - 1u;
+                ivec3 offset = ivec3(k % 3, (k / 3) % 3, k / 9) - 1;
+                imageStore(occupancy, clamp(ivec3(brick) + offset, ivec3(0), grid - 1), uvec4(1u));
+            }
         }
-        // Every invocation has read this brick's `neighbours` before the next brick resets it.
-        barrier();
     }
 }
