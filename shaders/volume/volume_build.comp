@@ -10,9 +10,9 @@
 // Each workgroup is one brick at a time, walking the list with a stride of the group count;
 // each invocation one half-resolution cell (2³ voxels and their moments), so no invocation
 // idles. The bricks a subgroup's cells dilate into are gathered across it (subgroupOr) and
-// stored by one of its lanes. No shared memory and no barrier: lavapipe runs a workgroup with
-// a barrier as coroutines that switch at each one, which took a fifth of this pass at 8 radii
-// (the bear) even where the brick list was empty.
+// stored by one of its lanes. No shared memory and no barrier: lavapipe runs a workgroup that
+// has a barrier as coroutines that switch at each one (the bear at 8 radii: 1.5 ms of a
+// voxelize pass whose brick list is empty).
 #include "common/frame.glsl"
 #include "volume/bricks.glsl"
 layout(local_size_x = OCCUPANCY_CELL / 2, local_size_y = OCCUPANCY_CELL / 2, local_size_z = OCCUPANCY_CELL / 2) in;
