@@ -155,10 +155,10 @@ pub fn csv(rows: &[Row]) -> String {
         let renderer = crate::settings::SettingValue::show_setting(&r.case.settings.renderer);
         let _ = write!(
             out,
-            "{},{},{renderer},\"{}\",{},{},{},{},{},{},{},{},{},{},{},{:.3}",
-            r.case.label,
-            r.case.input,
-            r.device,
+            "{},{},{renderer},{},{},{},{},{},{},{},{},{},{},{},{},{:.3}",
+            report::quote(&r.case.label),
+            report::quote(&r.case.input),
+            report::quote(&r.device),
             r.width,
             r.height,
             r.case.distance,
@@ -209,6 +209,34 @@ pub fn table(rows: &[Row]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn csv_quotes_the_fields_that_hold_commas() {
+        let case = Case { label: "bear far moving, all".into(), input: "a,b.hair".into(), settings: RenderSettings::default(), distance: 8.0 };
+        let row = Row {
+            case,
+            device: "llvmpipe (LLVM 15.0.6, 256 bits)".into(),
+            width: 64,
+            height: 32,
+            strands: 1,
+            segments: 2,
+            frames: 3,
+            passes: vec![("voxelize", 1.5)],
+            frame_ms: 4.0,
+            hair_pixels: 5,
+            ppll_fragments: 6,
+            ppll_bytes: 7,
+            reference_ppll_bytes: 8,
+            memory_total: 9,
+        };
+        let text = csv(&[row]);
+        let mut lines = text.lines();
+        let header = lines.next().unwrap().split(',').count();
+        let fields = reread::fields(lines.next().unwrap());
+        assert_eq!(fields.len(), header, "{text}");
+        assert_eq!(fields[..4], ["bear far moving, all", "a,b.hair", "raster", "llvmpipe (LLVM 15.0.6, 256 bits)"]);
+        assert_eq!(fields[fields.len() - 1], "1.500");
+    }
 
     #[test]
     fn medians() {

@@ -63,7 +63,9 @@ const REFERENCE_PASSES: &[(&str, &[&str])] = &[
     ("Resolve the PPLL", &["ppll_resolve"]),
 ];
 
-fn quote(text: &str) -> String {
+/// A CSV field: as is, or double-quoted (inner quotes doubled) where it holds a comma, a
+/// quote or a line break.
+pub(super) fn quote(text: &str) -> String {
     if text.contains([',', '"', '\n']) {
         format!("\"{}\"", text.replace('"', "\"\""))
     } else {

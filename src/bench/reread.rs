@@ -6,7 +6,7 @@ use super::report::Result as Row;
 use anyhow::{bail, Context as _, Result};
 
 /// Splits one CSV line into fields (double-quoted fields may hold commas and `""`).
-fn fields(line: &str) -> Vec<String> {
+pub(super) fn fields(line: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut field = String::new();
     let mut quoted = false;
