@@ -33,6 +33,39 @@ pub enum ShadowMode {
     Volume,
 }
 
+/// `SettingValue` for an enum written as one word per variant: parsed case-insensitively
+/// (with `-` read as `_`), shown as that word, and refused with the list of words.
+macro_rules! text_setting {
+    ($ty:ident { $($variant:ident => $text:literal),+ $(,)? }) => {
+        impl SettingValue for $ty {
+            fn parse_setting(text: &str) -> Result<Self, String> {
+                match text.to_ascii_lowercase().replace('-', "_").as_str() {
+                    $($text => Ok($ty::$variant),)+
+                    _ => Err(format!("expected {}, got {text:?}", one_of(&[$($text),+]))),
+                }
+            }
+            fn show_setting(&self) -> String {
+                match self {
+                    $($ty::$variant => $text,)+
+                }
+                .into()
+            }
+            fn kind() -> &'static str {
+                concat!($($text, "|"),+).trim_end_matches('|')
+            }
+        }
+    };
+}
+
+/// "a", "a or b", "a, b or c".
+fn one_of(words: &[&str]) -> String {
+    match words.split_last() {
+        Some((last, [])) => last.to_string(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
 /// What the hybrid's level of detail follows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -44,25 +77,7 @@ pub enum LodMode {
     Coverage,
 }
 
-impl SettingValue for LodMode {
-    fn parse_setting(text: &str) -> Result<Self, String> {
-        match text.to_ascii_lowercase().as_str() {
-            "distance" => Ok(LodMode::Distance),
-            "coverage" => Ok(LodMode::Coverage),
-            _ => Err(format!("expected distance or coverage, got {text:?}")),
-        }
-    }
-    fn show_setting(&self) -> String {
-        match self {
-            LodMode::Distance => "distance",
-            LodMode::Coverage => "coverage",
-        }
-        .into()
-    }
-    fn kind() -> &'static str {
-        "distance|coverage"
-    }
-}
+text_setting!(LodMode { Distance => "distance", Coverage => "coverage" });
 
 /// What the shading shows (the reference's "Reflection Model" modes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -78,29 +93,7 @@ pub enum ShadingMode {
     Ao,
 }
 
-impl SettingValue for ShadingMode {
-    fn parse_setting(text: &str) -> Result<Self, String> {
-        match text.to_ascii_lowercase().replace('-', "_").as_str() {
-            "kajiya_kay" => Ok(ShadingMode::KajiyaKay),
-            "occlusion" => Ok(ShadingMode::Occlusion),
-            "shadows" => Ok(ShadingMode::Shadows),
-            "ao" => Ok(ShadingMode::Ao),
-            _ => Err(format!("expected kajiya_kay, occlusion, shadows or ao, got {text:?}")),
-        }
-    }
-    fn show_setting(&self) -> String {
-        match self {
-            ShadingMode::KajiyaKay => "kajiya_kay",
-            ShadingMode::Occlusion => "occlusion",
-            ShadingMode::Shadows => "shadows",
-            ShadingMode::Ao => "ao",
-        }
-        .into()
-    }
-    fn kind() -> &'static str {
-        "kajiya_kay|occlusion|shadows|ao"
-    }
-}
+text_setting!(ShadingMode { KajiyaKay => "kajiya_kay", Occlusion => "occlusion", Shadows => "shadows", Ao => "ao" });
 
 /// How strands are voxelized.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -112,25 +105,7 @@ pub enum Voxelization {
     Vertices,
 }
 
-impl SettingValue for Voxelization {
-    fn parse_setting(text: &str) -> Result<Self, String> {
-        match text.to_ascii_lowercase().as_str() {
-            "segments" => Ok(Voxelization::Segments),
-            "vertices" => Ok(Voxelization::Vertices),
-            _ => Err(format!("expected segments or vertices, got {text:?}")),
-        }
-    }
-    fn show_setting(&self) -> String {
-        match self {
-            Voxelization::Segments => "segments",
-            Voxelization::Vertices => "vertices",
-        }
-        .into()
-    }
-    fn kind() -> &'static str {
-        "segments|vertices"
-    }
-}
+text_setting!(Voxelization { Segments => "segments", Vertices => "vertices" });
 
 /// How wide a strand is: a fixed width on screen, or its own thickness in world units.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -144,25 +119,7 @@ pub enum WidthMode {
     World,
 }
 
-impl SettingValue for WidthMode {
-    fn parse_setting(text: &str) -> Result<Self, String> {
-        match text.to_ascii_lowercase().as_str() {
-            "pixels" => Ok(WidthMode::Pixels),
-            "world" => Ok(WidthMode::World),
-            _ => Err(format!("expected pixels or world, got {text:?}")),
-        }
-    }
-    fn show_setting(&self) -> String {
-        match self {
-            WidthMode::Pixels => "pixels",
-            WidthMode::World => "world",
-        }
-        .into()
-    }
-    fn kind() -> &'static str {
-        "pixels|world"
-    }
-}
+text_setting!(WidthMode { Pixels => "pixels", World => "world" });
 
 /// Which rasterizer draws transparent, anti-aliased strands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -174,25 +131,7 @@ pub enum StrandRasterizer {
     Compute,
 }
 
-impl SettingValue for StrandRasterizer {
-    fn parse_setting(text: &str) -> Result<Self, String> {
-        match text.to_ascii_lowercase().as_str() {
-            "lines" => Ok(StrandRasterizer::Lines),
-            "compute" => Ok(StrandRasterizer::Compute),
-            _ => Err(format!("expected lines or compute, got {text:?}")),
-        }
-    }
-    fn show_setting(&self) -> String {
-        match self {
-            StrandRasterizer::Lines => "lines",
-            StrandRasterizer::Compute => "compute",
-        }
-        .into()
-    }
-    fn kind() -> &'static str {
-        "lines|compute"
-    }
-}
+text_setting!(StrandRasterizer { Lines => "lines", Compute => "compute" });
 
 /// How the raymarcher shades a voxel's strands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -204,25 +143,7 @@ pub enum VolumeShading {
     Axis,
 }
 
-impl SettingValue for VolumeShading {
-    fn parse_setting(text: &str) -> Result<Self, String> {
-        match text.to_ascii_lowercase().as_str() {
-            "lobes" => Ok(VolumeShading::Lobes),
-            "axis" => Ok(VolumeShading::Axis),
-            _ => Err(format!("expected lobes or axis, got {text:?}")),
-        }
-    }
-    fn show_setting(&self) -> String {
-        match self {
-            VolumeShading::Lobes => "lobes",
-            VolumeShading::Axis => "axis",
-        }
-        .into()
-    }
-    fn kind() -> &'static str {
-        "lobes|axis"
-    }
-}
+text_setting!(VolumeShading { Lobes => "lobes", Axis => "axis" });
 
 /// How many rays the raymarcher casts where one copy is raymarched alone (nothing to sort).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -237,27 +158,7 @@ pub enum RaymarchResolution {
     Coarse,
 }
 
-impl SettingValue for RaymarchResolution {
-    fn parse_setting(text: &str) -> Result<Self, String> {
-        match text.to_ascii_lowercase().as_str() {
-            "auto" => Ok(RaymarchResolution::Auto),
-            "full" => Ok(RaymarchResolution::Full),
-            "coarse" => Ok(RaymarchResolution::Coarse),
-            _ => Err(format!("expected auto, full or coarse, got {text:?}")),
-        }
-    }
-    fn show_setting(&self) -> String {
-        match self {
-            RaymarchResolution::Auto => "auto",
-            RaymarchResolution::Full => "full",
-            RaymarchResolution::Coarse => "coarse",
-        }
-        .into()
-    }
-    fn kind() -> &'static str {
-        "auto|full|coarse"
-    }
-}
+text_setting!(RaymarchResolution { Auto => "auto", Full => "full", Coarse => "coarse" });
 
 /// A value that can be set from text (`--set key=value`) and shown back.
 pub trait SettingValue: Sized {
@@ -924,6 +825,21 @@ impl RenderSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn word_settings_parse_show_and_refuse_with_their_words() {
+        assert_eq!(ShadingMode::parse_setting("Kajiya-Kay"), Ok(ShadingMode::KajiyaKay));
+        assert_eq!(RaymarchResolution::parse_setting("COARSE"), Ok(RaymarchResolution::Coarse));
+        for mode in [RaymarchResolution::Auto, RaymarchResolution::Full, RaymarchResolution::Coarse] {
+            assert_eq!(RaymarchResolution::parse_setting(&mode.show_setting()), Ok(mode));
+        }
+        assert_eq!(RaymarchResolution::parse_setting("half"), Err("expected auto, full or coarse, got \"half\"".to_string()));
+        assert_eq!(LodMode::parse_setting("x"), Err("expected distance or coverage, got \"x\"".to_string()));
+        assert_eq!(ShadingMode::parse_setting("x"), Err("expected kajiya_kay, occlusion, shadows or ao, got \"x\"".to_string()));
+        assert_eq!(ShadingMode::kind(), "kajiya_kay|occlusion|shadows|ao");
+        assert_eq!(Voxelization::kind(), "segments|vertices");
+        assert_eq!(one_of(&["a"]), "a");
+    }
 
     #[test]
     fn set_and_get_round_trip_every_setting() {
