@@ -588,6 +588,9 @@ render_settings! {
     /// Transparent anti-aliased strands: the line pipeline, or a compute pass in which each
     /// segment walks its own pixels (the same image, much faster on a CPU driver).
     strand_rasterizer: StrandRasterizer = StrandRasterizer::Compute,
+    /// Compute rasterizer: skip the strands that the hair in front of them hides (where the
+    /// hair volume's optical depth makes them invisible), before they are lit or shaded.
+    occlusion_culling: bool = true,
     /// Opacity of one strand (multiplied by coverage and the tip fade).
     hair_alpha: f32 = 0.5 => Bounds::between(0.0, 1.0),
     /// Fraction of each style's strands drawn (and voxelized): the first of the load-time

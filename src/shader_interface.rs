@@ -52,6 +52,11 @@ pub mod binding {
     pub const VOLUME_BRICKS: u32 = 43;
     /// The coarse raymarch's colour (one ray per `COARSE_SCALE`² pixels), for the composite.
     pub const COARSE_RAYMARCH: u32 = 44;
+    /// Occlusion culling (render/occlusion.rs): the depth behind which the hair hides
+    /// everything, one texel per `OCCLUSION_TILE`² pixels, as marched (`RAW`) and as the
+    /// compute rasterizer reads it, the farthest of the four rays around each pixel (`DEPTH`).
+    pub const OCCLUSION_RAW: u32 = 45;
+    pub const OCCLUSION_DEPTH: u32 = 46;
 
     /// (GLSL name, value) of every binding, for the header.
     pub const ALL: &[(&str, u32)] = &[
@@ -93,6 +98,8 @@ pub mod binding {
         ("STRAND_SEGMENT_ENDS", STRAND_SEGMENT_ENDS),
         ("VOLUME_BRICKS", VOLUME_BRICKS),
         ("COARSE_RAYMARCH", COARSE_RAYMARCH),
+        ("OCCLUSION_RAW", OCCLUSION_RAW),
+        ("OCCLUSION_DEPTH", OCCLUSION_DEPTH),
     ];
 }
 
@@ -152,6 +159,10 @@ pub const STRAND_LOD_MIN_RATIO: f32 = 1.0 / STRAND_LOD_MIN_DIVISOR as f32;
 /// fragments contiguous in the pool (the resolve walks a pixel's neighbours' lists through the
 /// same cache lines), and at most the last segment's culled pixels left unused when it ends.
 pub const PPLL_CHUNK_NODES: u32 = 16;
+
+/// Pixels per side of an occlusion-culling texel: one view ray through the hair volume per
+/// this many² pixels (render/occlusion.rs).
+pub const OCCLUSION_TILE: u32 = 4;
 
 /// Slots of the linked list's counter buffer.
 pub mod ppll_counter {
@@ -296,6 +307,7 @@ pub fn glsl_header() -> String {
         ("PPLL_COUNTER_UNUSED", ppll_counter::UNUSED),
         ("PPLL_COUNTER_SLOTS", ppll_counter::SLOTS),
         ("PPLL_CHUNK_NODES", PPLL_CHUNK_NODES),
+        ("OCCLUSION_TILE", OCCLUSION_TILE),
         ("FRAME_COUNTER_HAIR_PIXELS", frame_counter::HAIR_PIXELS),
         ("FRAME_COUNTER_NODES", frame_counter::NODES),
         ("FRAME_COUNTER_FRAGMENTS", frame_counter::FRAGMENTS),

@@ -14,8 +14,13 @@
 // own reservations (PPLL_CHUNK_NODES, src/shader_interface.rs, says why and how many):
 // counting them first to reserve a segment's nodes exactly cost a second walk.
 //
+// With occlusion culling (render/occlusion.rs) a pixel behind the occlusion depth is dropped
+// before it is shaded or linked. (Passing over whole hidden segments before lighting them,
+// 41% of the default view's, measured no faster on lavapipe: the lanes of a SIMD group hold
+// strands from all over the hair, and a lane that skips waits for those that draw.)
+//
 // Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
-// map, volume, scene depth. Writes: the linked list (heads, counter, nodes).
+// map, volume, scene depth, occlusion depth. Writes: the linked list (heads, counter, nodes).
 layout(local_size_x = 64) in;
 
 #include "common/frame.glsl"
@@ -34,6 +39,8 @@ layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 // Per strand, where its segments end in the index list (in segments).
 layout(set = 0, binding = BINDING_STRAND_SEGMENT_ENDS) uniform usamplerBuffer strand_segment_ends;
 layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
+// Where the hair hides everything behind it (render/occlusion.rs), per OCCLUSION_TILE² pixels.
+layout(set = 0, binding = BINDING_OCCLUSION_DEPTH, r32f) uniform readonly image2D occlusion_depth;
 
 layout(push_constant) uniform Push {
     // The screen tile drawn: pixels [tile.xy, tile.zw).
@@ -45,6 +52,8 @@ layout(push_constant) uniform Push {
     uint copy_lods_at;
     // 1 when the frame draws meshes: test against their depth (0: it would always pass).
     uint depth_test;
+    // 1 when the occlusion depth holds this frame's (occlusion culling).
+    uint occlusion;
 } push;
 
 // Fragments too faint to change an 8-bit pixel (as the line pipeline's).
@@ -77,6 +86,12 @@ uint take_node(uint candidates) {
     }
     --nodes_left;
     return next_node++;
+}
+
+// The occlusion texel that bounds the hair's depth at `pixel` (occlusion_dilate.comp): the
+// square of ray centres around it.
+ivec2 occlusion_texel(ivec2 pixel) {
+    return (pixel + int(OCCLUSION_TILE / 2u)) / int(OCCLUSION_TILE);
 }
 
 // Cut [t0, t1] of a segment to where the plane function f (fa at 0, fb at 1) is >= 0.
@@ -168,6 +183,7 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
         if (t < 0.0 || t >= 1.0 || distance >= reach) continue;
         float z = mix(z0, z1, t);
         if (push.depth_test != 0u && z >= texelFetch(scene_depth, pixel, 0).r) continue;
+        if (push.occlusion != 0u && z > imageLoad(occlusion_depth, occlusion_texel(pixel)).r) continue;
         // Perspective-correct position along the clipped part, then the segment.
         float s = t * iw1 / mix(iw0, iw1, t);
         float u = mix(t0, t1, s);

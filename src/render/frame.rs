@@ -36,6 +36,9 @@ impl Renderer {
         // Per style: strands the compute rasterizer draws over its rasterized copies, and how
         // many copies.
         let mut copy_drawn = Vec::with_capacity(self.slots.len());
+        // Per style: the share of the whole set's optical depth its first rasterized copy's
+        // strands keep, for occlusion culling (render/occlusion.rs).
+        let mut occluder_shares = Vec::with_capacity(self.slots.len());
         let compute_strands = settings.antialiasing && settings.transparency && settings.strand_rasterizer == StrandRasterizer::Compute;
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
@@ -80,12 +83,20 @@ impl Renderer {
             for e in &list.entries[..rasterized] {
                 let center = slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]);
                 let own = strand_lod::choose(settings, &slot.scene.crossings, camera, self.height, center, width, slot.scene.base_thickness);
+                if copy_lods.is_empty() {
+                    // Cross-fading into the volume, a copy's strands stop (1 − level) of their light.
+                    let fade = if settings.lod_dither { 1.0 } else { 1.0 - e[3] };
+                    occluder_shares.push(super::occlusion::drawn_share(&own, settings.hair_alpha) * fade);
+                }
                 let strands = slot.geometry.lod_counts(settings.strand_ratio, own.target).strands;
                 drawn += strands as u64;
                 copy_lods.push(own.copy_uniforms(strands, settings.hair_alpha));
             }
             let at = super::style::COPY_LODS_AT * copies * 16;
             slot.instances.mapped_mut()?[at..at + copy_lods.len() * 16].copy_from_slice(bytemuck::cast_slice(&copy_lods));
+            if rasterized == 0 {
+                occluder_shares.push(0.0);
+            }
             copy_drawn.push((drawn, list.raster));
             strand_lods.push(level);
             // The raymarched copies' shadow model (the transmittance pass marches towards the
@@ -194,6 +205,26 @@ impl Renderer {
         if let Some(m) = &self.meshes {
             m.add(&mut frame, &self.targets, &self.slots[0].uniforms, mesh_instances, &self.shadow_map)?;
         }
+        // Occlusion culling's depth, from the first style with rasterized copies and a volume,
+        // where that hair is dense enough to hide what lies behind it and its voxels small
+        // enough on screen.
+        let occluder = plan
+            .occlusion
+            .then(|| plan.styles.iter().position(|s| s.raster_instances > 0 && s.voxelize))
+            .flatten()
+            .filter(|&i| super::occlusion::worth_culling(strand_lods[i].layers, settings.hair_alpha, occluder_shares[i]))
+            .and_then(|i| {
+                let slot = &self.slots[i];
+                let e = lists[i].entries[0];
+                let center = slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]);
+                let nearest_point = center + (camera.eye - center).normalize_or_zero() * slot.hair_radius;
+                let voxel_pixels = raymarch_scale::voxel_pixels(camera, self.height, slot.volume.grid.voxel, nearest_point);
+                super::occlusion::rings(voxel_pixels).map(|rings| (i, rings))
+            });
+        if let Some((i, rings)) = occluder {
+            let slot = &self.slots[i];
+            slot.occlusion.add(&mut frame, &self.targets, &slot.uniforms, &slot.instances, &slot.volume, written[i].view_proj, occluder_shares[i], rings)?;
+        }
         // With the linked list in screen tiles (its fragments beyond the largest pool), each
         // tile draws, raymarches and resolves its own rows with the pool to itself.
         let tiles = if plan.linked_list { self.pool.tiles } else { 1 };
@@ -220,6 +251,7 @@ impl Renderer {
                         compute: compute_strands,
                         copy_lods_at: (super::style::COPY_LODS_AT * self.offsets.len()) as u32,
                         depth_test: plan.meshes,
+                        occlusion: occluder.is_some(),
                         line_width,
                         indices: counts.indices,
                         strands: counts.strands,

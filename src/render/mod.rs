@@ -8,8 +8,8 @@
 //!   resources), `content` (what is drawn), `report` (what a frame reports);
 //! - the frame graph: `graph` (barriers from declared uses, timestamps, submission);
 //! - passes: `animate`, `shadow_map`, `volume` (voxelize, transmittance), `clear`, `ppll`
-//!   (the pool and its clear), `meshes`, `strands`, `raymarch`, `resolve`, `composite`,
-//!   `readback`;
+//!   (the pool and its clear), `meshes`, `occlusion` (occlusion culling's depth), `strands`,
+//!   `raymarch`, `resolve`, `composite`, `readback`;
 //! - their helpers: `camera`, `lod`, `uniforms`, `targets`, `geometry`, `draw`, `crossings`
 //!   (strands crossed per unit length, for ADSM).
 
@@ -26,6 +26,7 @@ pub mod graph;
 pub mod limits;
 pub mod lod;
 pub mod meshes;
+pub mod occlusion;
 pub mod plan;
 pub mod ppll;
 pub mod raymarch;

@@ -2,7 +2,7 @@
 //! each style's levels of detail alone. Pure (no GPU), so it is unit-tested here; the frame
 //! recorder (`frame.rs`) follows it pass by pass.
 
-use crate::settings::{RenderSettings, ShadowMode};
+use crate::settings::{RenderSettings, ShadowMode, StrandRasterizer};
 
 /// What one hair style needs this frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -44,6 +44,10 @@ pub struct FramePlan {
     /// target (no linked list).
     pub direct_raymarch: bool,
     pub strands: bool,
+    /// Occlusion culling may run before the strands (render/occlusion.rs): the compute
+    /// rasterizer draws them and a style with rasterized copies has its volume (the frame
+    /// then runs it where that hair is dense enough to hide anything).
+    pub occlusion: bool,
     pub raymarch: bool,
     pub readback: bool,
 }
@@ -71,6 +75,8 @@ impl FramePlan {
         let strands = styles.iter().any(|s| s.raster_instances > 0);
         let raymarch = styles.iter().any(|s| s.volume_instances > 0);
         let direct_raymarch = !strands && styles.iter().map(|s| s.volume_instances).sum::<u32>() == 1;
+        let compute_strands = settings.antialiasing && settings.transparency && settings.strand_rasterizer == StrandRasterizer::Compute;
+        let occlusion = settings.occlusion_culling && compute_strands && styles.iter().any(|s| s.raster_instances > 0 && s.voxelize);
         FramePlan {
             animate: settings.animate,
             shadow_map: settings.shadows != ShadowMode::None && (styles.iter().any(|s| s.shadow_map) || has_meshes),
@@ -78,6 +84,7 @@ impl FramePlan {
             linked_list: (raymarch && !direct_raymarch) || (strands && settings.transparency),
             direct_raymarch,
             strands,
+            occlusion,
             raymarch,
             readback,
             styles,
@@ -136,6 +143,17 @@ mod tests {
         assert!(plan.styles[0].voxelize && plan.styles[0].transmittance);
         let no_ao = FramePlan::new(&settings(&["ambient_occlusion=off"]), &[(1, 0)], false, false);
         assert!(!no_ao.styles[0].voxelize && !no_ao.styles[0].transmittance);
+    }
+
+    #[test]
+    fn occlusion_culling_needs_the_compute_rasterizer_and_a_volume() {
+        assert!(FramePlan::new(&settings(&[]), &[(1, 0)], false, false).occlusion);
+        for off in ["occlusion_culling=off", "strand_rasterizer=lines", "antialiasing=off", "transparency=off", "ambient_occlusion=off"] {
+            assert!(!FramePlan::new(&settings(&[off]), &[(1, 0)], false, false).occlusion, "{off}");
+        }
+        // Volume shadows need the volume as AO does; raymarched copies alone draw no strands.
+        assert!(FramePlan::new(&settings(&["ambient_occlusion=off", "shadows=volume"]), &[(1, 0)], false, false).occlusion);
+        assert!(!FramePlan::new(&settings(&["renderer=raymarch"]), &[(0, 1)], false, false).occlusion);
     }
 
     #[test]

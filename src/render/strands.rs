@@ -7,7 +7,7 @@
 //! - opaque (`transparency = off`): depth-tested and written, coverage blended unsorted.
 //!
 //! Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
-//! map, density and transmittance volumes, depth. Writes: the PPLL (heads, counter, nodes),
+//! map, density and transmittance volumes, depth, occlusion depth (the compute rasterizer). Writes: the PPLL (heads, counter, nodes),
 //! or the colour target and depth when opaque.
 
 use super::draw::set_viewport_scissor;
@@ -42,6 +42,8 @@ struct RasterizePush {
     copy_lods_at: u32,
     /// 1: test against the meshes' depth; 0: no meshes (the fetch costs a third of the pass).
     depth_test: u32,
+    /// 1: cull against the occlusion depth this frame drew (render/occlusion.rs).
+    occlusion: u32,
 }
 
 /// What one strand draw reads, besides the pass's own bindings.
@@ -59,6 +61,8 @@ pub struct StrandDraw<'a> {
     pub copy_lods_at: u32,
     /// The frame draws meshes: the compute rasterizer tests against their depth.
     pub depth_test: bool,
+    /// The frame drew the occlusion depth: the compute rasterizer culls against it.
+    pub occlusion: bool,
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).
     pub indices: u32,
@@ -91,6 +95,7 @@ impl StrandPass {
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
         descriptors.bind_buffer(binding::STRAND_SEGMENT_ENDS, &geometry.strand_segment_ends)?;
         descriptors.bind_sampled(binding::SCENE_DEPTH, &targets.depth, ctx.nearest_sampler())?;
+        descriptors.bind_storage_image(binding::OCCLUSION_DEPTH, &targets.occlusion_depth)?;
         shadow.bind(&descriptors)?;
         pool.bind(&descriptors)?;
         volume.bind_sampled(&descriptors, samplers)?;
@@ -216,6 +221,7 @@ impl StrandPass {
             buffer(&geometry.strand_segment_ends, Use::Sampled(stage)),
             image(&draw.shadow.map, Use::Sampled(stage)),
             image(&targets.depth, Use::Sampled(stage)),
+            image(&targets.occlusion_depth, Use::StorageRead(stage)),
         ];
         uses.extend(draw.volume.sampled_uses(stage));
         uses.extend(pool.uses(Use::StorageWrite(stage)));
@@ -231,6 +237,7 @@ impl StrandPass {
             strands,
             copy_lods_at: draw.copy_lods_at,
             depth_test: draw.depth_test as u32,
+            occlusion: draw.occlusion as u32,
         };
         frame.pass("strands", &uses, |ctx, cmd| {
             if strands == 0 || instance_count == 0 {

@@ -6,6 +6,7 @@ use super::animate::AnimatePass;
 use super::camera::Camera;
 use super::content::StyleRef;
 use super::geometry::HairGeometry;
+use super::occlusion::OcclusionPass;
 use super::ppll::PpllPool;
 use super::raymarch::RaymarchPass;
 use super::shadow_map::{ShadowMap, ShadowMapPass};
@@ -31,6 +32,7 @@ pub struct StyleSlot {
     pub volume: VolumeResources,
     pub voxelize: VoxelizePass,
     pub transmittance: TransmittancePass,
+    pub occlusion: OcclusionPass,
     pub raymarch: RaymarchPass,
     pub animate: Option<AnimatePass>,
     /// The volume's bounds: the hair's, grown by the animation's reach.
@@ -158,6 +160,7 @@ impl StyleSlot {
         let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, samplers, shared.targets)?;
         let voxelize = VoxelizePass::new(ctx, &geometry, &uniforms, &volume)?;
         let transmittance = TransmittancePass::new(ctx, &uniforms, &volume, samplers)?;
+        let occlusion = OcclusionPass::new(ctx, &uniforms, &instances, &volume, samplers, shared.targets)?;
         let raymarch = RaymarchPass::new(ctx, &uniforms, shared.targets, &instances, shared.pool, shared.shadow_map, &volume, samplers)?;
         let animate = if settings.animate { Some(AnimatePass::new(ctx, hair, &geometry, &uniforms)?) } else { None };
         let base_thickness = hair.positions.iter().map(|p| p[3]).fold(0.0f32, f32::max);
@@ -182,6 +185,7 @@ impl StyleSlot {
             volume,
             voxelize,
             transmittance,
+            occlusion,
             raymarch,
             animate,
             volume_bounds,
@@ -201,6 +205,7 @@ impl StyleSlot {
         self.voxelize.bind_volume(&volume)?;
         self.transmittance.bind_volume(ctx, &volume, samplers)?;
         self.strands.bind_volume(&volume, samplers)?;
+        self.occlusion.bind_volume(ctx, &volume, samplers)?;
         self.raymarch.bind_volume(ctx, &volume, samplers)?;
         self.scene.volume = volume.grid;
         // The old volume drops here; the caller waited for the device.
@@ -213,6 +218,7 @@ impl StyleSlot {
     /// Install a new instance buffer and point every pass at it.
     pub fn replace_instances(&mut self, instances: Buffer) -> Result<()> {
         self.strands.bind_instances(&instances)?;
+        self.occlusion.bind_instances(&instances)?;
         self.shadow.bind_instances(&instances)?;
         self.raymarch.bind_instances(&instances)?;
         self.instances = instances;

@@ -1,0 +1,172 @@
+//! Occlusion culling for the compute rasterizer (`occlusion_culling`): dense hair hides most
+//! of itself (a pixel of the default view holds about 100 layers of alpha 0.5, and after a
+//! dozen nothing behind shows), yet every fragment was lit, shaded, linked and sorted. Before
+//! the strands, one view ray per `OCCLUSION_TILE`² pixels marches the first rasterized copy's
+//! hair volume (already built for AO or volume shadows) and finds the depth where the drawn
+//! strands' expected optical depth makes what lies behind invisible
+//! (shaders/strands/occlusion_march.comp); each pixel then reads the farthest of the four
+//! rays around it and the rings of rays a voxel on screen adds (occlusion_dilate.comp). The
+//! rasterizer drops a pixel behind that depth before shading or linking it. The map is a
+//! function of the volume and the camera, so the image stays deterministic.
+//!
+//! Reads: frame uniforms, instances, density, moments and occupancy. Writes: the occlusion depth maps.
+
+use super::graph::{buffer, image, FrameRecorder, Stage, Use};
+use super::strand_lod::StrandLod;
+use super::targets::Targets;
+use super::volume::{VolumeResources, VolumeSamplers};
+use crate::gpu::pipeline;
+use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
+use crate::shader_interface::binding;
+use anyhow::Result;
+use ash::vk;
+use bytemuck::{Pod, Zeroable};
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct MarchPush {
+    inverse_view_proj: [f32; 16],
+    /// x: `drawn_share`, y: `HIDDEN_OPTICAL_DEPTH`, z: `rings`; w unused.
+    params: [f32; 4],
+}
+
+/// The optical depth behind which a fragment is culled: twice the 6.2 that leaves 1/510 of
+/// the light (half an 8-bit step), behind which a fragment could change its pixel by less
+/// than that were the volume's estimate exact. The factor 2 is the margin for where a pixel's
+/// own strands are sparser than the volume's mean over a voxel says. Measured on the default
+/// view, the ponytail and the bear at 8 radii: FLIP against the reference within 0.0003 of
+/// the unculled frame's (README).
+pub const HIDDEN_OPTICAL_DEPTH: f32 = 12.5;
+
+/// Is culling worth its march for hair of `layers` mean strand layers per covered pixel
+/// (every strand) at `hair_alpha`, of which the drawn strands keep `share`? Only where the
+/// mean pixel's optical depth reaches `HIDDEN_OPTICAL_DEPTH`: thinner hair hides little (the
+/// ponytail at 2 radii, 5: its march took 130 ms on lavapipe to cull 14% of the fragments).
+pub fn worth_culling(layers: f32, hair_alpha: f32, share: f32) -> bool {
+    layers * hair_alpha * share >= HIDDEN_OPTICAL_DEPTH
+}
+
+/// Rings of rays the dilation adds around the four about a pixel: a voxel on screen, the
+/// reach of the volume's trilinear filter past the hair's edge. None past `MAX_RINGS`: a
+/// voxel that large on screen (a coarse volume close up) leaves too little to cull.
+pub fn rings(voxel_pixels: f32) -> Option<u32> {
+    let rings = (voxel_pixels.max(0.0) / crate::shader_interface::OCCLUSION_TILE as f32).ceil();
+    (rings <= MAX_RINGS as f32).then_some(rings as u32)
+}
+
+/// The most rings of rays the dilation reads (a 10x10 neighbourhood of rays).
+pub const MAX_RINGS: u32 = 4;
+
+pub struct OcclusionPass {
+    march: Pipeline,
+    dilate: Pipeline,
+    descriptors: DescriptorSet,
+}
+
+/// The share of the whole set's optical depth the drawn strands keep: a strand kept with
+/// probability r at opacity α' stops r·α' of a ray that crosses its place, where every strand
+/// at α stops α. The rule is evaluated at the mean density (factor 1); where the level of
+/// detail thins harder the hair is denser by as much, which the march's margin covers.
+pub fn drawn_share(level: &StrandLod, hair_alpha: f32) -> f32 {
+    if hair_alpha <= 0.0 {
+        return 0.0;
+    }
+    level.kept(1.0) * level.alpha(hair_alpha, 1.0) / hair_alpha
+}
+
+impl OcclusionPass {
+    pub fn new(ctx: &GpuContext, uniforms: &Buffer, instances: &Buffer, volume: &VolumeResources, samplers: &VolumeSamplers, targets: &Targets) -> Result<OcclusionPass> {
+        let march_shader = Shader::load("strands/occlusion_march.comp")?;
+        let dilate_shader = Shader::load("strands/occlusion_dilate.comp")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&march_shader, &dilate_shader])?;
+        descriptors.bind_buffer(binding::FRAME, uniforms)?;
+        descriptors.bind_buffer(binding::INSTANCES, instances)?;
+        descriptors.bind_storage_image(binding::OCCLUSION_RAW, &targets.occlusion_raw)?;
+        descriptors.bind_storage_image(binding::OCCLUSION_DEPTH, &targets.occlusion_depth)?;
+        volume.bind_sampled(&descriptors, samplers)?;
+        descriptors.bind_sampled(binding::OCCUPANCY, &volume.occupancy, ctx.nearest_sampler())?;
+        descriptors.check_complete("occlusion")?;
+        let layout = PipelineLayout::new(ctx, &descriptors, std::mem::size_of::<MarchPush>() as u32, vk::ShaderStageFlags::COMPUTE)?;
+        let march = pipeline::compute(ctx, &march_shader, &layout)?;
+        let dilate = pipeline::compute(ctx, &dilate_shader, &layout)?;
+        Ok(OcclusionPass { march, dilate, descriptors })
+    }
+
+    pub fn bind_volume(&self, ctx: &GpuContext, volume: &VolumeResources, samplers: &VolumeSamplers) -> Result<()> {
+        volume.bind_sampled(&self.descriptors, samplers)?;
+        self.descriptors.bind_sampled(binding::OCCUPANCY, &volume.occupancy, ctx.nearest_sampler())
+    }
+
+    pub fn bind_instances(&self, instances: &Buffer) -> Result<()> {
+        self.descriptors.bind_buffer(binding::INSTANCES, instances)
+    }
+
+    /// Both steps, for the style whose first rasterized copy the uniforms and instances
+    /// describe; `view_proj` is the frame's, `share` the drawn strands' (`drawn_share`),
+    /// `rings` the dilation's (`rings`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, uniforms: &Buffer, instances: &Buffer, volume: &VolumeResources, view_proj: [f32; 16], share: f32, rings: u32) -> Result<()> {
+        let push = MarchPush {
+            inverse_view_proj: glam::Mat4::from_cols_array(&view_proj).inverse().to_cols_array(),
+            params: [share, HIDDEN_OPTICAL_DEPTH, rings as f32, 0.0],
+        };
+        let e = targets.occlusion_raw.extent;
+        frame.begin_pass("occlusion")?;
+        let march_uses = [
+            buffer(uniforms, Use::StorageRead(Stage::Compute)),
+            buffer(instances, Use::StorageRead(Stage::Compute)),
+            image(&volume.density, Use::Sampled(Stage::Compute)),
+            image(&volume.moments_a, Use::Sampled(Stage::Compute)),
+            image(&volume.moments_b, Use::Sampled(Stage::Compute)),
+            image(&volume.occupancy, Use::Sampled(Stage::Compute)),
+            image(&targets.occlusion_raw, Use::StorageWrite(Stage::Compute)),
+        ];
+        frame.step(&march_uses, |ctx, cmd| {
+            self.march.bind(ctx, cmd, &self.descriptors);
+            self.march.push(ctx, cmd, bytemuck::bytes_of(&push));
+            self.march.dispatch(ctx, cmd, [e.width, e.height, 1]);
+        })?;
+        let dilate_uses = [
+            image(&targets.occlusion_raw, Use::StorageRead(Stage::Compute)),
+            image(&targets.occlusion_depth, Use::StorageWrite(Stage::Compute)),
+        ];
+        let corners = targets.occlusion_depth.extent;
+        frame.step(&dilate_uses, |ctx, cmd| {
+            self.dilate.bind(ctx, cmd, &self.descriptors);
+            self.dilate.dispatch(ctx, cmd, [corners.width, corners.height, 1]);
+        })?;
+        frame.end_pass()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_drawn_share_is_what_the_kept_strands_stop() {
+        assert_eq!(drawn_share(&StrandLod::ALL, 0.5), 1.0);
+        // A quarter kept at 1 - (1 - 0.5)^4 = 0.9375: they stop 0.25 x 0.9375 of what all
+        // strands at 0.5 stop.
+        let quarter = StrandLod { target: 0.25, layers: 100.0 };
+        assert!((drawn_share(&quarter, 0.5) - 0.25 * 0.9375 / 0.5).abs() < 1e-6);
+        assert_eq!(drawn_share(&quarter, 0.0), 0.0);
+    }
+
+    #[test]
+    fn culling_runs_where_the_mean_pixel_hides_what_is_behind() {
+        // 25 layers of alpha 0.5: an optical depth of 12.5.
+        assert!(worth_culling(25.0, 0.5, 1.0));
+        assert!(!worth_culling(24.0, 0.5, 1.0));
+        assert!(!worth_culling(100.0, 0.5, 0.2));
+    }
+
+    #[test]
+    fn the_dilation_spans_a_voxel_on_screen_or_culling_stops() {
+        assert_eq!(rings(0.5), Some(1));
+        assert_eq!(rings(4.0), Some(1));
+        assert_eq!(rings(4.1), Some(2));
+        assert_eq!(rings(16.0), Some(MAX_RINGS));
+        assert_eq!(rings(16.1), None);
+    }
+}
