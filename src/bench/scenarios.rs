@@ -6,7 +6,8 @@
 //! - `strands`: the strand-ratio sweep (raster and raymarch), as the reference program's;
 //! - `steps`: the raymarch-steps sweep, as the reference program's;
 //! - `k_buffer`, `volume_resolution`, `antialiasing`, `width` (strand width and width mode),
-//!   `shadows` and `ambient_occlusion` (the lighting models) and `lod` (the hybrid's);
+//!   `shadows` and `ambient_occlusion` (the lighting models), `occlusion_culling` and `lod`
+//!   (the hybrid's);
 //! - `strand_lod`: the strand level of detail off and on (layer budgets 8, 16, 32; in the
 //!   `lod` preset also through the line pipeline instead of the compute rasterizer);
 //! - `shadow_term`: each shadow model's visibility alone (`shading=shadows`) against the
@@ -200,6 +201,7 @@ impl Builder {
         self.sweep("steps", scene, "raymarch", "raymarch_steps", &["32", "128", "512"], d, true)?;
         self.sweep("shadows", scene, "raster", "shadows", &["none", "adsm", "volume"], d, true)?;
         self.sweep("ambient_occlusion", scene, "raster", "ambient_occlusion", &["off", "on"], d, true)?;
+        self.sweep("occlusion_culling", scene, "raster", "occlusion_culling", &["off", "on"], d, true)?;
         for far in ["4", "8", "16"] {
             self.add("lod", scene, &["renderer=hybrid".into(), "lod_near=1".into(), format!("lod_far={far}")], d, format!("far {far}"), far.parse()?, true)?;
         }
@@ -363,7 +365,7 @@ mod tests {
         assert!(quick.scenarios.iter().any(|s| s.family == "distance" && s.accuracy));
         assert!(quick.scenarios.iter().all(|s| s.scene < quick.scenes.len()));
         let standard = preset("standard").unwrap();
-        for family in ["distance", "strands", "strand_lod", "k_buffer", "volume_resolution", "antialiasing", "width", "shadows", "ambient_occlusion", "lod", "steps"] {
+        for family in ["distance", "strands", "strand_lod", "k_buffer", "volume_resolution", "antialiasing", "width", "shadows", "ambient_occlusion", "occlusion_culling", "lod", "steps"] {
             assert!(standard.scenarios.iter().any(|s| s.family == family), "{family}");
         }
         let rays = preset("rays").unwrap();
