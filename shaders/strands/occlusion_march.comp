@@ -3,11 +3,12 @@
 // Occlusion culling, step 1 (render/occlusion.rs): one view ray per OCCLUSION_TILE² pixels
 // through the hair volume of the first rasterized copy, front to back, until the drawn
 // strands' expected optical depth (sample_volume.glsl's model, scaled by the level of
-// detail's share of it, push.params.x) reaches the depth that hides (push.params.y); the depth there (the
-// end of that step: never nearer than the crossing) is where the hair hides what lies behind.
-// A ray that never gets there stores NOT_HIDDEN, beyond any fragment.
+// detail's share of it, push.params.x) reaches the depth that hides (push.params.y). The
+// depth there (the end of that step: never nearer than the crossing) is where the hair hides
+// what lies behind; a ray that never gets there stores NOT_HIDDEN, beyond any fragment.
 //
-// Reads: frame uniforms, instances, density, moments and occupancy. Writes: the raw occlusion depth.
+// Reads: frame uniforms, instances, density, moments and occupancy. Writes: the raw
+// occlusion depth.
 layout(local_size_x = 8, local_size_y = 8) in;
 
 #include "common/frame.glsl"

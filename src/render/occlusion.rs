@@ -9,7 +9,8 @@
 //! rasterizer drops a pixel behind that depth before shading or linking it. The map is a
 //! function of the volume and the camera, so the image stays deterministic.
 //!
-//! Reads: frame uniforms, instances, density, moments and occupancy. Writes: the occlusion depth maps.
+//! Reads: frame uniforms, instances, density, moments and occupancy. Writes: the occlusion
+//! depth maps.
 
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::strand_lod::StrandLod;
@@ -34,8 +35,9 @@ struct MarchPush {
 /// the light (half an 8-bit step), behind which a fragment could change its pixel by less
 /// than that were the volume's estimate exact. The factor 2 is the margin for where a pixel's
 /// own strands are sparser than the volume's mean over a voxel says. Measured on the default
-/// view and the ponytail at 8 radii: FLIP against the reference within 0.00002 of the
-/// unculled frame's, every pixel within one 8-bit step (README "Measured: occlusion culling").
+/// view, the ponytail and the bear at 8 radii: FLIP against the reference within 0.00004 of
+/// the unculled frame's, every pixel within one 8-bit step (README "Measured: occlusion
+/// culling").
 pub const HIDDEN_OPTICAL_DEPTH: f32 = 12.5;
 
 /// Is culling worth its march for hair of `layers` mean strand layers per covered pixel

@@ -7,8 +7,8 @@
 //! - opaque (`transparency = off`): depth-tested and written, coverage blended unsorted.
 //!
 //! Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
-//! map, density and transmittance volumes, depth, occlusion depth (the compute rasterizer). Writes: the PPLL (heads, counter, nodes),
-//! or the colour target and depth when opaque.
+//! map, density and transmittance volumes, depth, occlusion depth (the compute rasterizer).
+//! Writes: the PPLL (heads, counter, nodes), or the colour target and depth when opaque.
 
 use super::draw::set_viewport_scissor;
 use super::geometry::HairGeometry;
