@@ -34,7 +34,8 @@ fn block_before_red() -> HairStyle {
 }
 
 fn is_red(p: &[u8]) -> bool {
-    p[0] > 60 && p[0] > 3 * p[1].max(1) && p[0] > 3 * p[2].max(1)
+    let [r, g, b] = [p[0], p[1], p[2]].map(u32::from);
+    r > 60 && r > 3 * g.max(1) && r > 3 * b.max(1)
 }
 
 fn ran_occlusion(r: &Rendered) -> bool {
