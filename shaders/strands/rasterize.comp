@@ -16,8 +16,9 @@
 //
 // With occlusion culling (render/occlusion.rs) a pixel behind the occlusion depth is dropped
 // before it is shaded or linked. (Passing over whole hidden segments before lighting them,
-// 41% of the default view's, measured no faster on lavapipe: the lanes of a SIMD group hold
-// strands from all over the hair, and a lane that skips waits for those that draw.)
+// tested in pieces of OCCLUSION_TILE pixels, measured slower on lavapipe, also in one flat
+// loop over strands and segments that let each lane pass over its own: 41% of the default
+// view's segments hidden, its pass 307 against 296 ms; the bear's 16%, 385 against 311.)
 //
 // Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
 // map, volume, scene depth, occlusion depth. Writes: the linked list (heads, counter, nodes).
