@@ -8,6 +8,7 @@
 #include "common/frame.glsl"
 #include "common/kajiya_kay.glsl"
 #include "volume/sample_volume.glsl"
+#include "common/box_hit.glsl"
 #include "volume/hair_lobes.glsl"
 #include "common/instances.glsl"
 layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
@@ -39,15 +40,6 @@ float opaque_depth_of_block() {
         }
     }
     return depth;
-}
-
-vec2 box_hit(vec3 origin, vec3 dir, vec3 lo, vec3 hi) {
-    vec3 inv = 1.0 / dir;
-    vec3 t0 = (lo - origin) * inv;
-    vec3 t1 = (hi - origin) * inv;
-    vec3 near = min(t0, t1);
-    vec3 far = max(t0, t1);
-    return vec2(max(max(near.x, near.y), near.z), min(min(far.x, far.y), far.z));
 }
 
 // The march runs in the style's own space; `offset` places this instance in the world.

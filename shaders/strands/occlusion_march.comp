@@ -14,6 +14,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #include "common/frame.glsl"
 #include "volume/sample_volume.glsl"
 #include "common/instances.glsl"
+#include "common/box_hit.glsl"
 
 layout(set = 0, binding = BINDING_OCCLUSION_RAW, r32f) uniform writeonly image2D occlusion_raw;
 layout(set = 0, binding = BINDING_OCCUPANCY) uniform usampler3D occupancy;
@@ -43,28 +44,23 @@ void main() {
     vec3 offset = instances[0].xyz;
     vec3 lo = frame.volume_origin.xyz + offset;
     vec3 hi = lo + vec3(frame.volume_size.xyz) * frame.volume_origin.w;
-    vec3 inv = 1.0 / dir;
-    vec3 t0 = (lo - eye) * inv;
-    vec3 t1 = (hi - eye) * inv;
-    float enter = max(max(max(min(t0.x, t1.x), min(t0.y, t1.y)), min(t0.z, t1.z)), 0.0);
-    float leave = min(min(max(t0.x, t1.x), max(t0.y, t1.y)), max(t0.z, t1.z));
+    vec2 hit = box_hit(eye, dir, lo, hi);
+    float enter = max(hit.x, 0.0);
+    float leave = hit.y;
     float depth = NOT_HIDDEN;
     // Steps of at most a voxel through occupied cells; an empty cell is crossed in one jump
     // (the occupancy is dilated by a voxel, so the trilinear density there is zero).
     float voxel = frame.volume_origin.w;
     float cell = float(frame.volume_size.w);
     ivec3 last_cell = textureSize(occupancy, 0) - 1;
-    vec3 dir_sign = step(0.0, dir);
     float t = enter;
     float tau = 0.0;
     while (t < leave) {
         vec3 pv = (eye + dir * t - offset - frame.volume_origin.xyz) / voxel;
         ivec3 c = clamp(ivec3(floor(pv / cell)), ivec3(0), last_cell);
         if (texelFetch(occupancy, c, 0).r == 0u) {
-            vec3 faces = (vec3(c) + dir_sign) * cell;
-            vec3 to_face = (faces - pv) / dir;
-            float exit = min(min(to_face.x, to_face.y), to_face.z);
-            t += max(exit, 1e-3) * voxel;
+            vec3 cell_lo = vec3(c) * cell * voxel + frame.volume_origin.xyz + offset;
+            t = max(box_hit(eye, dir, cell_lo, cell_lo + cell * voxel).y, t + 1e-3 * voxel);
             continue;
         }
         float span = min(voxel, leave - t);
