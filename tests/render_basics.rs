@@ -204,3 +204,53 @@ fn three_strands_match_a_cpu_projection_and_kajiya_kay() {
     let got = r.output.hair_pixels as f32;
     assert!((got - expected_pixels).abs() <= 6.0, "{got} hair pixels, lines project to {expected_pixels:.1}");
 }
+
+/// Hair whose box reaches nearer than the near plane is drawn wherever it projects beyond
+/// it: the linked list's resolve and the composite walk only the box's projection cut at the
+/// near plane (render/screen_rect.rs), whose widest part lies at the plane itself.
+#[test]
+fn hair_through_the_near_plane_is_drawn_wherever_it_projects_beyond_it() {
+    let orange = Vec3::new(0.9, 0.5, 0.1);
+    // Four strands along the long edges of a 2 x 2 x 9.5 box, from z = -8 to 1.5, seen down
+    // the z axis from z = 10 with the near plane at z = 1.2: their near ends are cut, and what
+    // is drawn of them reaches farthest out on screen just beyond the plane (±1 at depth 8.8),
+    // outside the projection of the box's corners beyond it (±1 at depth 18).
+    let strands: Vec<(Vec3, Vec3, Vec3)> = [(-1.0f32, -1.0f32), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)]
+        .iter()
+        .map(|&(x, y)| (Vec3::new(x * 0.98, y * 0.98, -8.0), Vec3::new(x * 0.98, y * 0.98, 1.5), orange))
+        .collect();
+    let style = segments_style(&strands);
+    let content = vkhr::render::SceneContent::single(vkhr::hair::prepare::prepare(&style), Default::default());
+    let camera = vkhr::render::camera::Camera { eye: Vec3::new(0.0, 0.0, 10.0), target: Vec3::ZERO, up: Vec3::Y, fov_y: 0.5, aspect: 4.0 / 3.0, near: 8.8, far: 40.0 };
+    let mut settings = RenderSettings::default();
+    for s in ["shadows=none", "strand_width=3", "hair_alpha=1"] {
+        settings.apply(s).unwrap();
+    }
+    let (w, h) = (320, 240);
+    let r = render_scene(&content, std::slice::from_ref(&settings), &camera, w, h).pop().unwrap();
+    let bg = background_u8(&settings);
+    let mut checked = 0;
+    for &(a, b, _) in &strands {
+        // From just beyond the near plane (z = 1.2) back to the far end.
+        for i in 0..=10 {
+            let world = Vec3::new(a.x, a.y, 1.15 - 0.9 * i as f32);
+            let p = cpu_project(camera.eye, camera.target, camera.fov_y, camera.aspect, camera.near, camera.far, world, w, h);
+            let (px, py) = (p.x.floor() as i64, p.y.floor() as i64);
+            let around: Vec<[u8; 4]> = (py - 1..=py + 1)
+                .flat_map(|y| (px - 1..=px + 1).map(move |x| (x, y)))
+                .filter(|&(x, y)| x >= 0 && y >= 0 && x < w as i64 && y < h as i64)
+                .map(|(x, y)| r.pixel(x as u32, y as u32))
+                .collect();
+            assert!(around.iter().any(|pix| pix[..3] != bg), "no hair near the projection ({:.1}, {:.1}) of {world}", p.x, p.y);
+            checked += 1;
+        }
+        let _ = b;
+    }
+    assert_eq!(checked, 44);
+    // Nearer than the plane nothing is drawn: the strands' cut ends (z = 1.5 would project at
+    // ±1 / 8.5 of the half view) leave the view's corners beyond them empty.
+    let cut = cpu_project(camera.eye, camera.target, camera.fov_y, camera.aspect, camera.near, camera.far, Vec3::new(0.98, 0.98, 1.45), w, h);
+    let (cx, cy) = (cut.x.round() as u32, cut.y.round() as u32);
+    assert!(cx < w && cy < h);
+    assert_eq!(r.pixel(cx, cy)[..3], bg, "a strand drawn nearer than the near plane at ({cx}, {cy})");
+}

@@ -8,26 +8,51 @@ use ash::vk;
 use glam::Vec3;
 
 /// Pixels `[x0, x1) × [y0, y1)` covering every box (world `min`, `max`) as `camera` sees it
-/// at `width` × `height`, widened by `margin` pixels; `None` when a box reaches behind the
-/// near plane (its projection is unbounded: the whole view).
+/// at `width` × `height`, widened by `margin` pixels. A box is cut at the near plane first:
+/// nothing nearer is drawn (the rasterizers clip there), and a box around hair framed tightly
+/// pokes its corners past it (the bear at 8 radii, whose near plane lies 0.88 of its bounding
+/// radius in front of its centre: the whole view was walked for 200x200 pixels of hair).
+/// `None` only without a near plane in front of the eye (the projection is then unbounded).
 pub fn covering(camera: &Camera, boxes: impl IntoIterator<Item = (Vec3, Vec3)>, margin: f32, width: u32, height: u32) -> Option<vk::Rect2D> {
+    if camera.near <= 0.0 {
+        return None;
+    }
     let (mut lo, mut hi) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
     let view_projection = camera.view_projection();
+    let size = glam::Vec2::new(width as f32, height as f32);
+    let mut cover = |clip: glam::Vec4| {
+        let pixel = (glam::Vec2::new(clip.x, clip.y) / clip.w + 1.0) * 0.5 * size;
+        lo = lo.min(pixel);
+        hi = hi.max(pixel);
+    };
     for (min, max) in boxes {
-        for corner in 0..8 {
+        let corner = |c: usize| {
             let p = Vec3::new(
-                if corner & 1 == 0 { min.x } else { max.x },
-                if corner & 2 == 0 { min.y } else { max.y },
-                if corner & 4 == 0 { min.z } else { max.z },
+                if c & 1 == 0 { min.x } else { max.x },
+                if c & 2 == 0 { min.y } else { max.y },
+                if c & 4 == 0 { min.z } else { max.z },
             );
-            let clip = view_projection * p.extend(1.0);
-            if clip.w < camera.near {
-                return None;
+            view_projection * p.extend(1.0)
+        };
+        let clips: [glam::Vec4; 8] = std::array::from_fn(corner);
+        for (c, &clip) in clips.iter().enumerate() {
+            if clip.w >= camera.near {
+                cover(clip);
             }
-            let pixel = (glam::Vec2::new(clip.x, clip.y) / clip.w + 1.0) * 0.5 * glam::Vec2::new(width as f32, height as f32);
-            lo = lo.min(pixel);
-            hi = hi.max(pixel);
+            // Each edge from this corner to a higher one: where it crosses the near plane
+            // (clip space is linear along it).
+            for axis in [1, 2, 4] {
+                let other = clips[c | axis];
+                if c & axis == 0 && (clip.w < camera.near) != (other.w < camera.near) {
+                    let t = (camera.near - clip.w) / (other.w - clip.w);
+                    cover(clip.lerp(other, t));
+                }
+            }
         }
+    }
+    if !(lo.x <= hi.x && lo.y <= hi.y) {
+        // Every box lies nearer than the near plane: nothing can be drawn.
+        return Some(vk::Rect2D { offset: vk::Offset2D { x: 0, y: 0 }, extent: vk::Extent2D { width: 0, height: 0 } });
     }
     let clamp = |v: f32, limit: u32| v.clamp(0.0, limit as f32) as u32;
     let (x0, y0) = (clamp((lo.x - margin).floor(), width), clamp((lo.y - margin).floor(), height));
@@ -73,8 +98,30 @@ mod tests {
         // A second box far to the side widens it to the edge of the view.
         let both = covering(&camera(), [(Vec3::splat(-0.5), Vec3::splat(0.5)), (Vec3::new(20.0, 0.0, 0.0), Vec3::new(21.0, 1.0, 1.0))], 0.0, 100, 100).unwrap();
         assert_eq!((both.offset.x, both.offset.x + both.extent.width as i32), (r.offset.x, 100));
-        // A box around the eye: the whole view.
-        assert!(covering(&camera(), [(Vec3::splat(-20.0), Vec3::splat(20.0))], 0.0, 100, 100).is_none());
+        // A box around the eye: cut at the near plane, the whole view.
+        let around = covering(&camera(), [(Vec3::splat(-20.0), Vec3::splat(20.0))], 0.0, 100, 100).unwrap();
+        assert_eq!((around.offset.x, around.offset.y, around.extent.width, around.extent.height), (0, 0, 100, 100));
+        // Entirely nearer than the near plane: nothing.
+        let near = covering(&camera(), [(Vec3::new(-0.5, -0.5, 9.95), Vec3::new(0.5, 0.5, 9.98))], 0.0, 100, 100).unwrap();
+        assert_eq!((near.extent.width, near.extent.height), (0, 0));
+        assert!(covering(&Camera { near: 0.0, ..camera() }, [(Vec3::splat(-0.5), Vec3::splat(0.5))], 0.0, 100, 100).is_none());
+    }
+
+    #[test]
+    fn a_box_through_the_near_plane_covers_only_what_lies_beyond_it() {
+        // The near plane at z = 5 (5 from the eye): a 2 x 2 x 12 box through it is drawn from
+        // z = 5 back, whose widest part (at the plane, ±1 at depth 5) spans 50 ± 10 pixels; its
+        // corners at z = 6 would have spanned 50 ± 12.5.
+        let camera = Camera { near: 5.0, ..camera() };
+        let r = covering(&camera, [(Vec3::new(-1.0, -1.0, -6.0), Vec3::new(1.0, 1.0, 6.0))], 0.0, 100, 100).unwrap();
+        // (The far edge may round up a pixel: 60 is computed in f32.)
+        assert_eq!((r.offset.x, r.offset.y), (40, 40));
+        assert!((20..=21).contains(&r.extent.width) && (20..=21).contains(&r.extent.height), "{r:?}");
+        // Off to the side: only the part past the plane, at x = 2..4 from depth 5 (70..90 px)
+        // back to depth 16 (56.25..62.5).
+        let side = covering(&camera, [(Vec3::new(2.0, -1.0, -6.0), Vec3::new(4.0, 1.0, 6.0))], 0.0, 100, 100).unwrap();
+        assert_eq!(side.offset.x, 56);
+        assert!((34..=35).contains(&side.extent.width), "{side:?}");
     }
 
     #[test]
