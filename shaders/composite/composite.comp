@@ -14,6 +14,7 @@ layout(set = 0, binding = BINDING_COARSE_RAYMARCH, rgba16f) uniform readonly ima
 layout(push_constant) uniform Push {
     vec4 background;  // linear rgb
     uvec2 size;
+    uvec2 origin;  // the first pixel of the part composited (render/composite.rs)
     uint meshes;  // 1: mesh_color is the view's size
     uint coarse;  // 1: the raymarch drew into coarse_raymarch
 } push;
@@ -44,8 +45,9 @@ vec3 linear_to_srgb(vec3 c) {
 void main() {
     if (gl_LocalInvocationIndex == 0) group_hair_pixels = 0;
     barrier();
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (all(lessThan(gl_GlobalInvocationID.xy, push.size))) {
+    uvec2 at = gl_GlobalInvocationID.xy + push.origin;
+    ivec2 p = ivec2(at);
+    if (all(lessThan(at, push.size))) {
         vec4 hair = imageLoad(hair_color, p);
         if (push.coarse != 0u) {
             vec4 marched = coarse_at(p);

@@ -1,6 +1,9 @@
 //! Composite: the premultiplied hair colour (with a coarse raymarch upsampled over it, where
 //! the frame marched one) over the meshes' layer (where they drew) or the background, encoded
-//! to sRGB into the RGBA8 output, counting the pixels that hair covers (alpha > 0).
+//! to sRGB into the RGBA8 output, counting the pixels that hair covers (alpha > 0). Without
+//! meshes, only the part of the view the hair can reach (`screen_rect.rs`) is composited and
+//! the rest cleared to the background: the far ponytail's 160x200 pixels had paid for a pass
+//! over all 1280x720 (28 ms of a 200 ms frame on lavapipe).
 //!
 //! Reads: hair colour target, coarse raymarch, mesh colour layer. Writes: output image,
 //! hair-pixel counter.
@@ -19,10 +22,13 @@ use bytemuck::{Pod, Zeroable};
 struct Push {
     background: [f32; 4],
     size: [u32; 2],
+    /// The first pixel composited (the dispatch covers the rect from there).
+    origin: [u32; 2],
     /// 1 when the scene has meshes (the layer is then the view's size).
     meshes: u32,
     /// 1 when the raymarch drew into the coarse target.
     coarse: u32,
+    pad: [u32; 3],
 }
 
 pub struct CompositePass {
@@ -45,8 +51,35 @@ impl CompositePass {
         Ok(CompositePass { pipeline, descriptors })
     }
 
-    /// `background` is linear RGB; `coarse`: the raymarch drew into the coarse target.
-    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, background: [f32; 3], meshes: bool, coarse: bool) -> Result<()> {
+    /// `background` is linear RGB; `coarse`: the raymarch drew into the coarse target
+    /// (`pixel_scale` view pixels per texel); `hair`: where the hair can be (None: anywhere).
+    #[allow(clippy::too_many_arguments)]
+    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, background: [f32; 3], meshes: bool, coarse: bool, pixel_scale: u32, hair: Option<vk::Rect2D>) -> Result<()> {
+        let full = vk::Rect2D { offset: vk::Offset2D { x: 0, y: 0 }, extent: vk::Extent2D { width: targets.width, height: targets.height } };
+        // Meshes show anywhere; the coarse raymarch's bilinear upsampling reaches up to two
+        // texels past the boxes' projection.
+        let rect = match hair {
+            Some(r) if !meshes => grow(r, if coarse { 2 * pixel_scale + 1 } else { 0 }, targets.width, targets.height),
+            _ => full,
+        };
+        let push = Push {
+            background: [background[0], background[1], background[2], 1.0],
+            size: [targets.width, targets.height],
+            origin: [rect.offset.x as u32, rect.offset.y as u32],
+            meshes: meshes as u32,
+            coarse: coarse as u32,
+            pad: [0; 3],
+        };
+        frame.begin_pass("composite")?;
+        if rect != full {
+            let srgb = background.map(crate::shading::linear_to_srgb);
+            frame.step(&[image(&targets.output, Use::TransferDst)], |ctx, cmd| {
+                let value = vk::ClearColorValue { float32: [srgb[0], srgb[1], srgb[2], 1.0] };
+                let range = crate::gpu::memory::full_range(vk::ImageAspectFlags::COLOR);
+                // SAFETY: `cmd` is recording; the output is in TRANSFER_DST (declared above).
+                unsafe { ctx.device.cmd_clear_color_image(cmd, targets.output.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &value, &[range]) };
+            })?;
+        }
         let uses = [
             image(&targets.color, Use::StorageRead(Stage::Compute)),
             image(&targets.mesh_color, Use::StorageRead(Stage::Compute)),
@@ -54,16 +87,20 @@ impl CompositePass {
             image(&targets.output, Use::StorageWrite(Stage::Compute)),
             buffer(&targets.counters, Use::StorageWrite(Stage::Compute)),
         ];
-        let push = Push {
-            background: [background[0], background[1], background[2], 1.0],
-            size: [targets.width, targets.height],
-            meshes: meshes as u32,
-            coarse: coarse as u32,
-        };
-        frame.pass("composite", &uses, |ctx, cmd| {
+        frame.step(&uses, |ctx, cmd| {
             self.pipeline.bind(ctx, cmd, &self.descriptors);
             self.pipeline.push(ctx, cmd, bytemuck::bytes_of(&push));
-            self.pipeline.dispatch(ctx, cmd, [targets.width, targets.height, 1]);
-        })
+            self.pipeline.dispatch(ctx, cmd, [rect.extent.width.max(1), rect.extent.height.max(1), 1]);
+        })?;
+        frame.end_pass()
     }
+}
+
+/// `rect` grown by `pixels` on every side, within the view.
+fn grow(rect: vk::Rect2D, pixels: u32, width: u32, height: u32) -> vk::Rect2D {
+    let x0 = (rect.offset.x - pixels as i32).max(0);
+    let y0 = (rect.offset.y - pixels as i32).max(0);
+    let x1 = (rect.offset.x + (rect.extent.width + pixels) as i32).min(width as i32);
+    let y1 = (rect.offset.y + (rect.extent.height + pixels) as i32).min(height as i32);
+    vk::Rect2D { offset: vk::Offset2D { x: x0, y: y0 }, extent: vk::Extent2D { width: (x1 - x0).max(0) as u32, height: (y1 - y0).max(0) as u32 } }
 }

@@ -228,7 +228,8 @@ impl Renderer {
         // With the linked list in screen tiles (its fragments beyond the largest pool), each
         // tile draws, raymarches and resolves its own rows with the pool to itself.
         let tiles = if plan.linked_list { self.pool.tiles } else { 1 };
-        let hair_rect = if plan.linked_list { hair_rect(&self.slots, settings, camera, &lists, self.width, self.height) } else { None };
+        // Where the linked list can hold fragments and the hair colour target can be written.
+        let hair_rect = hair_rect(&self.slots, settings, camera, &lists, self.width, self.height);
         for tile_index in 0..tiles {
             let tile = tile_rect(tile_index, tiles, self.width, self.height);
             if tile_index > 0 {
@@ -276,7 +277,7 @@ impl Renderer {
                 self.resolve.add(&mut frame, &self.targets, &self.slots[0].uniforms, &self.pool, resolved)?;
             }
         }
-        self.composite.add(&mut frame, &self.targets, background, plan.meshes, plan.raymarch && pixel_scale > 1)?;
+        self.composite.add(&mut frame, &self.targets, background, plan.meshes, plan.raymarch && pixel_scale > 1, pixel_scale, hair_rect)?;
         if plan.readback {
             readback::add(&mut frame, &self.targets)?;
         } else {
@@ -359,9 +360,9 @@ impl Renderer {
     }
 }
 
-/// Where this frame's linked list can hold fragments (`screen_rect.rs`): every copy's volume
-/// grid, grown by the widest strand in world widths, projected and widened by the widest
-/// line's half width and its anti-aliasing band in pixels.
+/// Where this frame's linked list can hold fragments and its strands and raymarch can draw
+/// (`screen_rect.rs`): every copy's volume grid, grown by the widest strand in world widths,
+/// projected and widened by the widest line's half width and its anti-aliasing band in pixels.
 fn hair_rect(slots: &[super::style::StyleSlot], settings: &RenderSettings, camera: &Camera, lists: &[lod::InstanceLists], width: u32, height: u32) -> Option<ash::vk::Rect2D> {
     let world = settings.width_mode == crate::settings::WidthMode::World;
     let pixels = slots.iter().map(|slot| slot.width.unwrap_or(settings.strand_width)).fold(settings.strand_width, f32::max);
