@@ -20,10 +20,11 @@ layout(set = 0, binding = BINDING_OCCLUSION_DEPTH, r32f) uniform writeonly image
 layout(push_constant) uniform OcclusionPush {
     mat4 inverse_view_proj;
     vec4 params;
+    uvec4 origins;
 } push;
 
 void main() {
-    ivec2 texel = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 texel = ivec2(gl_GlobalInvocationID.xy + push.origins.zw);
     if (any(greaterThanEqual(texel, imageSize(occlusion_depth)))) return;
     ivec2 last = imageSize(occlusion_raw) - 1;
     float farthest = 0.0;

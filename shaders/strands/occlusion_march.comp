@@ -26,6 +26,9 @@ layout(push_constant) uniform OcclusionPush {
     // that hides what lies behind (render/occlusion.rs, HIDDEN_OPTICAL_DEPTH); z: the
     // dilation's rings (occlusion_dilate.comp); w unused.
     vec4 params;
+    // xy: the first raw texel marched, zw: the first texel dilated (the part of the map the
+    // hair's screen rect reads, render/occlusion.rs).
+    uvec4 origins;
 } push;
 
 // NDC depth beyond the far plane: nothing is hidden.
@@ -33,7 +36,7 @@ const float NOT_HIDDEN = 2.0;
 
 void main() {
     LOAD_FRAME
-    ivec2 texel = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 texel = ivec2(gl_GlobalInvocationID.xy + push.origins.xy);
     if (any(greaterThanEqual(texel, imageSize(occlusion_raw)))) return;
     vec2 pixel = (vec2(texel) + 0.5) * float(OCCLUSION_TILE);
     vec2 ndc = pixel * frame.viewport.zw * 2.0 - 1.0;

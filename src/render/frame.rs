@@ -221,15 +221,16 @@ impl Renderer {
                 let voxel_pixels = raymarch_scale::voxel_pixels(camera, self.height, slot.volume.grid.voxel, nearest_point);
                 super::occlusion::rings(voxel_pixels).map(|rings| (i, rings))
             });
+        // Where the linked list can hold fragments and the hair colour target can be written.
+        let hair_rect = hair_rect(&self.slots, settings, camera, &lists, self.width, self.height);
         if let Some((i, rings)) = occluder {
             let slot = &self.slots[i];
-            slot.occlusion.add(&mut frame, &self.targets, &slot.uniforms, &slot.instances, &slot.volume, written[i].view_proj, occluder_shares[i], rings)?;
+            let culling = super::occlusion::Culling { view_proj: written[i].view_proj, share: occluder_shares[i], rings, hair: hair_rect };
+            slot.occlusion.add(&mut frame, &self.targets, &slot.uniforms, &slot.instances, &slot.volume, &culling)?;
         }
         // With the linked list in screen tiles (its fragments beyond the largest pool), each
         // tile draws, raymarches and resolves its own rows with the pool to itself.
         let tiles = if plan.linked_list { self.pool.tiles } else { 1 };
-        // Where the linked list can hold fragments and the hair colour target can be written.
-        let hair_rect = hair_rect(&self.slots, settings, camera, &lists, self.width, self.height);
         for tile_index in 0..tiles {
             let tile = tile_rect(tile_index, tiles, self.width, self.height);
             if tile_index > 0 {

@@ -7,7 +7,9 @@
 //! (shaders/strands/occlusion_march.comp); each pixel then reads the farthest of the four
 //! rays around it and the rings of rays a voxel on screen adds (occlusion_dilate.comp). The
 //! rasterizer drops a pixel behind that depth before shading or linking it. The map is a
-//! function of the volume and the camera, so the image stays deterministic.
+//! function of the volume and the camera, so the image stays deterministic. Both steps cover
+//! only the part of the map that the hair's screen rect (`screen_rect.rs`) reads, with the
+//! dilation's reach around it: the rest of the view holds no fragment to test.
 //!
 //! Reads: frame uniforms, instances, density, moments and occupancy. Writes: the occlusion
 //! depth maps.
@@ -29,6 +31,29 @@ struct MarchPush {
     inverse_view_proj: [f32; 16],
     /// x: `drawn_share`, y: `HIDDEN_OPTICAL_DEPTH`, z: `rings`; w unused.
     params: [f32; 4],
+    /// xy: the first raw texel the march writes; zw: the first texel the dilation writes.
+    origins: [u32; 4],
+}
+
+/// One frame's culling: the frame's `view_proj`, the drawn strands' `share` (`drawn_share`),
+/// the dilation's `rings` (`rings`), and the pixels the hair can reach (None: all).
+pub struct Culling {
+    pub view_proj: [f32; 16],
+    pub share: f32,
+    pub rings: u32,
+    pub hair: Option<vk::Rect2D>,
+}
+
+/// Texels `[x0, x1) × [y0, y1)` of a map of `OCCLUSION_TILE`-pixel texels (at most `size`)
+/// that pixels `rect` read, grown by `margin` texels.
+fn texels(rect: Option<vk::Rect2D>, margin: u32, size: vk::Extent3D) -> [u32; 4] {
+    let Some(r) = rect else { return [0, 0, size.width, size.height] };
+    let tile = crate::shader_interface::OCCLUSION_TILE;
+    let lo = |p: i32| (p.max(0) as u32 / tile).saturating_sub(margin);
+    let hi = |p: i32, limit: u32| ((p.max(0) as u32).div_ceil(tile) + margin).min(limit);
+    let (x0, y0) = (lo(r.offset.x).min(size.width), lo(r.offset.y).min(size.height));
+    let (x1, y1) = (hi(r.offset.x + r.extent.width as i32, size.width), hi(r.offset.y + r.extent.height as i32, size.height));
+    [x0, y0, x1.max(x0), y1.max(y0)]
 }
 
 /// The optical depth behind which a fragment is culled: twice the 6.2 that leaves 1/510 of
@@ -104,15 +129,17 @@ impl OcclusionPass {
     }
 
     /// Both steps, for the style whose first rasterized copy the uniforms and instances
-    /// describe; `view_proj` is the frame's, `share` the drawn strands' (`drawn_share`),
-    /// `rings` the dilation's (`rings`).
-    #[allow(clippy::too_many_arguments)]
-    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, uniforms: &Buffer, instances: &Buffer, volume: &VolumeResources, view_proj: [f32; 16], share: f32, rings: u32) -> Result<()> {
+    /// describe.
+    pub fn add(&self, frame: &mut FrameRecorder, targets: &Targets, uniforms: &Buffer, instances: &Buffer, volume: &VolumeResources, culling: &Culling) -> Result<()> {
+        // A pixel p reads depth texel (p + TILE / 2) / TILE: the texels under the rect and one
+        // more. Depth texel t takes raw texels t - 1 - rings ..= t + rings.
+        let depth = texels(culling.hair, 1, targets.occlusion_depth.extent);
+        let raw = texels(culling.hair, 3 + culling.rings, targets.occlusion_raw.extent);
         let push = MarchPush {
-            inverse_view_proj: glam::Mat4::from_cols_array(&view_proj).inverse().to_cols_array(),
-            params: [share, HIDDEN_OPTICAL_DEPTH, rings as f32, 0.0],
+            inverse_view_proj: glam::Mat4::from_cols_array(&culling.view_proj).inverse().to_cols_array(),
+            params: [culling.share, HIDDEN_OPTICAL_DEPTH, culling.rings as f32, 0.0],
+            origins: [raw[0], raw[1], depth[0], depth[1]],
         };
-        let e = targets.occlusion_raw.extent;
         frame.begin_pass("occlusion")?;
         let march_uses = [
             buffer(uniforms, Use::StorageRead(Stage::Compute)),
@@ -126,16 +153,15 @@ impl OcclusionPass {
         frame.step(&march_uses, |ctx, cmd| {
             self.march.bind(ctx, cmd, &self.descriptors);
             self.march.push(ctx, cmd, bytemuck::bytes_of(&push));
-            self.march.dispatch(ctx, cmd, [e.width, e.height, 1]);
+            self.march.dispatch(ctx, cmd, [(raw[2] - raw[0]).max(1), (raw[3] - raw[1]).max(1), 1]);
         })?;
         let dilate_uses = [
             image(&targets.occlusion_raw, Use::StorageRead(Stage::Compute)),
             image(&targets.occlusion_depth, Use::StorageWrite(Stage::Compute)),
         ];
-        let corners = targets.occlusion_depth.extent;
         frame.step(&dilate_uses, |ctx, cmd| {
             self.dilate.bind(ctx, cmd, &self.descriptors);
-            self.dilate.dispatch(ctx, cmd, [corners.width, corners.height, 1]);
+            self.dilate.dispatch(ctx, cmd, [(depth[2] - depth[0]).max(1), (depth[3] - depth[1]).max(1), 1]);
         })?;
         frame.end_pass()
     }
@@ -161,6 +187,24 @@ mod tests {
         assert!(worth_culling(25.0, 0.5, 1.0));
         assert!(!worth_culling(24.0, 0.5, 1.0));
         assert!(!worth_culling(100.0, 0.5, 0.2));
+    }
+
+    #[test]
+    fn the_maps_cover_the_texels_the_hair_rect_reads_and_their_reach() {
+        let size = vk::Extent3D { width: 320, height: 180, depth: 1 };
+        assert_eq!(texels(None, 2, size), [0, 0, 320, 180]);
+        let rect = vk::Rect2D { offset: vk::Offset2D { x: 478, y: 128 }, extent: vk::Extent2D { width: 332, height: 500 } };
+        let [x0, y0, x1, y1] = texels(Some(rect), 1, size);
+        // Every pixel of the rect reads depth texel (p + 2) / 4, inside the region.
+        for (p, lo, hi) in [(478, x0, x1), (478 + 331, x0, x1), (128, y0, y1), (128 + 499, y0, y1)] {
+            let t = (p + crate::shader_interface::OCCLUSION_TILE / 2) / crate::shader_interface::OCCLUSION_TILE;
+            assert!((lo..hi).contains(&t), "pixel {p}: texel {t} outside {lo}..{hi}");
+        }
+        assert_eq!([x0, y0, x1, y1], [118, 31, 204, 158]);
+        // Grown by the dilation's reach, clamped to the map.
+        assert_eq!(texels(Some(rect), 7, size), [112, 25, 210, 164]);
+        let corner = vk::Rect2D { offset: vk::Offset2D { x: 0, y: 0 }, extent: vk::Extent2D { width: 1280, height: 720 } };
+        assert_eq!(texels(Some(corner), 3, size), [0, 0, 320, 180]);
     }
 
     #[test]
