@@ -59,7 +59,16 @@ fn reload_installs_only_shaders_that_all_compile() {
     assert!(error.lines().count() <= 5, "{error}");
     assert_eq!(image(&settings), embedded, "a failed reload keeps the previous shaders");
 
-    // A visible change: every output pixel pure green.
+    // A visible change: every pixel the composite writes pure green. Without meshes it
+    // writes the hair's screen rect (the rest is cleared to the background): every pixel of
+    // the hair turns green, every other one is green or the background.
+    let background = embedded[..4].to_vec();
+    assert!(embedded.chunks_exact(4).filter(|p| *p != background.as_slice()).count() > 100, "the hair should show");
+    let green_over_the_hair = |image: &[u8]| {
+        let hair_green = image.chunks_exact(4).zip(embedded.chunks_exact(4)).all(|(p, e)| e == background.as_slice() || p == [0, 255, 0, 255]);
+        let rest = image.chunks_exact(4).all(|p| p == [0, 255, 0, 255] || p == background.as_slice());
+        hair_green && rest
+    };
     let green = source.replace(
         "imageStore(output_image, p, vec4(linear_to_srgb(color), 1.0));",
         "imageStore(output_image, p, vec4(0.0, 1.0, 0.0, 1.0));",
@@ -69,7 +78,7 @@ fn reload_installs_only_shaders_that_all_compile() {
     assert_eq!(shaders::reload_from(&dir), Ok(stages));
     let changed = image(&settings);
     assert_ne!(changed, embedded);
-    assert!(changed.chunks_exact(4).all(|p| p == [0, 255, 0, 255]), "not all green");
+    assert!(green_over_the_hair(&changed), "not all green");
 
     // A table replaced after a snapshot comes back with `restore_overrides` (what the viewer
     // does when the stages compile but the renderer cannot be rebuilt from them).
@@ -78,7 +87,7 @@ fn reload_installs_only_shaders_that_all_compile() {
     assert_eq!(shaders::reload_from(&dir), Ok(stages));
     assert_eq!(image(&settings), embedded);
     shaders::restore_overrides(green_table);
-    assert!(image(&settings).chunks_exact(4).all(|p| p == [0, 255, 0, 255]), "the snapshot was not restored");
+    assert!(green_over_the_hair(&image(&settings)), "the snapshot was not restored");
 
     // Back to the embedded SPIR-V.
     shaders::clear_overrides();

@@ -28,7 +28,6 @@ struct Push {
     meshes: u32,
     /// 1 when the raymarch drew into the coarse target.
     coarse: u32,
-    pad: [u32; 3],
 }
 
 pub struct CompositePass {
@@ -68,7 +67,6 @@ impl CompositePass {
             origin: [rect.offset.x as u32, rect.offset.y as u32],
             meshes: meshes as u32,
             coarse: coarse as u32,
-            pad: [0; 3],
         };
         frame.begin_pass("composite")?;
         if rect != full {

@@ -10,7 +10,7 @@ use glam::Vec3;
 /// Pixels `[x0, x1) × [y0, y1)` covering every box (world `min`, `max`) as `camera` sees it
 /// at `width` × `height`, widened by `margin` pixels. A box is cut at the near plane first:
 /// nothing nearer is drawn (the rasterizers clip there), and a box around hair framed tightly
-/// pokes its corners past it (the bear at 8 radii, whose near plane lies 0.88 of its bounding
+/// pokes its corners past it (the bear at 8 radii, whose near plane lies 1.05 of its bounding
 /// radius in front of its centre: the whole view was walked for 200x200 pixels of hair).
 /// `None` only without a near plane in front of the eye (the projection is then unbounded).
 pub fn covering(camera: &Camera, boxes: impl IntoIterator<Item = (Vec3, Vec3)>, margin: f32, width: u32, height: u32) -> Option<vk::Rect2D> {
