@@ -262,7 +262,13 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_res
     wait_for(&session, &mut reaper.0[1], "stderr.txt", "composite.comp:");
     let (_, sixth) = session.screenshot(&mut reaper.0[1]);
     assert_eq!(fifth.as_raw(), sixth.as_raw(), "a failed reload changed the picture");
-    // R with a visible change: every pixel green.
+    // R with a visible change: every pixel the composite writes green. Without meshes it
+    // writes the hair's screen rect (the rest is cleared to the background): the hair turns
+    // green, every other pixel is green or the background.
+    let background = fifth.get_pixel(0, 0).0;
+    let green_or_background = |image: &image::RgbaImage| image.pixels().all(|p| p.0 == [0, 255, 0, 255] || p.0 == background);
+    let hair = fifth.pixels().filter(|p| p.0 != background).count();
+    assert!(hair * 100 > 320 * 240, "too little hair shows: {hair} pixels");
     let green = source.replace(
         "imageStore(output_image, p, vec4(linear_to_srgb(color), 1.0));",
         "imageStore(output_image, p, vec4(0.0, 1.0, 0.0, 1.0));",
@@ -272,7 +278,8 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_res
     session.key("r");
     wait_for(&session, &mut reaper.0[1], "stdout.txt", "reloaded");
     let (_, seventh) = session.screenshot(&mut reaper.0[1]);
-    assert!(seventh.pixels().all(|p| p.0 == [0, 255, 0, 255]), "the reloaded shader is not in use\n{}", session.log());
+    let hair_green = fifth.pixels().zip(seventh.pixels()).all(|(before, after)| before.0 == background || after.0 == [0, 255, 0, 255]);
+    assert!(hair_green && green_or_background(&seventh), "the reloaded shader is not in use\n{}", session.log());
 
     // A new window size: a renderer of that size (with the reloaded shaders) draws the frame.
     let (ok, _) = xdotool(&display, &["windowsize", &session.window, "400", "200"]);
@@ -280,7 +287,8 @@ fn viewer_opens_a_window_takes_screenshots_switches_renderer_reloads_shaders_res
     wait_for(&session, &mut reaper.0[1], "stderr.txt", "renderer resized to 400x200");
     let (_, eighth) = session.screenshot(&mut reaper.0[1]);
     assert_eq!(eighth.dimensions(), (400, 200), "{}", session.log());
-    assert!(eighth.pixels().all(|p| p.0 == [0, 255, 0, 255]), "the resized renderer lost the reloaded shader\n{}", session.log());
+    let green = eighth.pixels().filter(|p| p.0 == [0, 255, 0, 255]).count();
+    assert!(green_or_background(&eighth) && green * 100 > 400 * 200, "the resized renderer lost the reloaded shader ({green} green)\n{}", session.log());
 
     // S then Q at once: the screenshot is still taken before the exit.
     let shots = pngs(&dir).len();
