@@ -29,6 +29,9 @@ fn both(style: &hair::HairStyle, extra: &[&str], width: u32, height: u32, distan
 #[test]
 fn the_compute_rasterizer_draws_the_line_pipelines_image() {
     let (curly, _) = hair::load("builtin:curly").unwrap();
+    // More strands than a CPU driver's invocations (render/strands.rs): the compute rasterizer's
+    // grid stride draws the rest (with one strand per invocation the fragments fell short).
+    assert!(curly.strands() > 2 * vkhr::render::strands::CPU_STRAND_INVOCATIONS as usize);
     let cases: [(&str, &[&str], Option<f32>); 6] = [
         ("default view", &[], None),
         // The camera inside the hair: segments cross the near plane and are clipped.

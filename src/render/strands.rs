@@ -20,6 +20,24 @@ use super::volume::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline::{self, GraphicsDesc, LINEAR_ROW_GROUPS};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
 use crate::shader_interface::binding;
+
+/// Most invocations the compute rasterizer runs on a CPU driver, each then walking every
+/// this-many-th strand. Lavapipe pays about 0.4 µs per invocation of this shader before it does
+/// anything (an invocation that returned at once: 57 ms for the bear's 150,000 strands at 8
+/// radii), so the bear's short strands (3 segments) paid more for their invocations than for
+/// their pixels. Its frame at 8 radii, uncapped against 4,096 (one process, 3 rounds): 304
+/// against 228 ms; the default view's 9,000 strands are unchanged. A GPU keeps one strand per
+/// invocation: it needs the threads to hide latency.
+pub const CPU_STRAND_INVOCATIONS: u32 = 4096;
+
+/// The compute rasterizer's invocation cap on `ctx`'s device.
+pub fn strand_invocations(ctx: &GpuContext) -> u32 {
+    if ctx.properties.device_type == vk::PhysicalDeviceType::CPU {
+        CPU_STRAND_INVOCATIONS
+    } else {
+        u32::MAX
+    }
+}
 use anyhow::Result;
 use ash::vk;
 
@@ -245,8 +263,9 @@ impl StrandPass {
             }
             self.compute.bind(ctx, cmd, &self.descriptors);
             self.compute.push(ctx, cmd, bytemuck::bytes_of(&push));
-            // Strands beyond one row of workgroups loop in the shader (a grid stride).
-            let threads = strands.min(LINEAR_ROW_GROUPS * self.compute.local_size[0]);
+            // Strands beyond one row of workgroups loop in the shader (a grid stride), and
+            // on a CPU driver beyond CPU_STRAND_INVOCATIONS.
+            let threads = strands.min(LINEAR_ROW_GROUPS * self.compute.local_size[0]).min(strand_invocations(ctx));
             self.compute.dispatch(ctx, cmd, [threads, instance_count, 1]);
         })
     }
