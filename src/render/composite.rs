@@ -58,7 +58,7 @@ impl CompositePass {
         // Meshes show anywhere; the coarse raymarch's bilinear upsampling reaches up to two
         // texels past the boxes' projection.
         let rect = match hair {
-            Some(r) if !meshes => grow(r, if coarse { 2 * pixel_scale + 1 } else { 0 }, targets.width, targets.height),
+            Some(r) if !meshes => super::screen_rect::grow(r, if coarse { 2 * pixel_scale + 1 } else { 0 }, targets.width, targets.height),
             _ => full,
         };
         let push = Push {
@@ -94,11 +94,3 @@ impl CompositePass {
     }
 }
 
-/// `rect` grown by `pixels` on every side, within the view.
-fn grow(rect: vk::Rect2D, pixels: u32, width: u32, height: u32) -> vk::Rect2D {
-    let x0 = (rect.offset.x - pixels as i32).max(0);
-    let y0 = (rect.offset.y - pixels as i32).max(0);
-    let x1 = (rect.offset.x + (rect.extent.width + pixels) as i32).min(width as i32);
-    let y1 = (rect.offset.y + (rect.extent.height + pixels) as i32).min(height as i32);
-    vk::Rect2D { offset: vk::Offset2D { x: x0, y: y0 }, extent: vk::Extent2D { width: (x1 - x0).max(0) as u32, height: (y1 - y0).max(0) as u32 } }
-}

@@ -77,6 +77,15 @@ pub fn within(tile: vk::Rect2D, rect: Option<vk::Rect2D>) -> vk::Rect2D {
     vk::Rect2D { offset: vk::Offset2D { x: x0, y: y0 }, extent: vk::Extent2D { width: (x1 - x0) as u32, height: (y1 - y0) as u32 } }
 }
 
+/// `rect` grown by `pixels` on every side, within the view.
+pub fn grow(rect: vk::Rect2D, pixels: u32, width: u32, height: u32) -> vk::Rect2D {
+    let x0 = (rect.offset.x - pixels as i32).max(0);
+    let y0 = (rect.offset.y - pixels as i32).max(0);
+    let x1 = (rect.offset.x + (rect.extent.width + pixels) as i32).min(width as i32);
+    let y1 = (rect.offset.y + (rect.extent.height + pixels) as i32).min(height as i32);
+    vk::Rect2D { offset: vk::Offset2D { x: x0, y: y0 }, extent: vk::Extent2D { width: (x1 - x0).max(0) as u32, height: (y1 - y0).max(0) as u32 } }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,6 +131,14 @@ mod tests {
         let side = covering(&camera, [(Vec3::new(2.0, -1.0, -6.0), Vec3::new(4.0, 1.0, 6.0))], 0.0, 100, 100).unwrap();
         assert_eq!(side.offset.x, 56);
         assert!((34..=35).contains(&side.extent.width), "{side:?}");
+    }
+
+    #[test]
+    fn a_grown_rect_stays_within_the_view() {
+        let rect = vk::Rect2D { offset: vk::Offset2D { x: 2, y: 40 }, extent: vk::Extent2D { width: 20, height: 50 } };
+        let g = grow(rect, 5, 100, 80);
+        assert_eq!((g.offset.x, g.offset.y, g.extent.width, g.extent.height), (0, 35, 27, 45));
+        assert_eq!(grow(rect, 0, 100, 100), rect);
     }
 
     #[test]

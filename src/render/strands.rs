@@ -20,6 +20,8 @@ use super::volume::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline::{self, GraphicsDesc, LINEAR_ROW_GROUPS};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
 use crate::shader_interface::binding;
+use anyhow::Result;
+use ash::vk;
 
 /// Most invocations the compute rasterizer runs on a CPU driver, each then walking every
 /// this-many-th strand. Lavapipe pays about 0.4 µs per invocation of this shader before it does
@@ -38,8 +40,6 @@ pub fn strand_invocations(ctx: &GpuContext) -> u32 {
         u32::MAX
     }
 }
-use anyhow::Result;
-use ash::vk;
 
 pub struct StrandPass {
     opaque: Pipeline,
