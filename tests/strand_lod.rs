@@ -28,8 +28,8 @@ fn mean_linear_difference(a: &[u8], b: &[u8]) -> f64 {
 }
 
 /// Frames along a zoom from `near` to `far` radii, with `s`, on one renderer; returns each
-/// frame's pixels and its drawn strand ratio.
-fn zoom(s: &RenderSettings, near: f32, far: f32, frames: usize) -> Vec<(Vec<u8>, f32)> {
+/// frame's pixels, its drawn strand ratio and its segments per chord.
+fn zoom(s: &RenderSettings, near: f32, far: f32, frames: usize) -> Vec<(Vec<u8>, f32, u32)> {
     let (style, _) = vkhr::hair::load("builtin:straight").unwrap();
     let prepared = drawn(&style);
     let (w, h) = SIZE;
@@ -41,7 +41,7 @@ fn zoom(s: &RenderSettings, near: f32, far: f32, frames: usize) -> Vec<(Vec<u8>,
     let mut out = Vec::new();
     for k in 0..frames {
         let frame = renderer.render(s, &camera(at(k)), Submission::Single, true).expect("frame");
-        out.push((frame.pixels.unwrap(), frame.lod.strand_ratios[0]));
+        out.push((frame.pixels.unwrap(), frame.lod.strand_ratios[0], frame.lod.segments_per_chord[0]));
     }
     drop(renderer);
     assert_no_validation_errors(&ctx.validation);
@@ -52,7 +52,7 @@ fn zoom(s: &RenderSettings, near: f32, far: f32, frames: usize) -> Vec<(Vec<u8>,
 fn far_hair_draws_a_subset_that_looks_like_the_whole() {
     let full = zoom(&settings(&["strand_lod=off"]), 2.0, 8.0, 2);
     let lod = zoom(&settings(&["strand_lod=on"]), 2.0, 8.0, 2);
-    for (k, ((full, r_full), (lod, r_lod))) in full.iter().zip(&lod).enumerate() {
+    for (k, ((full, r_full, _), (lod, r_lod, _))) in full.iter().zip(&lod).enumerate() {
         assert_eq!(*r_full, 1.0);
         let flip = vkhr::metrics::mean_flip(full, lod, SIZE.0, SIZE.1);
         eprintln!("frame {k}: strands drawn {r_lod:.3}, FLIP against all strands {flip:.4}");
@@ -64,14 +64,18 @@ fn far_hair_draws_a_subset_that_looks_like_the_whole() {
 
 #[test]
 fn a_zoom_changes_the_image_as_smoothly_as_with_every_strand() {
-    // 16 frames from 3 to 4.5 radii: the LOD drops strands all along.
+    // 16 frames from 3 to 4.5 radii: the LOD drops strands all along, and begins to draw
+    // segments as chords.
     let frames = 16;
-    let largest_step = |run: &[(Vec<u8>, f32)]| run.windows(2).map(|w| mean_linear_difference(&w[0].0, &w[1].0)).fold(0.0, f64::max);
+    let largest_step = |run: &[(Vec<u8>, f32, u32)]| run.windows(2).map(|w| mean_linear_difference(&w[0].0, &w[1].0)).fold(0.0, f64::max);
     let full = zoom(&settings(&["strand_lod=off"]), 3.0, 4.5, frames);
     let lod = zoom(&settings(&["strand_lod=on"]), 3.0, 4.5, frames);
     let (full_step, lod_step) = (largest_step(&full), largest_step(&lod));
     let ratios: Vec<f32> = lod.iter().map(|f| f.1).collect();
-    eprintln!("largest frame-to-frame change: all strands {full_step:.5}, LOD {lod_step:.5}; ratios {ratios:?}");
+    let chords: Vec<u32> = lod.iter().map(|f| f.2).collect();
+    eprintln!("largest frame-to-frame change: all strands {full_step:.5}, LOD {lod_step:.5}; ratios {ratios:?}; segments per chord {chords:?}");
+    // The zoom also passes from every segment to chords of two (render/segment_lod.rs).
+    assert!(chords[0] == 1 && chords[frames - 1] > 1, "no chords along the zoom: {chords:?}");
     // Near its floor (MIN_RATIO at this small view) the ratio may hold for a frame or two.
     assert!(ratios.windows(2).all(|w| w[1] <= w[0]) && ratios[frames - 1] < ratios[0], "the ratio did not fall along the zoom: {ratios:?}");
     assert!(lod_step <= 1.5 * full_step + 1e-4, "the LOD pops: {lod_step} against {full_step}");
@@ -185,4 +189,72 @@ fn hair_animated_by_a_sway_of_zero_draws_the_still_image() {
     let difference = mean_linear_difference(&a.pixels, &b.pixels);
     eprintln!("strands drawn {ratio:.3}; the moving frame differs by {difference:.6} (linear, mean)");
     assert!(difference < 1e-5, "a sway of zero changed the image by {difference} (linear, mean)");
+}
+
+/// `n` strands side by side along x, each of `segments` segments `length` long curling in the
+/// xy plane by `bend` radians at every joint.
+fn curling_strands(n: usize, segments: u32, length: f32, bend: f32) -> vkhr::hair::HairStyle {
+    let mut style = segments_style(&[]);
+    style.colors = None;
+    for i in 0..n {
+        let (mut p, mut heading) = (Vec3::new(0.3 * i as f32, 0.0, 0.0), -std::f32::consts::FRAC_PI_2);
+        style.points.push(p);
+        for _ in 0..segments {
+            p += length * Vec3::new(heading.cos(), heading.sin(), 0.0);
+            style.points.push(p);
+            heading += bend;
+        }
+        style.strand_segments.push(segments);
+    }
+    style
+}
+
+/// The strands as the compute rasterizer's chords of `k` segments draw them
+/// (render/segment_lod.rs): every k-th point from the root, then the last segment's two.
+fn chord_points(style: &vkhr::hair::HairStyle, k: u32) -> vkhr::hair::HairStyle {
+    let mut out = vkhr::hair::HairStyle { points: Vec::new(), strand_segments: Vec::new(), ..style.clone() };
+    let mut first = 0usize;
+    for &segments in &style.strand_segments {
+        let n = segments as usize;
+        let mut kept: Vec<usize> = (0..n - 1).step_by(k as usize).collect();
+        kept.extend([n - 1, n]);
+        kept.dedup();
+        out.points.extend(kept.iter().map(|&i| style.points[first + i]));
+        out.strand_segments.push(kept.len() as u32 - 1);
+        first += n + 1;
+    }
+    out
+}
+
+#[test]
+fn far_strands_are_drawn_as_chords_of_their_points() {
+    // Curling strands whose segments cover under two pixels: the level of detail draws a few
+    // of them as one chord. Its image is that of the strands cut down to the chords' points
+    // drawn segment by segment (white, unshadowed: only where they cover counts), and it lies
+    // within half a pixel of every segment's.
+    // 42 segments: with chords of 2, 3 or 4 (41 is prime) the last would end at the tip,
+    // which is drawn on its own.
+    let style = curling_strands(12, 42, 0.05, 0.1);
+    let camera = Camera { eye: Vec3::new(1.65, -0.55, 7.2), target: Vec3::new(1.65, -0.55, 0.0), up: Vec3::Y, fov_y: std::f32::consts::FRAC_PI_4, aspect: 16.0 / 9.0, near: 0.1, far: 100.0 };
+    let (w, h) = (320, 180);
+    let look = ["shadows=none", "ambient_occlusion=off", "shading=occlusion"];
+    let on = settings(&[&look[..], &["strand_lod=on"]].concat());
+    let off = settings(&[&look[..], &["strand_lod=off"]].concat());
+    let single = |style: &vkhr::hair::HairStyle| vkhr::render::SceneContent::single(vkhr::hair::prepare::prepare(style), Default::default());
+    let chords = render_scene(&single(&style), std::slice::from_ref(&on), &camera, w, h).pop().unwrap();
+    let k = chords.output.lod.segments_per_chord[0];
+    eprintln!("segments per chord {k}, strands drawn {}", chords.output.lod.strand_ratios[0]);
+    assert!(k >= 2, "segments of under two pixels drawn one by one");
+    assert_eq!(chords.output.lod.strand_ratios[0], 1.0, "sparse strands are all kept");
+    let cut = render_scene(&single(&chord_points(&style, k)), std::slice::from_ref(&off), &camera, w, h).pop().unwrap();
+    let every = render_scene(&single(&style), std::slice::from_ref(&off), &camera, w, h).pop().unwrap();
+    assert_eq!(every.output.lod.segments_per_chord[0], 1);
+    let bg = background_u8(&on);
+    let covered = chords.count_not(bg);
+    assert!(covered > 1000, "{covered} hair pixels");
+    let largest = chords.pixels.iter().zip(&cut.pixels).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+    let flip = vkhr::metrics::mean_flip(&every.pixels, &chords.pixels, w, h);
+    eprintln!("{covered} hair pixels; chords against their points' segments: largest difference {largest}; against every segment: FLIP {flip:.4}, mean 8-bit {:.3}", mae(&every.pixels, &chords.pixels));
+    assert!(largest <= 1, "the chords differ from the segments between their points by {largest} / 255");
+    assert!(flip < 0.01, "the chords differ from every segment by FLIP {flip}");
 }

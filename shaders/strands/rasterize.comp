@@ -6,7 +6,8 @@
 #define FRAME_IN_PRIVATE_MEMORY
 // The compute rasterizer for transparent, anti-aliased strands (`strand_rasterizer =
 // compute`): one invocation per strand and copy walks its segments in order (each shared
-// vertex shaded once), and for each segment the pixels its anti-aliased band covers,
+// vertex shaded once; far away, a few consecutive segments as one chord: render/segment_lod.rs),
+// and for each segment the pixels its anti-aliased band covers,
 // appending them to the per-pixel linked list with the look of the line pipeline
 // (strand_surface.glsl) and the same depth test against opaque geometry. On a CPU driver a
 // line pipeline pays per primitive and per 4x4 block of a thin line; a segment walking its
@@ -205,8 +206,10 @@ void rasterize_strands(bool cached_lighting) {
     // One row of workgroups per rasterized copy (they come first in the instance list), each
     // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];
-    // x strands drawn, y hair alpha, z target ratio (common/strand_lod.glsl).
+    // x strands drawn, y hair alpha, z target ratio (common/strand_lod.glsl), w segments per
+    // chord (render/segment_lod.rs).
     vec4 copy_lod = instances[push.copy_lods_at + gl_WorkGroupID.y];
+    uint per_chord = max(uint(copy_lod.w + 0.5), 1u);
     uint strands = min(uint(copy_lod.x + 0.5), push.strands);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
     for (uint strand = gl_GlobalInvocationID.x; strand < strands; strand += stride) {
@@ -216,11 +219,15 @@ void rasterize_strands(bool cached_lighting) {
         float strand_alpha = strand_lod_alpha(copy_lod.y, copy_lod.z, hair_tangent(hair_index(2u * first)).w);
         uint shaded = 0xffffffffu;
         StrandVertex b;
-        for (uint segment = first; segment < last; ++segment) {
+        for (uint segment = first; segment < last;) {
+            // A chord over the segments [segment, end), up to per_chord of them; the last
+            // segment (the tip fade's) on its own.
+            uint end = segment + 1u >= last ? last : min(segment + per_chord, last - 1u);
             uint ia = hair_index(2u * segment);
-            uint ib = hair_index(2u * segment + 1u);
-            // The previous segment's end is this one's start unless a zero-length one between
-            // them was dropped.
+            uint ib = hair_index(2u * end - 1u);
+            segment = end;
+            // The previous chord's end is this one's start unless a zero-length segment
+            // between them was dropped.
             StrandVertex a = ia == shaded ? b : strand_vertex_lit(cached_lighting, ia, instance);
             b = strand_vertex_lit(cached_lighting, ib, instance);
             shaded = ib;

@@ -8,6 +8,7 @@ use super::lod;
 use super::plan::{raymarch_shadows, FramePlan};
 use super::renderer::{line_width_for, strand_pixels, Renderer};
 use super::raymarch_scale;
+use super::segment_lod;
 use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
 use super::strands::StrandDraw;
 use super::shadow_map::{ShadowKey, ShadowStyleKey};
@@ -39,6 +40,8 @@ impl Renderer {
         // Per style: the share of the whole set's optical depth its first rasterized copy's
         // strands keep, for occlusion culling (render/occlusion.rs).
         let mut occluder_shares = Vec::with_capacity(self.slots.len());
+        // Per style: segments per chord of its nearest rasterized copy (segment_lod.rs).
+        let mut segments_per_chord = Vec::with_capacity(self.slots.len());
         let compute_strands = settings.antialiasing && settings.transparency && settings.strand_rasterizer == StrandRasterizer::Compute;
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
@@ -78,6 +81,8 @@ impl Renderer {
             let copies = self.offsets.len();
             let mut copy_lods = Vec::with_capacity(list.raster as usize);
             let mut drawn = 0u64;
+            // The nearest copy's segments per chord, for the stats (1: every segment).
+            let mut chords = 1;
             // Only the compute rasterizer reads them.
             let rasterized = if compute_strands { list.raster as usize } else { 0 };
             for e in &list.entries[..rasterized] {
@@ -90,7 +95,12 @@ impl Renderer {
                 }
                 let strands = slot.geometry.lod_counts(settings.strand_ratio, own.target).strands;
                 drawn += strands as u64;
-                copy_lods.push(own.copy_uniforms(strands, settings.hair_alpha));
+                let nearest_point = center + (camera.eye - center).normalize_or_zero() * slot.hair_radius;
+                let per_chord = segment_lod::choose(settings.strand_lod, &slot.scene.segment_shape, camera, self.height, nearest_point);
+                if copy_lods.is_empty() {
+                    chords = per_chord;
+                }
+                copy_lods.push(own.copy_uniforms(strands, settings.hair_alpha, per_chord));
             }
             let at = super::style::COPY_LODS_AT * copies * 16;
             slot.instances.mapped_mut()?[at..at + copy_lods.len() * 16].copy_from_slice(bytemuck::cast_slice(&copy_lods));
@@ -98,6 +108,7 @@ impl Renderer {
                 occluder_shares.push(0.0);
             }
             copy_drawn.push((drawn, list.raster));
+            segments_per_chord.push(chords);
             strand_lods.push(level);
             // The raymarched copies' shadow model (the transmittance pass marches towards the
             // light only where volume shadows are read, on strands or raymarched copies).
@@ -351,6 +362,7 @@ impl Renderer {
             lod.strand_ratios.push(drawn / all);
             lod.strand_layers.push(level.layers);
         }
+        lod.segments_per_chord = segments_per_chord;
         for list in lists {
             lod.raster_instances += list.raster;
             lod.volume_instances += list.volume;

@@ -11,7 +11,8 @@
 //!   (the pool and its clear), `meshes`, `occlusion` (occlusion culling's depth), `strands`,
 //!   `raymarch`, `resolve`, `composite`, `readback`;
 //! - their helpers: `camera`, `lod`, `uniforms`, `targets`, `geometry`, `draw`, `crossings`
-//!   (strands crossed per unit length, for ADSM).
+//!   (strands crossed per unit length, for ADSM), `strand_lod` and `segment_lod` (the strands
+//!   and segments a copy draws).
 
 pub mod animate;
 pub mod camera;
@@ -37,6 +38,7 @@ pub mod renderer;
 pub mod report;
 pub mod resolve;
 pub mod screen_rect;
+pub mod segment_lod;
 pub mod shadow_map;
 pub mod strand_lod;
 pub mod strands;

@@ -64,6 +64,9 @@ pub struct LodStats {
     /// within `strand_ratio`), and the mean layers per covered pixel all of them would make.
     pub strand_ratios: Vec<f32>,
     pub strand_layers: Vec<f32>,
+    /// Per style, the segments its nearest rasterized copy draws as one chord (the compute
+    /// rasterizer's segment level of detail; 1: every segment on its own).
+    pub segments_per_chord: Vec<u32>,
 }
 
 /// What one rendered frame produced.

@@ -52,9 +52,9 @@ impl StrandLod {
     }
 
     /// The four floats the compute rasterizer reads for one drawn copy: strands drawn, the
-    /// hair alpha, the target ratio, unused.
-    pub fn copy_uniforms(&self, strands: u32, hair_alpha: f32) -> [f32; 4] {
-        [strands as f32, hair_alpha, self.target, 0.0]
+    /// hair alpha, the target ratio, and segments per chord (`segment_lod.rs`).
+    pub fn copy_uniforms(&self, strands: u32, hair_alpha: f32, segments_per_chord: u32) -> [f32; 4] {
+        [strands as f32, hair_alpha, self.target, segments_per_chord as f32]
     }
 }
 

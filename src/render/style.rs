@@ -175,6 +175,7 @@ impl StyleSlot {
             volume_color: mean_color(&hair.colors),
             time: 0.0,
             crossings: super::crossings::StrandCrossings::of(hair),
+            segment_shape: super::segment_lod::SegmentShape::of(hair),
         };
         Ok(StyleSlot {
             geometry,

@@ -39,6 +39,8 @@ pub struct SceneInfo {
     pub time: f32,
     /// Strands crossed per unit length inside the hair (ADSM's `shadow_density=auto`).
     pub crossings: super::crossings::StrandCrossings,
+    /// Its segments' length and bend, what the compute rasterizer's chords follow.
+    pub segment_shape: super::segment_lod::SegmentShape,
 }
 
 /// A shadow model as the shaders name it.
