@@ -600,6 +600,9 @@ render_settings! {
     /// layers per covered pixel wherever the hair is, dense parts thinned more than sparse
     /// ones), the kept ones more opaque so the hair stops as much light.
     strand_lod: bool = true,
+    /// With strand_lod, far copies drawn through the compute rasterizer draw up to 4
+    /// consecutive segments of a strand as one chord, within half a pixel of them.
+    segment_lod: bool = true,
     // 32, not 16: at 16 the few opaque strands left made the hair's FLIP against the
     // reference 0.02 to 0.06 worse than every strand's (README "Measured: strand level of
     // detail").

@@ -249,6 +249,12 @@ fn far_strands_are_drawn_as_chords_of_their_points() {
     let cut = render_scene(&single(&chord_points(&style, k)), std::slice::from_ref(&off), &camera, w, h).pop().unwrap();
     let every = render_scene(&single(&style), std::slice::from_ref(&off), &camera, w, h).pop().unwrap();
     assert_eq!(every.output.lod.segments_per_chord[0], 1);
+    // `segment_lod=off` keeps the strand level of detail's subset (here every strand) and
+    // draws every segment.
+    let unchorded = settings(&[&look[..], &["strand_lod=on", "segment_lod=off"]].concat());
+    let segments = render_scene(&single(&style), std::slice::from_ref(&unchorded), &camera, w, h).pop().unwrap();
+    assert_eq!(segments.output.lod.segments_per_chord[0], 1);
+    assert_eq!(segments.pixels, every.pixels, "segment_lod=off differs from every segment");
     let bg = background_u8(&on);
     let covered = chords.count_not(bg);
     assert!(covered > 1000, "{covered} hair pixels");

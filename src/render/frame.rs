@@ -96,7 +96,7 @@ impl Renderer {
                 let strands = slot.geometry.lod_counts(settings.strand_ratio, own.target).strands;
                 drawn += strands as u64;
                 let nearest_point = center + (camera.eye - center).normalize_or_zero() * slot.hair_radius;
-                let per_chord = segment_lod::choose(settings.strand_lod, &slot.scene.segment_shape, camera, self.height, nearest_point);
+                let per_chord = segment_lod::choose(settings.strand_lod && settings.segment_lod, &slot.scene.segment_shape, camera, self.height, nearest_point);
                 if copy_lods.is_empty() {
                     chords = per_chord;
                 }

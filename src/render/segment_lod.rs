@@ -90,10 +90,10 @@ impl SegmentShape {
     }
 }
 
-/// Segments per chord for a copy whose nearest point is `point`: 1 (every segment) without
-/// the strand level of detail.
-pub fn choose(strand_lod: bool, shape: &SegmentShape, camera: &Camera, height: u32, point: Vec3) -> u32 {
-    if !strand_lod {
+/// Segments per chord for a copy whose nearest point is `point`: 1 (every segment) unless
+/// `enabled` (`strand_lod` and `segment_lod`).
+pub fn choose(enabled: bool, shape: &SegmentShape, camera: &Camera, height: u32, point: Vec3) -> u32 {
+    if !enabled {
         return 1;
     }
     let depth = (point - camera.eye).dot((camera.target - camera.eye).normalize_or(Vec3::NEG_Z));
