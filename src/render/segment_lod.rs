@@ -49,18 +49,20 @@ impl SegmentShape {
             let p = hair.positions[i as usize];
             Vec3::new(p[0], p[1], p[2])
         };
-        let segments: Vec<[u32; 2]> = hair.indices.chunks_exact(2).map(|pair| [pair[0], pair[1]]).collect();
-        if segments.is_empty() {
+        let segments = hair.indices.len() / 2;
+        if segments == 0 {
             return SegmentShape::NONE;
         }
-        let total: f64 = segments.iter().map(|s| (point(s[1]) - point(s[0])).length() as f64).sum();
+        let total: f64 = hair.indices.chunks_exact(2).map(|s| (point(s[1]) - point(s[0])).length() as f64).sum();
         // Joints: a segment that starts where the previous one ended (the next strand's first
         // segment does not).
-        let mut bends: Vec<f32> = segments
-            .windows(2)
-            .filter(|w| w[0][1] == w[1][0])
-            .map(|w| {
-                let (a, b) = (point(w[0][1]) - point(w[0][0]), point(w[1][1]) - point(w[1][0]));
+        let mut bends: Vec<f32> = hair
+            .indices
+            .chunks_exact(2)
+            .zip(hair.indices.chunks_exact(2).skip(1))
+            .filter(|(s, next)| s[1] == next[0])
+            .map(|(s, next)| {
+                let (a, b) = (point(s[1]) - point(s[0]), point(next[1]) - point(next[0]));
                 let angle = a.normalize_or_zero().dot(b.normalize_or_zero()).clamp(-1.0, 1.0).acos();
                 0.5 * (a.length() + b.length()) * angle
             })
@@ -71,7 +73,7 @@ impl SegmentShape {
             let middle = bends.len() / 2;
             *bends.select_nth_unstable_by(middle, f32::total_cmp).1
         };
-        SegmentShape { length: (total / segments.len() as f64) as f32, bend }
+        SegmentShape { length: (total / segments as f64) as f32, bend }
     }
 
     /// Segments per chord where a world unit spans `pixels_per_unit` pixels on screen.
