@@ -95,7 +95,7 @@ impl Renderer {
                 }
                 let strands = slot.geometry.lod_counts(settings.strand_ratio, own.target).strands;
                 drawn += strands as u64;
-                let nearest_point = center + (camera.eye - center).normalize_or_zero() * slot.hair_radius;
+                let nearest_point = lod::nearest_point(camera.eye, center, slot.hair_radius);
                 let per_chord = segment_lod::choose(settings.strand_lod && settings.segment_lod, &slot.scene.segment_shape, camera, self.height, nearest_point);
                 if copy_lods.is_empty() {
                     chords = per_chord;
@@ -228,7 +228,7 @@ impl Renderer {
                 let slot = &self.slots[i];
                 let e = lists[i].entries[0];
                 let center = slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]);
-                let nearest_point = center + (camera.eye - center).normalize_or_zero() * slot.hair_radius;
+                let nearest_point = lod::nearest_point(camera.eye, center, slot.hair_radius);
                 let voxel_pixels = raymarch_scale::voxel_pixels(camera, self.height, slot.volume.grid.voxel, nearest_point);
                 super::occlusion::rings(voxel_pixels).map(|rings| (i, rings))
             });

@@ -26,6 +26,12 @@ pub fn nearest(eye: Vec3, centers: impl IntoIterator<Item = Vec3>) -> Option<Vec
     centers.into_iter().min_by(|a, b| (*a - eye).length_squared().total_cmp(&(*b - eye).length_squared()))
 }
 
+/// The point of a copy's bounding sphere (`center`, `radius`) nearest the eye, where its
+/// strands are largest on screen (the centre itself for an eye at the centre).
+pub fn nearest_point(eye: Vec3, center: Vec3, radius: f32) -> Vec3 {
+    center + (eye - center).normalize_or_zero() * radius
+}
+
 /// The bounding sphere of every copy (centre, radius).
 pub fn crowd_sphere(center: Vec3, radius: f32, offsets: &[Vec3]) -> (Vec3, f32) {
     let reach = offsets.iter().map(|o| o.length()).fold(0.0f32, f32::max);
@@ -101,6 +107,13 @@ impl InstanceLists {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_nearest_point_lies_on_the_sphere_towards_the_eye() {
+        let p = nearest_point(Vec3::new(0.0, 0.0, 10.0), Vec3::new(0.0, 0.0, 2.0), 3.0);
+        assert!((p - Vec3::new(0.0, 0.0, 5.0)).length() < 1e-6, "{p}");
+        assert_eq!(nearest_point(Vec3::ONE, Vec3::ONE, 3.0), Vec3::ONE);
+    }
 
     #[test]
     fn hybrid_defaults_are_pure_raster_near_and_pure_volume_far() {
