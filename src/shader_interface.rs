@@ -276,7 +276,9 @@ frame_block! {
     /// hair alpha, y the target ratio (kept layers over the mean layers; 1e30 when every
     /// strand is drawn), from which common/strand_lod.glsl raises each drawn strand's
     /// opacity by its density factor; z how much deeper (light depth) the shadow map's first
-    /// strand lies than the whole set's would (ADSM counts from that much nearer); w unused.
+    /// strand lies than the whole set's would (ADSM counts from that much nearer); w the
+    /// shadow map's line width in texels (render/shadow_map.rs: an occluder less than half of
+    /// it in front of a point is counted only in part, as the point's own layer).
     lod: vec4,
 }
 

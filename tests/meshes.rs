@@ -183,11 +183,13 @@ fn the_head_scene_renders_from_the_command_line() {
     assert!(p[0] > p[2] + 10 && p[0] > 60, "centre pixel {p:?} is not the head's skin tone");
 }
 
-/// World widths reach the shadow map: strands over a floor are drawn into it as many texels
-/// wide as their thickness spans, so the floor's summed shadow grows with `thickness_scale`
-/// (1 texel against 4); in pixel mode the map's lines are two texels whatever the thickness.
+/// The strands' widths reach the shadow map: strands over a floor are drawn into it as many
+/// texels wide as they are in the world, so the floor's summed shadow grows with
+/// `thickness_scale` in world mode (1 texel against 4) and with `strand_width` in pixel mode
+/// (a pixel's world width at the hair's distance), not with the thickness there; and a
+/// translucent strand stops light in only its share of its texels.
 #[test]
-fn the_shadow_map_draws_world_widths() {
+fn the_shadow_map_draws_the_strands_widths_and_coverage() {
     // 40 strands along x at y = 0, 0.5 apart in z, each 0.034 thick: about one texel of the
     // 1024² map around the scene (radius ≈ 17, so a texel is ≈ 0.034).
     let strands: Vec<(Vec3, Vec3, Vec3)> = (0..40)
@@ -198,6 +200,8 @@ fn the_shadow_map_draws_world_widths() {
         .collect();
     let mut hair = segments_style(&strands);
     hair.thickness = Some(vec![0.034; hair.points.len()]);
+    let mut translucent = hair.clone();
+    translucent.default_transparency = 0.5;
     let albedo = [0.7, 0.7, 0.7];
     let floor = quad(Vec3::new(0.0, -3.0, 0.0), Vec3::Z * 12.0, Vec3::X * 12.0, albedo);
     let (w, h) = (96, 96);
@@ -205,19 +209,29 @@ fn the_shadow_map_draws_world_widths() {
     let to_light = Vec3::new(0.0, 1.0, 0.5);
     let lit_floor = lambert_srgb(albedo, Vec3::Y, to_light, 1.0);
     let base = ["renderer=raster", "ambient_occlusion=off", "light_direction=0,1,0.5", "shadows=adsm"];
-    let darkening = |width: &[&str]| -> i64 {
+    let darkening = |hair: &vkhr::hair::HairStyle, width: &[&str]| -> i64 {
         let with = |shadows: &str| settings(&[&base[..], width, &[shadows]].concat());
-        let images = render_scene(&scene(&hair, vec![floor.clone()]), &[with("shadows=none"), with("shadows=adsm")], &cam, w, h);
+        let images = render_scene(&scene(hair, vec![floor.clone()]), &[with("shadows=none"), with("shadows=adsm")], &cam, w, h);
         let (lit, shadowed) = (&images[0], &images[1]);
         let floor_pixels = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).filter(|&(x, y)| close(lit.pixel(x, y), lit_floor, 1));
         floor_pixels.map(|(x, y)| lit.pixel(x, y)[0] as i64 - shadowed.pixel(x, y)[0] as i64).sum()
     };
-    let one = darkening(&["width_mode=world", "thickness_scale=1"]);
-    let four = darkening(&["width_mode=world", "thickness_scale=4"]);
-    eprintln!("floor shadow summed: world ×1 {one}, world ×4 {four}");
-    assert!(one > 0, "one-texel strands cast no shadow");
-    let ratio = four as f64 / one as f64;
-    assert!((2.5..=6.0).contains(&ratio), "4× the width cast {ratio:.2}× the shadow");
-    let pixels = [darkening(&["width_mode=pixels", "thickness_scale=1"]), darkening(&["width_mode=pixels", "thickness_scale=4"])];
-    assert_eq!(pixels[0], pixels[1], "pixel mode's shadow map follows the thickness");
+    let one = darkening(&hair, &["width_mode=world", "thickness_scale=1"]);
+    let four = darkening(&hair, &["width_mode=world", "thickness_scale=4"]);
+    // A pixel at the strands' distance (40) is 2 tan(20°) 40 / 96 ≈ 0.30 wide: a strand of a
+    // ninth of a pixel spans one texel, of four ninths four.
+    let pixel_one = darkening(&hair, &["width_mode=pixels", "strand_width=0.111"]);
+    let pixel_four = darkening(&hair, &["width_mode=pixels", "strand_width=0.444"]);
+    let pixel_thick = darkening(&hair, &["width_mode=pixels", "strand_width=0.444", "thickness_scale=4"]);
+    let half = darkening(&translucent, &["width_mode=world", "thickness_scale=4"]);
+    eprintln!("floor shadow summed: world ×1 {one}, ×4 {four}, pixel 1 texel {pixel_one}, 4 texels {pixel_four}, ×4 thickness {pixel_thick}; half-transparent ×4 {half}");
+    assert!(one > 0 && pixel_one > 0, "one-texel strands cast no shadow");
+    for (name, ratio) in [("world", four as f64 / one as f64), ("pixel", pixel_four as f64 / pixel_one as f64)] {
+        assert!((2.5..=6.0).contains(&ratio), "{name} mode: 4× the width cast {ratio:.2}× the shadow");
+    }
+    assert_eq!(pixel_four, pixel_thick, "pixel mode's shadow map follows the thickness");
+    // Colour alpha 0.5: the strands hold about half their texels, so the floor loses clearly
+    // less light (measured 0.65× in sRGB steps; drawn into every texel they cast 1.34×).
+    let share = half as f64 / four as f64;
+    assert!((0.35..=0.8).contains(&share), "half-transparent strands cast {share:.2}× the opaque ones' shadow");
 }

@@ -22,6 +22,10 @@ float adsm_visibility(vec3 world, float alpha) {
     float crossing_rate = alpha * frame.shadow.y * LOG2_E;
     float lod_gap = frame.lod.z;
     float texel_depth = 1.0 / frame.shadow.x;
+    // Half the strands' width in the map (in light depth): a strand closer to the light than
+    // that overlaps this point's own and is its layer, not one over it. With strands several
+    // texels wide (far away in pixel mode) a fixed texel's ramp darkened the lit side.
+    float half_line = 0.5 * frame.lod.w * texel_depth;
     float visibility = 0.0;
     // The Gaussian is separable: its weights sum to the square of one row's.
     float row_weight = 0.0;
@@ -39,9 +43,10 @@ float adsm_visibility(vec3 world, float alpha) {
             // over it (one texel of depth is 1 / map size: the light box is as deep as wide).
             float bias = max(length(vec2(x, y)) * frame.shadow.w, 1.0) * texel_depth;
             float behind = z - occluder - bias;
-            // Fractional counting: the first occluder counts in full only a further bias
-            // behind it, so depth noise at the surface darkens by a fraction, not a strand.
-            float first = clamp(behind / bias, 0.0, 1.0);
+            // Fractional counting: the first occluder counts in full only a further bias (or
+            // half a strand) behind it, so depth noise at the surface darkens by a fraction,
+            // not a strand.
+            float first = clamp(behind / max(bias, half_line), 0.0, 1.0);
             // Behind it the strands are crossed at random, shadow.y per unit of depth on
             // average: a Poisson count, whose expected transmittance is exp(-alpha * mean)
             // (the volume's Beer-Lambert); the first occluder is certain.

@@ -33,6 +33,7 @@ impl Renderer {
         let mut written = Vec::with_capacity(self.slots.len());
         let mut strand_lods = Vec::with_capacity(self.slots.len());
         let mut shadow_lods = Vec::with_capacity(self.slots.len());
+        let mut shadow_line_widths = Vec::with_capacity(self.slots.len());
         let mut volume_lods = Vec::with_capacity(self.slots.len());
         // Per style: strands the compute rasterizer draws over its rasterized copies, and how
         // many copies.
@@ -63,7 +64,11 @@ impl Renderer {
             frame_uniforms.voxel_scale[3] = volume_level.target;
             volume_lods.push(volume_level);
             // The shadow map's own subset, chosen for its texels.
-            let line_texels = super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius);
+            // The strands' width in the map: their world width where the hair is (in pixel mode
+            // a pixel's there, as the ADSM density in uniforms.rs takes it).
+            let strand_world = super::renderer::strand_world_width(settings, camera, self.height, slot.scene.center, width, slot.scene.base_thickness);
+            let line_texels = super::shadow_map::line_width(&ctx, settings, strand_world, slot.scene.radius);
+            shadow_line_widths.push(line_texels);
             let texel = 2.0 * slot.scene.radius * super::camera::LIGHT_BOX_MARGIN / settings.shadow_map_size as f32;
             let own_shadow_level = strand_lod::choose_for_shadow_map(settings, &slot.scene.crossings, light, line_texels * texel);
             // At least the strands the camera draws: a drawn strand the map lacks finds no
@@ -73,7 +78,7 @@ impl Renderer {
                 Some(_) => StrandLod { target: own_shadow_level.target.max(level.target), ..own_shadow_level },
                 None => own_shadow_level,
             };
-            frame_uniforms.lod = [settings.hair_alpha, level.target, shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), 0.0];
+            frame_uniforms.lod = [settings.hair_alpha, level.target, shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), line_texels];
             shadow_lods.push(shadow_level);
             // The compute rasterizer gives each rasterized copy its own level (the line
             // pipeline's one instanced draw takes the nearest copy's for all): strands drawn
@@ -165,13 +170,13 @@ impl Renderer {
         let shadow_key = ShadowKey {
             map: self.shadow_map.map.raw,
             mesh_light_view_proj: written[0].light_view_proj,
-            styles: self.slots.iter().zip(&plan.styles).zip(&shadow_lods).zip(&lists).zip(&written)
-                .filter(|((((_, style), _), _), _)| style.shadow_map)
-                .map(|((((slot, _), level), list), uniforms)| ShadowStyleKey {
+            styles: self.slots.iter().zip(&plan.styles).zip(&shadow_lods).zip(&lists).zip(&written).zip(&shadow_line_widths)
+                .filter(|(((((_, style), _), _), _), _)| style.shadow_map)
+                .map(|(((((slot, _), level), list), uniforms), &line_width)| ShadowStyleKey {
                     light_view_proj: uniforms.light_view_proj,
                     offsets: ShadowStyleKey::drawn_offsets(&list.entries, list.each_copy_once()),
                     indices: slot.geometry.lod_counts(settings.strand_ratio, level.target).indices,
-                    line_width: super::shadow_map::line_width(&ctx, settings, slot.scene.base_thickness, slot.scene.radius),
+                    line_width,
                 })
                 .collect(),
         };

@@ -73,7 +73,7 @@ impl MeshPass {
             },
             &layout,
         )?;
-        let shadow_pipeline = pipeline::graphics(ctx, &shadow_desc(&shadow_vertex, vk::PrimitiveTopology::TRIANGLE_LIST), &layout)?;
+        let shadow_pipeline = pipeline::graphics(ctx, &shadow_desc(&shadow_vertex, None, vk::PrimitiveTopology::TRIANGLE_LIST), &layout)?;
         let pass = MeshPass { shade, shadow: shadow_pipeline, descriptors, positions, normals, albedo, indices, index_count };
         Ok(pass)
     }

@@ -2,7 +2,7 @@
 //! per frame (`ShadowMap`); every hair style draws into it (and so do the meshes, see
 //! `meshes.rs`), so styles and meshes shadow each other.
 //!
-//! Reads: frame uniforms, hair positions and indices, instances. Writes: the shadow map
+//! Reads: frame uniforms, hair positions, colours and indices, instances. Writes: the shadow map
 //! (cleared to 1 by the first draw of the frame). A frame whose hair, light, copies and
 //! subsets are those the map was last drawn from keeps it (`ShadowKey`): still hair under a
 //! still light is drawn into it once per subset.
@@ -13,7 +13,7 @@ use super::geometry::HairGeometry;
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Image, Owned, Pipeline, PipelineLayout, Shader};
-use crate::settings::{RenderSettings, WidthMode};
+use crate::settings::RenderSettings;
 use crate::shader_interface::binding;
 use anyhow::Result;
 use ash::vk;
@@ -21,21 +21,19 @@ use ash::vk;
 pub const SHADOW_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
 /// Texels wide a style's strands are drawn into a shadow map covering a sphere of
-/// `light_radius`. Pixel mode: two texels (the map stores the first occluder, not coverage,
-/// and wider lines leave fewer gaps for the filter taps to fall through). World mode: the
-/// strands' own width (`thickest` × `thickness_scale`) over the texel's world size, as the
-/// rasterizer, the volume and the reference see them; at least the one texel a line covers.
-pub fn line_width(ctx: &GpuContext, settings: &RenderSettings, thickest: f32, light_radius: f32) -> f32 {
+/// `light_radius`: their world width `strand_world` (renderer::strand_world_width: the
+/// thickest × `thickness_scale`, or in pixel mode the pixel's width at the hair's centre) over
+/// the texel's, as the rasterizer, the volume and the reference see them; at least the one
+/// texel a line covers. The first occluder is then found where a strand really is: a fixed two
+/// texels in pixel mode were twice the strands' width at 2 radii (ponytail: 14% too dark with
+/// shadows alone) and half of it at 8 (45% too bright). shadow_map.frag draws a faded or
+/// translucent strand into its share of those texels.
+pub fn line_width(ctx: &GpuContext, settings: &RenderSettings, strand_world: f32, light_radius: f32) -> f32 {
     if !ctx.wide_lines {
         return 1.0;
     }
-    let texels = match settings.width_mode {
-        WidthMode::Pixels => 2.0,
-        WidthMode::World => {
-            let texel = 2.0 * light_radius * LIGHT_BOX_MARGIN / settings.shadow_map_size as f32;
-            (thickest * settings.thickness_scale / texel).round().max(1.0)
-        }
-    };
+    let texel = 2.0 * light_radius * LIGHT_BOX_MARGIN / settings.shadow_map_size as f32;
+    let texels = (strand_world / texel).round().max(1.0);
     texels.clamp(ctx.line_width_range[0], ctx.line_width_range[1])
 }
 
@@ -132,10 +130,10 @@ impl ShadowMap {
 }
 
 /// A depth-only pipeline into the shadow map (strands as lines, meshes as triangles).
-pub fn shadow_desc(vertex: &Shader, topology: vk::PrimitiveTopology) -> GraphicsDesc<'_> {
+pub fn shadow_desc<'a>(vertex: &'a Shader, fragment: Option<&'a Shader>, topology: vk::PrimitiveTopology) -> GraphicsDesc<'a> {
     GraphicsDesc {
         vertex,
-        fragment: None,
+        fragment,
         topology,
         color_formats: &[],
         depth_format: Some(SHADOW_FORMAT),
@@ -155,13 +153,14 @@ pub struct ShadowMapPass {
 impl ShadowMapPass {
     pub fn new(ctx: &GpuContext, geometry: &HairGeometry, uniforms: &Buffer, instances: &Buffer) -> Result<ShadowMapPass> {
         let vertex = Shader::load("shadow_map/shadow_map.vert")?;
-        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex])?;
+        let fragment = Shader::load("shadow_map/shadow_map.frag")?;
+        let descriptors = DescriptorSet::for_shaders(ctx, &[&vertex, &fragment])?;
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
         geometry.bind_points(&descriptors)?;
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
         descriptors.check_complete("shadow_map")?;
         let layout = PipelineLayout::new(ctx, &descriptors, 0, vk::ShaderStageFlags::empty())?;
-        let pipeline = pipeline::graphics(ctx, &shadow_desc(&vertex, vk::PrimitiveTopology::LINE_LIST), &layout)?;
+        let pipeline = pipeline::graphics(ctx, &shadow_desc(&vertex, Some(&fragment), vk::PrimitiveTopology::LINE_LIST), &layout)?;
         Ok(ShadowMapPass { pipeline, descriptors })
     }
 
@@ -187,6 +186,7 @@ impl ShadowMapPass {
             buffer(instance_buffer, Use::StorageRead(Stage::Vertex)),
             buffer(uniforms, Use::StorageRead(Stage::Vertex)),
             buffer(&geometry.positions, Use::Sampled(Stage::Vertex)),
+            buffer(&geometry.colors, Use::Sampled(Stage::Vertex)),
             buffer(&geometry.indices, Use::IndexInput),
             image(&map.map, Use::DepthAttachment),
         ];
