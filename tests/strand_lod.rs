@@ -144,6 +144,43 @@ fn faint_hair_sends_the_light_of_the_reference() {
 }
 
 #[test]
+fn a_thinned_pixel_passes_the_light_of_the_strands_it_stands_for() {
+    // Unlit black strands over white: a pixel's light is the light the strands over it let
+    // through. Most of a thin strand's fragments cover their pixel in part (the anti-aliased
+    // band), so the level of detail must raise each fragment's whole opacity (alpha ×
+    // coverage), not the alpha before the coverage. Measured, the LOD's light over the full
+    // set's, compute / lines: 1.19 / 1.20; raising the alpha alone, 1.68 / 1.66. What is
+    // left over is the kept count's spread: (1 − a')^k averaged over k lets more through than
+    // at its mean.
+    let content = vkhr::input::load_input("builtin:straight").expect("builtin").prepare();
+    let ctx = context();
+    let (w, h) = SIZE;
+    let light = |image: &[u8], mask: &[bool]| -> f64 {
+        let lin = |v: u8| vkhr::shading::srgb_to_linear(v as f32 / 255.0) as f64;
+        let covered = image.chunks_exact(4).zip(mask).filter(|(_, m)| **m);
+        covered.map(|(p, _)| (0..3).map(|c| lin(p[c])).sum::<f64>()).sum::<f64>()
+    };
+    for rasterizer in ["compute", "lines"] {
+        let base = settings(&["shadows=none", "ambient_occlusion=off", "background=1,1,1", "light_intensity=0,0,0", &format!("strand_rasterizer={rasterizer}")]);
+        let camera = vkhr::bench::measure::camera(&content, &base, 3.0, w, h);
+        let render = |lod: &str| {
+            let mut s = base.clone();
+            s.apply(lod).unwrap();
+            vkhr::bench::measure::measure(&ctx, &content, &s, &camera, w, h, 0, 1).expect("render")
+        };
+        let (full, lod) = (render("strand_lod=off"), render("strand_lod=on"));
+        // The hair: wherever the full set is not the white background.
+        let mask: Vec<bool> = full.image.chunks_exact(4).map(|p| p[..3] != [255, 255, 255]).collect();
+        let ratio = light(&lod.image, &mask) / light(&full.image, &mask);
+        let drawn = lod.strands as f64 / full.strands as f64;
+        eprintln!("{rasterizer}: strands drawn {drawn:.3}, light through the hair {ratio:.3} of the full set's");
+        assert!(drawn < 0.1, "{rasterizer}: the level of detail kept {drawn:.3} of the strands");
+        assert!((ratio - 1.0).abs() < 0.3, "{rasterizer}: the subset lets through {ratio:.3} of the full set's light");
+    }
+    assert_no_validation_errors(&ctx.validation);
+}
+
+#[test]
 fn measuring_in_turn_renders_what_measuring_alone_does() {
     // `vkhr bench --preset lod` measures LOD off and on frame by frame in turn, both renderers
     // alive: each must draw exactly the image, strands and fragments it draws alone.

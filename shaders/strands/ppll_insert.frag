@@ -8,9 +8,9 @@ layout(early_fragment_tests) in;
 #include "ppll/ppll.glsl"
 
 void main() {
-    // The opacity of one drawn strand: the hair alpha, raised where the level of detail
-    // draws a subset (the vertex stage's, from frame.lod and the strand's density).
-    vec4 c = strand_fragment(lod_strand_alpha);
+    // The hair alpha, raised where the level of detail draws a subset (the vertex stage's
+    // exponent, from frame.lod and the strand's density).
+    vec4 c = strand_fragment(frame.lod.x, lod_exponent);
     // Below one 8-bit step the fragment cannot change the image.
     if (c.a < 0.5 / 255.0) return;
     ppll_insert(ivec2(gl_FragCoord.xy), c, gl_FragCoord.z);

@@ -116,7 +116,9 @@ ivec2 band_column(vec2 q0, float slope, float half_minor, int m) {
     return ivec2(first, max(last - first + 1, 1));
 }
 
-void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float strand_alpha) {
+// `hair_alpha`: the strands' opacity; `lod_exponent`: what the level of detail raises each
+// fragment's opacity by (common/strand_lod.glsl).
+void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair_alpha, float lod_exponent) {
     vec4 clip_a = frame.view_proj * vec4(a.world, 1.0);
     vec4 clip_b = frame.view_proj * vec4(b.world, 1.0);
     // The part within the depth range, 0 <= z <= w (the near and far planes).
@@ -191,9 +193,8 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float stra
         float u = mix(t0, t1, s);
         vec3 world = mix(a.world, b.world, u);
         vec2 width_fade = strand_width_and_fade(look, world, mix(a.thickness, b.thickness, u));
-        float alpha = mix(a.color.a, b.color.a, u) * strand_alpha * width_fade.y;
-        alpha *= strand_level_weight(look, pixel, level);
-        alpha *= box_coverage(distance, width_fade.x);
+        float covered = mix(a.color.a, b.color.a, u) * hair_alpha * width_fade.y * box_coverage(distance, width_fade.x);
+        float alpha = strand_lod_opacity(covered, lod_exponent) * strand_level_weight(look, pixel, level);
         if (alpha < MIN_ALPHA) continue;
         vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
                                   mix(a.visibility, b.visibility, u));
@@ -216,7 +217,7 @@ void rasterize_strands(bool cached_lighting) {
         uint first = strand == 0u ? 0u : texelFetch(strand_segment_ends, int(strand) - 1).r;
         uint last = texelFetch(strand_segment_ends, int(strand)).r;
         if (first == last) continue;
-        float strand_alpha = strand_lod_alpha(copy_lod.y, copy_lod.z, hair_tangent(hair_index(2u * first)).w);
+        float lod_exponent = strand_lod_exponent(copy_lod.z, hair_tangent(hair_index(2u * first)).w);
         uint shaded = 0xffffffffu;
         StrandVertex b;
         for (uint segment = first; segment < last;) {
@@ -231,7 +232,7 @@ void rasterize_strands(bool cached_lighting) {
             StrandVertex a = ia == shaded ? b : strand_vertex_lit(cached_lighting, ia, instance);
             b = strand_vertex_lit(cached_lighting, ib, instance);
             shaded = ib;
-            rasterize_segment(a, b, instance, strand_alpha);
+            rasterize_segment(a, b, instance, copy_lod.y, lod_exponent);
         }
     }
 }

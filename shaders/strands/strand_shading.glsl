@@ -4,6 +4,7 @@
 #include "common/kajiya_kay.glsl"
 #include "common/instances.glsl"
 #include "strand_surface.glsl"
+#include "common/strand_lod.glsl"
 
 layout(location = 0) in vec3 world_position;
 layout(location = 1) in vec3 world_tangent;
@@ -11,7 +12,7 @@ layout(location = 2) in vec4 base_color;
 layout(location = 3) in float thickness;
 layout(location = 4) in vec2 light_visibility;  // shadow and AO, evaluated per vertex
 layout(location = 5) flat in float strand_level;
-layout(location = 6) flat in float lod_strand_alpha;  // transparent strands' opacity
+layout(location = 6) flat in float lod_exponent;  // transparent strands' (strands.vert)
 
 // Fraction of this pixel covered by a line of `width` pixels through the projected strand
 // centre.
@@ -31,16 +32,18 @@ float line_coverage(float width) {
 }
 
 // Linear colour (rgb) and alpha (a, not premultiplied) of this strand fragment, for a strand
-// of opacity `strand_alpha` before coverage and tip fade.
-vec4 strand_fragment(float strand_alpha) {
+// of opacity `strand_alpha` before coverage and tip fade, raised by the level of detail's
+// `exponent` (common/strand_lod.glsl; 1: as it is) after them.
+vec4 strand_fragment(float strand_alpha, float exponent) {
     StrandLook look = strand_look();
     vec2 width_fade = strand_width_and_fade(look, world_position, thickness);
+    float level_weight = strand_level_weight(look, ivec2(gl_FragCoord.xy), strand_level);
     float alpha = base_color.a * strand_alpha * width_fade.y;
-    alpha *= strand_level_weight(look, ivec2(gl_FragCoord.xy), strand_level);
-    if (alpha <= 0.0) return vec4(0.0);
+    if (alpha * level_weight <= 0.0) return vec4(0.0);
     if (frame.flags.x != 0u) {
         alpha *= line_coverage(width_fade.x);
     }
+    alpha = strand_lod_opacity(alpha, exponent) * level_weight;
     // Fragments too faint to change an 8-bit pixel skip the shading.
     if (alpha < 0.5 / 255.0) return vec4(0.0);
     return vec4(strand_color(base_color.rgb, world_tangent, world_position, light_visibility), alpha);

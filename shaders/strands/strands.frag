@@ -7,7 +7,7 @@
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    vec4 c = strand_fragment(1.0);
+    vec4 c = strand_fragment(1.0, 1.0);
     if (frame.flags.x == 0u) {
         out_color = vec4(c.rgb, 1.0);
     } else {

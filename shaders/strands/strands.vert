@@ -16,7 +16,7 @@ layout(location = 2) out vec4 base_color;
 layout(location = 3) out float thickness;
 layout(location = 4) out vec2 light_visibility;
 layout(location = 5) flat out float strand_level;  // this instance's level of detail
-layout(location = 6) flat out float lod_strand_alpha;  // the strand's opacity (frame.lod)
+layout(location = 6) flat out float lod_exponent;  // the level of detail's (frame.lod, common/strand_lod.glsl)
 
 void main() {
     vec4 instance = instances[gl_InstanceIndex];
@@ -27,6 +27,6 @@ void main() {
     base_color = v.color;
     thickness = v.thickness;
     light_visibility = v.visibility;
-    lod_strand_alpha = strand_lod_alpha(frame.lod.x, frame.lod.y, v.lod_factor);
+    lod_exponent = strand_lod_exponent(frame.lod.y, v.lod_factor);
     gl_Position = frame.view_proj * vec4(v.world, 1.0);
 }

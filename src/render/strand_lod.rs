@@ -7,7 +7,11 @@
 //! probability r = target / f, f its density factor (how much deeper than the mean the hair is
 //! where it lies), so dense parts thin and a thin part (a tip, an edge) keeps its strands.
 //! Each kept strand is made more opaque so the subset stops the light the whole set would:
-//! n·r layers of α' pass (1 − α')^(n·r) = (1 − α)^n of it when 1 − α' = (1 − α)^(1/r).
+//! n·r layers of α' pass (1 − α')^(n·r) = (1 − α)^n of it when 1 − α' = (1 − α)^(1/r). The
+//! shaders raise each fragment's whole opacity a (alpha × coverage × tip fade) so, not the
+//! alpha before the coverage: a pixel a strand covers in part (most of an anti-aliased band)
+//! then passes (1 − a)^(1/r) as the strands it stands for would, where 1 − α'·c let through
+//! more (`opacity`).
 //! Strands leave one at a time as the camera recedes (a prefix of a fixed order), and α'
 //! follows the target continuously, so nothing pops.
 
@@ -35,14 +39,19 @@ pub struct StrandLod {
 impl StrandLod {
     pub const ALL: StrandLod = StrandLod { target: ALL_STRANDS, layers: 0.0 };
 
-    /// The opacity of one drawn strand of density factor `factor` (as
-    /// shaders/common/strand_lod.glsl computes it).
+    /// The opacity of one drawn strand of density factor `factor` where it covers a pixel.
     pub fn alpha(&self, hair_alpha: f32, factor: f32) -> f32 {
+        self.opacity(hair_alpha, factor)
+    }
+
+    /// What a fragment of opacity `opacity` (alpha × coverage × tip fade) of a drawn strand of
+    /// density factor `factor` becomes, as shaders/common/strand_lod.glsl computes it.
+    pub fn opacity(&self, opacity: f32, factor: f32) -> f32 {
         let kept = self.kept(factor);
         if kept >= 1.0 {
-            hair_alpha
+            opacity
         } else {
-            1.0 - (1.0 - hair_alpha).max(0.0).powf(1.0 / kept)
+            1.0 - (1.0 - opacity).max(0.0).powf(1.0 / kept)
         }
     }
 
@@ -173,6 +182,22 @@ mod tests {
         assert!((((1.0 - dense).powf(2.0 * n * far.target / 2.0)) - 0.5f32.powf(2.0 * n)).abs() < 1e-4);
         assert_eq!(far.alpha(0.5, far.target / 2.0), 0.5);
         assert_eq!(lod(200.0, &["strand_lod=off"]).target, ALL_STRANDS);
+    }
+
+    #[test]
+    fn a_partly_covered_pixel_passes_what_the_strands_it_stands_for_would() {
+        // A quarter of the strands kept: each of their fragments, whatever its coverage c,
+        // passes as much as the four strands it stands for, (1 − α c)^4.
+        let quarter = StrandLod { target: 0.25, layers: 100.0 };
+        for c in [0.1f32, 0.5, 0.9, 1.0] {
+            let kept = quarter.opacity(0.5 * c, 1.0);
+            assert!(((1.0 - kept) - (1.0 - 0.5 * c).powi(4)).abs() < 1e-5, "coverage {c}: {kept}");
+            // Raising the alpha and covering after lets more through where c < 1.
+            if c < 1.0 {
+                assert!(1.0 - quarter.alpha(0.5, 1.0) * c > 1.0 - kept + 0.01, "coverage {c}");
+            }
+        }
+        assert_eq!(StrandLod::ALL.opacity(0.3, 1.0), 0.3);
     }
 
     #[test]
