@@ -15,7 +15,10 @@ float strand_lod_exponent(float target, float density_factor) {
 }
 
 float strand_lod_opacity(float opacity, float exponent) {
-    // Exactly the fragment's opacity where every strand is kept (pow's rounding would shift it).
+    // Exactly the fragment's opacity where every strand is kept (the power's rounding would
+    // shift it).
     if (exponent <= 1.0) return opacity;
-    return 1.0 - pow(max(1.0 - opacity, 0.0), exponent);
+    // One exp2 and one log2 (pow measured slower per fragment on a CPU driver); log2(0) is
+    // -inf, and exp2(-inf) the 0 an opaque fragment passes.
+    return 1.0 - exp2(exponent * log2(max(1.0 - opacity, 0.0)));
 }
