@@ -554,8 +554,10 @@ macro_rules! render_settings {
 render_settings! {
     /// Which renderer draws the hair: strands, the volume, or both by level of detail.
     renderer: RendererKind = RendererKind::Raster,
-    /// Hybrid: below this distance (bounding radii) the hair is pure strands.
-    lod_near: f32 = 2.0 => Bounds::between(0.0, 1000.0),
+    /// Hybrid: below this distance (bounding radii) the hair is pure strands. Up to 8 radii
+    /// the strands (with their level of detail) are faster than the blend, which runs both
+    /// paths, and at least as accurate (README "Measured: FLIP against the reference").
+    lod_near: f32 = 8.0 => Bounds::between(0.0, 1000.0),
     /// Hybrid: beyond this distance (bounding radii) the hair is pure volume (greater than lod_near).
     lod_far: f32 = 16.0 => Bounds::above(0.0, 1000.0),
     /// Hybrid: what the level follows (distance, or size on screen).

@@ -27,7 +27,7 @@ fn hybrid_is_raster_near_raymarch_far_and_fades_monotonically_between() {
     let march = settings(&[&common[..], &["renderer=raymarch"]].concat());
     let hybrid = settings(&[&common[..], &["renderer=hybrid", "lod_near=2", "lod_far=8"]].concat());
     let (w, h) = (160, 120);
-    // Near: 1.5 radii is below lod_near (2, as the defaults): pure strands, the very same image as raster.
+    // Near: 1.5 radii is below lod_near (2 here): pure strands, the very same image as raster.
     let near = render_many(&style, &[raster.clone(), hybrid.clone()], w, h, Some(1.5));
     assert!(near[0].pixels == near[1].pixels, "near, hybrid differs from raster");
     assert!(!ran(&near[1], "raymarch") && ran(&near[1], "strands"));
@@ -64,7 +64,8 @@ fn coverage_mode_switches_at_the_same_size_on_screen() {
     let wide = settings(&["renderer=hybrid", "lod_mode=coverage", "fov=45"]);
     let narrow = settings(&["renderer=hybrid", "lod_mode=coverage", "fov=20"]);
     let narrow_distance = settings(&["renderer=hybrid", "lod_mode=distance", "fov=20"]);
-    let r = render_many(&style, &[wide, narrow, narrow_distance], 96, 64, Some(5.0));
+    // 11 radii lies in the default blend (lod_near 8, lod_far 16).
+    let r = render_many(&style, &[wide, narrow, narrow_distance], 96, 64, Some(11.0));
     let levels: Vec<f32> = r.iter().map(|x| x.output.lod.levels[0]).collect();
     assert!(levels[1] < levels[0], "coverage mode ignored the size on screen: {levels:?}");
     assert!((levels[2] - levels[0]).abs() < 1e-6, "distance mode depends on the field of view: {levels:?}");
@@ -89,7 +90,8 @@ fn the_dithered_transition_picks_one_path_per_pixel() {
     let (style, _) = hair::load("builtin:curly").unwrap();
     let blend = settings(&["renderer=hybrid"]);
     let dither = settings(&["renderer=hybrid", "lod_dither=on"]);
-    let r = render_many(&style, &[blend, dither], 160, 120, Some(5.0));
+    // In the default blend (lod_near 8, lod_far 16): a level of about 0.32.
+    let r = render_many(&style, &[blend, dither], 160, 120, Some(11.0));
     assert!(r[0].output.lod.levels[0] > 0.1 && r[0].output.lod.levels[0] < 0.9);
     assert!(r[0].pixels != r[1].pixels, "dithering changed nothing");
     assert!(r[1].output.hair_pixels > 0);

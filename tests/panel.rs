@@ -89,7 +89,7 @@ fn an_edit_that_breaks_a_rule_between_settings_is_refused() {
     let mut h = harness(RenderSettings::default());
     h.run();
     set_value(&mut h, "lod_near", 18.0);
-    assert_eq!(h.state().settings.lod_near, 2.0, "lod_near went past lod_far (16)");
+    assert_eq!(h.state().settings.lod_near, 8.0, "lod_near went past lod_far (16)");
     assert!(h.state().changed.is_empty(), "{:?}", h.state().changed);
     set_value(&mut h, "lod_far", 20.0);
     set_value(&mut h, "lod_near", 18.0);

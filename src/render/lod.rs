@@ -120,17 +120,18 @@ mod tests {
         let mut s = RenderSettings::default();
         s.edit(|d| d.renderer = RendererKind::Hybrid).unwrap();
         let fov = 45f32.to_radians();
-        assert_eq!(level(&s, Vec3::new(0.0, 0.0, 2.0), Vec3::ZERO, 1.0, fov), 0.0);
+        // Pure strands up to lod_near (8), pure volume from lod_far (16).
+        assert_eq!(level(&s, Vec3::new(0.0, 0.0, 8.0), Vec3::ZERO, 1.0, fov), 0.0);
         assert_eq!(level(&s, Vec3::new(0.0, 0.0, 16.0), Vec3::ZERO, 1.0, fov), 1.0);
-        let mid = level(&s, Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0, fov);
+        let mid = level(&s, Vec3::new(0.0, 0.0, 11.0), Vec3::ZERO, 1.0, fov);
         assert!(mid > 0.0 && mid < 1.0);
         // Coverage mode: the same size on screen gives the same level whatever the units.
         s.edit(|d| d.lod_mode = LodMode::Coverage).unwrap();
-        let a = level(&s, Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0, fov);
-        let b = level(&s, Vec3::new(0.0, 0.0, 500.0), Vec3::ZERO, 100.0, fov);
-        assert!((a - b).abs() < 1e-6);
+        let a = level(&s, Vec3::new(0.0, 0.0, 11.0), Vec3::ZERO, 1.0, fov);
+        let b = level(&s, Vec3::new(0.0, 0.0, 1100.0), Vec3::ZERO, 100.0, fov);
+        assert!((a - b).abs() < 1e-6 && a > 0.0);
         // A narrower field of view makes the hair bigger on screen: a lower level.
-        let narrow = level(&s, Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0, 25f32.to_radians());
+        let narrow = level(&s, Vec3::new(0.0, 0.0, 11.0), Vec3::ZERO, 1.0, 25f32.to_radians());
         assert!(narrow < a);
     }
 
@@ -138,7 +139,7 @@ mod tests {
     fn lists_put_each_instance_where_its_level_says() {
         let mut s = RenderSettings::default();
         s.edit(|d| d.renderer = RendererKind::Hybrid).unwrap();
-        let offsets = [Vec3::ZERO, Vec3::new(0.0, 0.0, -5.0), Vec3::new(0.0, 0.0, -100.0)];
+        let offsets = [Vec3::ZERO, Vec3::new(0.0, 0.0, -10.0), Vec3::new(0.0, 0.0, -100.0)];
         let l = instance_lists(&s, Vec3::new(0.0, 0.0, 1.5), Vec3::ZERO, 1.0, 0.8, &offsets);
         assert_eq!(l.levels[0], 0.0);
         assert!(l.levels[1] > 0.0 && l.levels[1] < 1.0);
@@ -151,8 +152,8 @@ mod tests {
         let l = instance_lists(&s, Vec3::new(0.0, 0.0, 1.5), Vec3::ZERO, 1.0, 0.8, &reordered);
         assert_eq!((l.raster, l.volume, l.blended), (2, 2, 1));
         let z: Vec<f32> = l.entries.iter().map(|e| e[2]).collect();
-        assert_eq!(z, [0.0, -5.0, -5.0, -100.0]);
+        assert_eq!(z, [0.0, -10.0, -10.0, -100.0]);
         let once: Vec<f32> = l.each_copy_once().iter().flat_map(|&(first, n)| (first..first + n).map(|i| z[i as usize])).collect();
-        assert_eq!(once, [0.0, -5.0, -100.0]);
+        assert_eq!(once, [0.0, -10.0, -100.0]);
     }
 }
