@@ -14,6 +14,14 @@
 //! it is drawn when `u < r`, that is when its key `u · f` (0 below `MIN`) is below `R`: the
 //! drawn strands are the prefix of the key order whose keys are below `R`, and as the camera
 //! recedes (R falls) they leave one at a time.
+//!
+//! The factor also weighs how deep a strand lies below the hair's surface (`keep_factors`):
+//! what a view shows of dense hair is its outer layers, and a subset that thins them changes
+//! which strands lie in front, which is what FLIP against every strand's image sees. So `f`
+//! is the density factor times `(SURFACE_BIAS + D) / mean(SURFACE_BIAS + D)`, `D` the strand's
+//! mean depth in layers (relative to the mean column) from the nearer side of each column it
+//! lies in, along x, y and z: outer strands keep longer, inner ones leave first, with the
+//! camera's target `R` unchanged.
 
 use super::HairStyle;
 use glam::Vec3;
@@ -21,6 +29,13 @@ use glam::Vec3;
 /// Cells along the longest side of the grid the densities are measured on (as the crossing
 /// estimate's occupancy grid, so that "covered" means the same to both).
 const GRID_CELLS: f32 = 32.0;
+
+/// How much a strand's depth below the surface weighs in its factor: `(SURFACE_BIAS + D)`,
+/// `D` in mean layers. Measured at 1280x720 (FLIP inside the hair against the references,
+/// `lod_layers` 32; README "Measured: strand level of detail"): 0.5 brought the ponytail at 8
+/// radii from 0.0986 to 0.0857 (every strand 0.0778) for 7% more fragments; 0.1 gave 0.0851
+/// for 14% more, 1.0 gave 0.0892.
+pub const SURFACE_BIAS: f64 = 0.5;
 
 /// Per strand of a style in its LOD order.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -40,7 +55,7 @@ pub fn uniform(strands: usize, min_ratio: f32) -> LodOrder {
 /// `style` (already shuffled) with its strands sorted by key, and their order.
 pub fn order_by_density(style: &HairStyle, min_ratio: f32) -> (HairStyle, LodOrder) {
     let n = style.strand_segments.len();
-    let density = density_factors(style);
+    let density = keep_factors(style);
     let keys: Vec<f32> = (0..n).map(|i| key(place(i, n), density[i], min_ratio)).collect();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]));
@@ -71,12 +86,28 @@ fn key(place: f32, factor: f32, min_ratio: f32) -> f32 {
 
 /// Per strand: its density factor (1 for a strand without length).
 pub fn density_factors(style: &HairStyle) -> Vec<f32> {
+    measure(style).into_iter().map(|(density, _)| density).collect()
+}
+
+/// Per strand: the factor its key and opacity follow, its density factor times its weight
+/// for its depth below the surface (`SURFACE_BIAS`).
+pub fn keep_factors(style: &HairStyle) -> Vec<f32> {
+    let measured = measure(style);
+    let n = measured.len().max(1) as f64;
+    let mean = measured.iter().map(|&(_, depth)| SURFACE_BIAS + depth).sum::<f64>() / n;
+    measured.iter().map(|&(density, depth)| (density as f64 * (SURFACE_BIAS + depth) / mean).max(1e-3) as f32).collect()
+}
+
+/// Per strand: its density factor, and its mean depth in layers below the surface (relative
+/// to the mean column, from the nearer side of each column it lies in); 1 and 0 for a strand
+/// without length.
+fn measure(style: &HairStyle) -> Vec<(f32, f64)> {
     let n = style.strand_segments.len();
     let (lo, hi) = style.points.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), &p| (lo.min(p), hi.max(p)));
     let extent = hi - lo;
     let longest = extent.max_element();
     if n == 0 || longest.is_nan() || longest <= 0.0 {
-        return vec![1.0; n];
+        return vec![(1.0, 0.0); n];
     }
     let cell = longest / GRID_CELLS;
     let dims = (extent / cell).ceil().as_uvec3().max(glam::UVec3::ONE);
@@ -106,11 +137,35 @@ pub fn density_factors(style: &HairStyle) -> Vec<f32> {
             }
         }
     };
+    // Per cell and axis: the length its column holds before it (towards the axis's low
+    // side), plus half its own; a first pass sums each cell's own.
+    let cells = (dims.x * dims.y * dims.z) as usize;
+    let cell_index = |c: glam::UVec3| (c.x + dims.x * (c.y + dims.y * c.z)) as usize;
+    let mut before: [Vec<f64>; 3] = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
     pieces(&mut |_, c, d| {
         for (a, col) in columns.iter_mut().enumerate() {
-            col[column(a, c)] += projected(d, a) as f64;
+            let l = projected(d, a) as f64;
+            col[column(a, c)] += l;
+            before[a][cell_index(c)] += l;
         }
     });
+    for (a, slab) in before.iter_mut().enumerate() {
+        let mut run = vec![0.0f64; sizes[a]];
+        for k in 0..dims[a] {
+            for z in 0..if a == 2 { 1 } else { dims.z } {
+                for y in 0..if a == 1 { 1 } else { dims.y } {
+                    for x in 0..if a == 0 { 1 } else { dims.x } {
+                        let mut c = glam::UVec3::new(x, y, z);
+                        c[a] = k;
+                        let (i, col) = (cell_index(c), column(a, c));
+                        let own = slab[i];
+                        slab[i] = run[col] + 0.5 * own;
+                        run[col] += own;
+                    }
+                }
+            }
+        }
+    }
     let means: Vec<f64> = columns
         .iter()
         .map(|col| {
@@ -122,13 +177,17 @@ pub fn density_factors(style: &HairStyle) -> Vec<f32> {
     // that view sees.
     let mut sums = vec![[0.0f64; 3]; n];
     let mut lengths = vec![[0.0f64; 3]; n];
+    let mut depths = vec![0.0f64; n];
     pieces(&mut |s, c, d| {
         for a in 0..3 {
             // No view of the whole hair sees length along an axis its strands all follow.
             if means[a] > 0.0 {
                 let l = projected(d, a) as f64;
-                sums[s][a] += l * columns[a][column(a, c)] / means[a];
+                let total = columns[a][column(a, c)];
+                sums[s][a] += l * total / means[a];
                 lengths[s][a] += l;
+                let low = before[a][cell_index(c)];
+                depths[s] += l * low.min(total - low).max(0.0) / means[a];
             }
         }
     });
@@ -138,9 +197,9 @@ pub fn density_factors(style: &HairStyle) -> Vec<f32> {
         .map(|s| {
             let length: f64 = lengths[s].iter().sum();
             if length > 0.0 {
-                ((sums[s].iter().sum::<f64>() / length) as f32).max(1e-3)
+                (((sums[s].iter().sum::<f64>() / length) as f32).max(1e-3), depths[s] / length)
             } else {
-                1.0
+                (1.0, 0.0)
             }
         })
         .collect()
@@ -214,10 +273,45 @@ mod tests {
         assert_eq!(lod.drawn(0.0), 0);
         assert_eq!(lod.drawn(1e-9), (1000.0f32 / 64.0).round() as usize);
         // The factors moved with their strands.
-        let again = density_factors(&sorted);
+        let again = keep_factors(&sorted);
         for (a, b) in again.iter().zip(&lod.factors) {
             assert!((a - b).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn outer_strands_keep_longer_than_inner_ones_of_the_same_density() {
+        // Straight strands along y filling a 4 × 1 × 4 block evenly: every strand is as dense
+        // as the next, but those near the block's sides lie under fewer layers. Seen along x
+        // a strand at x lies under min(x, 4 − x) / 4 of its column's mean layers, along z
+        // likewise (along y it is seen end on): the core's depth is about 0.5, a ring half a
+        // unit wide along the x sides about (0.25 + 1) / 8, the mean 0.25. With SURFACE_BIAS
+        // 0.5 their weights are about 1.0 / 0.75 and 0.66 / 0.75.
+        let mut points = Vec::new();
+        let count = 4000;
+        for i in 0..count {
+            let (u, v) = r2(i);
+            points.push(Vec3::new(4.0 * u, 0.0, 4.0 * v));
+            points.push(Vec3::new(4.0 * u, 1.0, 4.0 * v));
+        }
+        let style = HairStyle::plain("block", vec![1; count as usize], points.clone());
+        let (density, keep) = (density_factors(&style), keep_factors(&style));
+        let mean = |f: &[f32], pick: &dyn Fn(Vec3) -> bool| {
+            let chosen: Vec<f32> = (0..count as usize).filter(|&s| pick(points[2 * s])).map(|s| f[s]).collect();
+            chosen.iter().sum::<f32>() / chosen.len() as f32
+        };
+        let core = |p: Vec3| (p.x - 2.0).abs() < 0.5 && (p.z - 2.0).abs() < 0.5;
+        let ring = |p: Vec3| p.x < 0.5 || p.x > 3.5;
+        // The density alone does not tell them apart.
+        let (density_core, density_ring) = (mean(&density, &core), mean(&density, &ring));
+        assert!((density_ring / density_core - 1.0).abs() < 0.1, "density {density_core} / {density_ring}");
+        // The depth does: the ring keeps about 0.66 as long (measured 0.687).
+        let ratio = mean(&keep, &ring) / mean(&keep, &core);
+        eprintln!("keep factors, ring over core: {ratio:.3}; density factors {:.3}", density_ring / density_core);
+        assert!((ratio - 0.66).abs() < 0.08, "ring over core {ratio}");
+        // And the camera's target keeps as many strands in all: the weights average to 1.
+        let all = |_: Vec3| true;
+        assert!((mean(&keep, &all) / mean(&density, &all) - 1.0).abs() < 0.05);
     }
 
     #[test]

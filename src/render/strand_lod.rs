@@ -4,8 +4,9 @@
 //! estimated from the strands (`crossings.rs`: crossings per length × the hair's depth, with
 //! the strands' width where the hair is), and the target ratio `lod_layers / layers` picks a
 //! prefix of the load-time LOD order (`hair/lod_order.rs`): each strand is kept with
-//! probability r = target / f, f its density factor (how much deeper than the mean the hair is
-//! where it lies), so dense parts thin and a thin part (a tip, an edge) keeps its strands.
+//! probability r = target / f, f its factor (how much deeper than the mean the hair is where it
+//! lies, weighted by how deep below the hair's surface it lies: `hair/lod_order.rs`), so dense
+//! parts and inner strands thin, and a thin part (a tip, an edge) keeps its strands.
 //! Each kept strand is made more opaque so the subset stops the light the whole set would:
 //! n·r layers of α' pass (1 − α')^(n·r) = (1 − α)^n of it when 1 − α' = (1 − α)^(1/r). The
 //! shaders raise each fragment's whole opacity a (alpha × coverage × tip fade) so, not the
