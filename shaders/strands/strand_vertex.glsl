@@ -16,7 +16,8 @@ struct StrandVertex {
     float thickness;
     // x shadow, y ambient occlusion.
     vec2 visibility;
-    // The strand's density factor (hair/lod_order.rs), the same at each of its vertices.
+    // The strand's LOD factor (hair/lod_order.rs: density times the surface weight), the
+    // same at each of its vertices.
     float lod_factor;
 };
 

@@ -40,7 +40,7 @@ pub const SURFACE_BIAS: f64 = 0.5;
 /// Per strand of a style in its LOD order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LodOrder {
-    /// The strands' density factors `f` (> 0).
+    /// The strands' factors `f` (> 0): density times the surface weight (`keep_factors`).
     pub factors: Vec<f32>,
     /// Their keys, ascending: the prefix drawn at target ratio `R` is the keys below `R`.
     pub keys: Vec<f32>,
@@ -55,12 +55,12 @@ pub fn uniform(strands: usize, min_ratio: f32) -> LodOrder {
 /// `style` (already shuffled) with its strands sorted by key, and their order.
 pub fn order_by_density(style: &HairStyle, min_ratio: f32) -> (HairStyle, LodOrder) {
     let n = style.strand_segments.len();
-    let density = keep_factors(style);
-    let keys: Vec<f32> = (0..n).map(|i| key(place(i, n), density[i], min_ratio)).collect();
+    let factors = keep_factors(style);
+    let keys: Vec<f32> = (0..n).map(|i| key(place(i, n), factors[i], min_ratio)).collect();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]));
     let sorted = super::shuffle::reorder_strands(style, &order);
-    let lod = LodOrder { factors: order.iter().map(|&s| density[s]).collect(), keys: order.iter().map(|&s| keys[s]).collect() };
+    let lod = LodOrder { factors: order.iter().map(|&s| factors[s]).collect(), keys: order.iter().map(|&s| keys[s]).collect() };
     (sorted, lod)
 }
 
