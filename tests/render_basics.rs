@@ -138,26 +138,57 @@ fn cpu_project(eye: Vec3, target: Vec3, fov_y: f32, aspect: f32, near: f32, far:
     Vec3::new((clip.x / clip.w + 1.0) * 0.5 * w as f32, (clip.y / clip.w + 1.0) * 0.5 * h as f32, clip.z / clip.w)
 }
 
-#[test]
-fn three_strands_match_a_cpu_projection_and_kajiya_kay() {
+/// Three separated single-segment strands with different directions, each with its own
+/// shading that varies along it (the view direction does).
+fn three_strands() -> Vec<(Vec3, Vec3, Vec3)> {
     let red = Vec3::new(0.8, 0.2, 0.1);
     let green = Vec3::new(0.2, 0.7, 0.3);
     let blue = Vec3::new(0.2, 0.3, 0.9);
-    // Three separated strands with different directions, so each has its own shading.
-    let strands = [
+    vec![
         (Vec3::new(-3.0, -4.0, 0.0), Vec3::new(-2.0, 4.0, 0.5), red),
         (Vec3::new(0.0, -4.0, 1.0), Vec3::new(0.5, 4.0, -1.0), green),
         (Vec3::new(2.5, -3.0, -0.5), Vec3::new(4.0, 3.5, 0.0), blue),
-    ];
-    let style = segments_style(&strands);
+    ]
+}
+
+/// The pixel of a row that holds a mostly vertical strand's colour, given the projected
+/// centre's pixel: for aliased lines the first drawn within a pixel of it (line rasterisation
+/// rules pick one of the neighbours).
+fn first_drawn(r: &Rendered, px: i64, py: i64, w: u32, bg: [u8; 3]) -> Option<[u8; 4]> {
+    (px - 1..=px + 1).filter(|&x| x >= 0 && x < w as i64).map(|x| r.pixel(x as u32, py as u32)).find(|pix| pix[..3] != bg)
+}
+
+/// Finds the pixel of a row that shows a strand: given the render, the projected centre's
+/// pixel (x, y), the view's width and the background.
+type PickPixel = fn(&Rendered, i64, i64, u32, [u8; 3]) -> Option<[u8; 4]>;
+
+/// For strands three pixels wide: the pixel under the centre line, fully covered.
+fn centre(r: &Rendered, px: i64, py: i64, w: u32, _bg: [u8; 3]) -> Option<[u8; 4]> {
+    (px >= 0 && px < w as i64).then(|| r.pixel(px as u32, py as u32))
+}
+
+/// Renders single-segment, mostly vertical `strands` (from, to, colour) lit from `light` with
+/// Kajiya-Kay exponent `exponent` and checks the pixel `pick` finds at nine points along each
+/// against a CPU projection and Kajiya-Kay, within `tolerance` 8-bit sRGB steps.
+fn check_strands(strands: &[(Vec3, Vec3, Vec3)], light: &str, exponent: f32, assignments: &[&str], pick: PickPixel, tolerance: f32) {
+    check_straight_strands(strands, 1, light, exponent, assignments, pick, tolerance);
+}
+
+/// `check_strands` for straight strands of `segments` equal segments each.
+fn check_straight_strands(strands: &[(Vec3, Vec3, Vec3)], segments: u32, light: &str, exponent: f32, assignments: &[&str], pick: PickPixel, tolerance: f32) {
+    let mut style = segments_style(strands);
+    style.strand_segments = vec![segments; strands.len()];
+    style.points = strands.iter().flat_map(|&(a, b, _)| (0..=segments).map(move |i| a.lerp(b, i as f32 / segments as f32))).collect();
+    style.colors = Some(strands.iter().flat_map(|&(_, _, c)| std::iter::repeat_n(c, segments as usize + 1)).collect());
+    // Full thickness at both ends: no tip fade, so an opaque strand stays opaque.
+    style.thickness = Some(vec![1.0; style.points.len()]);
     let mut settings = RenderSettings::default();
-    // Opaque, aliased, unshadowed lines: each pixel is exactly the shaded strand colour.
-    for s in ["transparency=off", "antialiasing=off", "shadows=none"] {
+    for s in assignments {
         settings.apply(s).unwrap();
     }
-    settings.apply("light_direction=0.3,0.8,0.5").unwrap();
+    settings.apply(&format!("light_direction={light}")).unwrap();
     settings.apply("light_intensity=0.6,0.6,0.6").unwrap();
-    settings.apply("specular_exponent=20").unwrap();
+    settings.apply(&format!("specular_exponent={exponent}")).unwrap();
     let (w, h) = (320, 240);
     let r = render(&style, &settings, w, h);
     let cam = r.camera;
@@ -166,43 +197,81 @@ fn three_strands_match_a_cpu_projection_and_kajiya_kay() {
     let bg = background_u8(&settings);
 
     let mut checked = 0;
-    for &(a, b, color) in &strands {
+    for &(a, b, color) in strands {
         let tangent = (b - a).normalize();
         let linear = Vec3::new(srgb_to_linear(color.x), srgb_to_linear(color.y), srgb_to_linear(color.z));
         for i in 1..10 {
             let t = i as f32 / 10.0;
             let world = a.lerp(b, t);
             let p = cpu_project(cam.eye, cam.target, cam.fov_y, cam.aspect, cam.near, cam.far, world, w, h);
-            // The strand is mostly vertical: its pixel in this row lies within a pixel of the
-            // projected centre (line rasterisation rules pick one of the neighbours).
             let (px, py) = (p.x.floor() as i64, p.y.floor() as i64);
-            let hit = (px - 1..=px + 1)
-                .filter(|&x| x >= 0 && x < w as i64)
-                .map(|x| r.pixel(x as u32, py as u32))
-                .find(|pix| pix[..3] != bg)
-                .unwrap_or_else(|| panic!("no hair pixel near the projection ({:.1}, {:.1})", p.x, p.y));
-            let v = (world - cam.eye).normalize();
-            let shaded = kajiya_kay(linear, intensity, 20.0, tangent, light, v);
+            let hit = pick(&r, px, py, w, bg).unwrap_or_else(|| panic!("no hair pixel near the projection ({:.1}, {:.1})", p.x, p.y));
+            // Shade where the strand crosses the centre of the pixel's row (the projection is
+            // monotonic along a mostly vertical strand), not at the sample point half a pixel off.
+            let row_y = |t: f32| cpu_project(cam.eye, cam.target, cam.fov_y, cam.aspect, cam.near, cam.far, a.lerp(b, t), w, h).y;
+            let rising = row_y(1.0) > row_y(0.0);
+            let (mut lo, mut hi) = (0.0f32, 1.0f32);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                if (row_y(mid) < py as f32 + 0.5) == rising { lo = mid } else { hi = mid }
+            }
+            let v = (a.lerp(b, 0.5 * (lo + hi)) - cam.eye).normalize();
+            let shaded = kajiya_kay(linear, intensity, exponent, tangent, light, v);
             let expected = [shaded.x, shaded.y, shaded.z].map(|c| linear_to_srgb(c) * 255.0);
             for c in 0..3 {
                 let diff = (hit[c] as f32 - expected[c]).abs();
-                assert!(diff <= 3.0, "channel {c} at ({px},{py}): GPU {} vs CPU {:.1}", hit[c], expected[c]);
+                assert!(diff <= tolerance, "channel {c} at ({px},{py}): GPU {} vs CPU {:.1} ({assignments:?})", hit[c], expected[c]);
             }
             checked += 1;
         }
     }
-    assert_eq!(checked, 27);
-    // Nothing but the three lines is drawn: covered pixels ≈ the lines' projected lengths.
+    assert_eq!(checked, 9 * strands.len());
+    // Nothing but the three lines is drawn: covered pixels ≈ an aliased line's one per step
+    // along its major axis, or an anti-aliased band's length times its width plus a pixel
+    // (coverage reaches half a pixel past each edge).
+    let band = settings.strand_width + 1.0;
     let expected_pixels: f32 = strands
         .iter()
         .map(|&(a, b, _)| {
             let pa = cpu_project(cam.eye, cam.target, cam.fov_y, cam.aspect, cam.near, cam.far, a, w, h);
             let pb = cpu_project(cam.eye, cam.target, cam.fov_y, cam.aspect, cam.near, cam.far, b, w, h);
-            (pa.x - pb.x).abs().max((pa.y - pb.y).abs())
+            let (dx, dy) = ((pa.x - pb.x).abs(), (pa.y - pb.y).abs());
+            if settings.antialiasing { dx.hypot(dy) * band } else { dx.max(dy) }
         })
         .sum();
     let got = r.output.hair_pixels as f32;
-    assert!((got - expected_pixels).abs() <= 6.0, "{got} hair pixels, lines project to {expected_pixels:.1}");
+    let slack = if settings.antialiasing { 6.0 * band } else { 6.0 };
+    assert!((got - expected_pixels).abs() <= slack, "{got} hair pixels, lines project to {expected_pixels:.1} ({assignments:?})");
+}
+
+#[test]
+fn three_strands_match_a_cpu_projection_and_kajiya_kay() {
+    // Opaque, aliased, unshadowed lines: each pixel is exactly the shaded strand colour.
+    check_strands(&three_strands(), "0.3,0.8,0.5", 20.0, &["transparency=off", "antialiasing=off", "shadows=none"], first_drawn, 3.0);
+}
+
+#[test]
+fn the_compute_rasterizer_matches_a_cpu_projection_and_kajiya_kay() {
+    // Through the compute rasterizer and the linked list: opaque strands three pixels wide,
+    // so the pixel under the centre line shows the strand's colour alone. One step more than
+    // the line pipeline's bound: the list stores colours in 8 bits (of their square roots).
+    check_strands(&three_strands(), "0.3,0.8,0.5", 20.0, &COMPUTE_OPAQUE, centre, 4.0);
+}
+
+/// Opaque, unshadowed strands three pixels wide through the compute rasterizer.
+const COMPUTE_OPAQUE: [&str; 6] = ["hair_alpha=1", "strand_width=3", "strand_lod=off", "shadows=none", "ambient_occlusion=off", "strand_rasterizer=compute"];
+
+#[test]
+fn a_highlight_between_two_vertices_is_where_kajiya_kay_puts_it() {
+    // One vertical strand of 7 segments (each about 6° of the view), lit at right angles to
+    // it: the highlight lies where the view is at right angles too, at the eye's height, and
+    // at exponent 300 it is under 4° wide, so it falls between vertices. Both rasterizers
+    // shade each pixel from cosines interpolated between vertices (common/kajiya_kay.glsl),
+    // which hold it to a small fraction of a degree; a colour lit per vertex and interpolated
+    // misses it.
+    let strand = [(Vec3::new(0.0, -4.0, 0.0), Vec3::new(0.0, 4.0, 0.0), Vec3::new(0.3, 0.2, 0.1))];
+    check_straight_strands(&strand, 7, "1,0,1", 300.0, &["transparency=off", "antialiasing=off", "shadows=none"], first_drawn, 3.0);
+    check_straight_strands(&strand, 7, "1,0,1", 300.0, &COMPUTE_OPAQUE, centre, 4.0);
 }
 
 /// Hair whose box reaches nearer than the near plane is drawn wherever it projects beyond

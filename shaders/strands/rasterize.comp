@@ -33,8 +33,8 @@ layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "volume/sample_volume.glsl"
 #include "common/instances.glsl"
 #include "common/kajiya_kay.glsl"
-#include "strand_vertex.glsl"
 #include "strand_surface.glsl"
+#include "strand_vertex.glsl"
 #include "ppll/ppll.glsl"
 #include "common/strand_lod.glsl"
 
@@ -196,7 +196,7 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
         float covered = mix(a.color.a, b.color.a, u) * hair_alpha * width_fade.y * box_coverage(distance, width_fade.x);
         float alpha = strand_lod_opacity(covered, lod_exponent) * strand_level_weight(look, pixel, level);
         if (alpha < MIN_ALPHA) continue;
-        vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.tangent, b.tangent, u), world,
+        vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.cosines, b.cosines, u),
                                   mix(a.visibility, b.visibility, u));
         ppll_insert_at(take_node(left), pixel, vec4(color, alpha), z);
     }

@@ -13,6 +13,7 @@ layout(location = 3) in float thickness;
 layout(location = 4) in vec2 light_visibility;  // shadow and AO, evaluated per vertex
 layout(location = 5) flat in float strand_level;
 layout(location = 6) flat in float lod_exponent;  // transparent strands' (strands.vert)
+layout(location = 7) in vec2 shading_cosines;  // Kajiya-Kay's, per vertex
 
 // Fraction of this pixel covered by a line of `width` pixels through the projected strand
 // centre.
@@ -46,5 +47,5 @@ vec4 strand_fragment(float strand_alpha, float exponent) {
     alpha = strand_lod_opacity(alpha, exponent) * level_weight;
     // Fragments too faint to change an 8-bit pixel skip the shading.
     if (alpha < 0.5 / 255.0) return vec4(0.0);
-    return vec4(strand_color(base_color.rgb, world_tangent, world_position, light_visibility), alpha);
+    return vec4(strand_color(base_color.rgb, shading_cosines, light_visibility), alpha);
 }

@@ -47,11 +47,15 @@ float strand_level_weight(StrandLook look, ivec2 pixel, float level) {
     return 1.0 - level;
 }
 
-// Linear colour of a strand point: Kajiya-Kay under its shadow and AO, or what the shading
-// mode shows instead.
-vec3 strand_color(vec3 base_rgb, vec3 tangent, vec3 world, vec2 visibility) {
-    vec3 from_eye = normalize(world - frame.eye.xyz);
-    vec3 color = kajiya_kay(base_rgb, frame.light_intensity.rgb, frame.shading.x,
-                            normalize(tangent), frame.light_direction.xyz, from_eye);
+// The Kajiya-Kay cosines of a strand vertex (common/kajiya_kay.glsl), which the rasterizers
+// interpolate along its segments.
+vec2 strand_cosines(vec3 tangent, vec3 world) {
+    return kajiya_kay_cosines(normalize(tangent), frame.light_direction.xyz, normalize(world - frame.eye.xyz));
+}
+
+// Linear colour of a strand point from its interpolated cosines: Kajiya-Kay under its shadow
+// and AO, or what the shading mode shows instead.
+vec3 strand_color(vec3 base_rgb, vec2 cosines, vec2 visibility) {
+    vec3 color = kajiya_kay_from_cosines(base_rgb, frame.light_intensity.rgb, frame.shading.x, cosines);
     return apply_shading_mode(color, visibility.x, visibility.y);
 }

@@ -1,7 +1,8 @@
 // One strand vertex as both strand rasterizers see it (the line pipeline's vertex stage and
 // the compute rasterizer): pulled from the hair's buffers (common/hair_data.glsl), with its
-// shadow and AO evaluated once per vertex. Needs common/frame.glsl, common/color.glsl, the
-// shadow map, common/adsm.glsl, volume/sample_volume.glsl and common/instances.glsl included
+// shadow, AO and Kajiya-Kay cosines evaluated once per vertex. Needs common/frame.glsl,
+// common/color.glsl, the shadow map, common/adsm.glsl, volume/sample_volume.glsl,
+// common/instances.glsl, common/kajiya_kay.glsl and strands/strand_surface.glsl included
 // before it.
 
 #include "common/hair_data.glsl"
@@ -16,6 +17,8 @@ struct StrandVertex {
     float thickness;
     // x shadow, y ambient occlusion.
     vec2 visibility;
+    // Kajiya-Kay's cos(T, L) and cos(T, V) (strand_surface.glsl, strand_cosines).
+    vec2 cosines;
     // The strand's LOD factor (hair/lod_order.rs: density times the surface weight), the
     // same at each of its vertices.
     float lod_factor;
@@ -35,6 +38,7 @@ StrandVertex strand_vertex_lit(bool cached_lighting, uint index, vec4 instance) 
     v.color = vec4(srgb_to_linear(srgb), packed.a);
     v.thickness = frame.widths.x > 0.5 ? p.w * frame.widths.z * frame.shading.w : min(p.w * frame.shading.w, 1.0);
     // Shadows and occlusion per vertex: they vary slowly along a strand.
+    v.cosines = strand_cosines(v.tangent, v.world);
     v.visibility = vec2(1.0);
     if (frame.flags.y == SHADOWS_ADSM) {
         v.visibility.x = adsm_visibility(v.world, frame.shading.z);
