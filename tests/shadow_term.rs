@@ -64,8 +64,9 @@ fn every_shadow_model_is_close_to_the_reference_transmittance() {
     // The reference program's constant (2 strands per radius of depth) barely shadows dense
     // hair; the density derived from the strands is what makes ADSM a model of them.
     assert!(adsm < 0.7 * constant, "derived ADSM {adsm} against the constant's {constant}");
-    // Measured at this size (192x108, 64 samples): ADSM 0.177, volume 0.274, raymarch 0.271,
-    // the constant 0.665. ADSM was 0.285 while the shadow map drew every strand two texels
+    // Measured at this size (192x108, 64 samples): ADSM 0.184, volume 0.287, raymarch 0.264
+    // (0.271 before the march's density gradient became the trilinear interpolant's own), the
+    // constant 0.666. ADSM was 0.285 while the shadow map drew every strand two texels
     // wide in pixel mode: here a strand is about seven (its pixel is 6.7 times a 1280x720
     // one), so most light fell through the gaps between the map's lines; volume and raymarch
     // were 0.386 and 0.433 while the volume's march skipped 1 + w/2 voxels instead of taking

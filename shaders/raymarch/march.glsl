@@ -48,13 +48,49 @@ vec3 offset;
 // Where, in voxels from the sample, the strands it sees lie on average: the filtered density
 // at p is the strands' length weighted by the filter around p, whose centroid sits
 // sigma^2 * grad(rho) / rho from p (sigma^2 the filter's variance per axis: a box splat, 1/12,
-// read through a trilinear tent, 1/6).
-vec3 strand_mass_offset(vec3 uvw, float density) {
-    vec3 texel = 1.0 / vec3(frame.volume_size.xyz);
-    vec3 grad = vec3(density_at(uvw + vec3(texel.x, 0, 0)) - density_at(uvw - vec3(texel.x, 0, 0)),
-                     density_at(uvw + vec3(0, texel.y, 0)) - density_at(uvw - vec3(0, texel.y, 0)),
-                     density_at(uvw + vec3(0, 0, texel.z)) - density_at(uvw - vec3(0, 0, texel.z))) * 0.5;
-    vec3 shift = 0.25 * grad / density;
+// read through a trilinear tent, 1/6). Density and gradient are the trilinear interpolant's
+// own, from the 8 texels around p (the border beyond the volume reads zero, as the sampler's):
+// central differences of filtered reads took 6 filtered fetches, a fifth of the march on a
+// CPU driver.
+struct DensityGradient {
+    float density;
+    vec3 gradient;  // per voxel
+};
+
+float density_texel(ivec3 texel) {
+    ivec3 size = ivec3(frame.volume_size.xyz);
+    if (any(lessThan(texel, ivec3(0))) || any(greaterThanEqual(texel, size))) return 0.0;
+    return texelFetch(density_volume, texel, 0).r;
+}
+
+DensityGradient density_and_gradient(vec3 uvw) {
+    vec3 x = uvw * vec3(frame.volume_size.xyz) - 0.5;
+    ivec3 i = ivec3(floor(x));
+    vec3 f = x - vec3(i);
+    float c000 = density_texel(i);
+    float c100 = density_texel(i + ivec3(1, 0, 0));
+    float c010 = density_texel(i + ivec3(0, 1, 0));
+    float c110 = density_texel(i + ivec3(1, 1, 0));
+    float c001 = density_texel(i + ivec3(0, 0, 1));
+    float c101 = density_texel(i + ivec3(1, 0, 1));
+    float c011 = density_texel(i + ivec3(0, 1, 1));
+    float c111 = density_texel(i + ivec3(1, 1, 1));
+    // Along x at the four (y, z) corners, then bilinear in (y, z); likewise per axis.
+    vec4 x0 = vec4(c000, c010, c001, c011);
+    vec4 x1 = vec4(c100, c110, c101, c111);
+    vec4 along_x = mix(x0, x1, f.x);  // at (y0 z0, y1 z0, y0 z1, y1 z1)
+    vec4 dx = x1 - x0;
+    vec2 yz0 = mix(along_x.xz, along_x.yw, f.y);  // at z0, z1
+    DensityGradient g;
+    g.density = mix(yz0.x, yz0.y, f.z);
+    g.gradient.x = mix(mix(dx.x, dx.y, f.y), mix(dx.z, dx.w, f.y), f.z);
+    g.gradient.y = mix(along_x.y - along_x.x, along_x.w - along_x.z, f.z);
+    g.gradient.z = yz0.y - yz0.x;
+    return g;
+}
+
+vec3 strand_mass_offset(DensityGradient g) {
+    vec3 shift = 0.25 * g.gradient / g.density;
     float len = length(shift);
     return len > 1.0 ? shift / len : shift;
 }
@@ -169,8 +205,8 @@ Marched march_ray_lit(bool cached_lighting) {
             vec3 ps = mix(p, p_b, share_b);
             vec3 uvw = mix(uvw_a, uvw_b, share_b);
             vec3 shade = kajiya_kay_moments(m, frame.volume_color.rgb, frame.light_intensity.rgb, frame.shading.x, frame.light_direction.xyz, dir, lobes);
-            float density = density_at(uvw);
-            vec3 q = density > 0.0 ? ps + strand_mass_offset(uvw, density) * voxel : ps;
+            DensityGradient g = density_and_gradient(uvw);
+            vec3 q = g.density > 0.0 ? ps + strand_mass_offset(g) * voxel : ps;
             float shadow = 1.0;
             if (shadows == SHADOWS_ADSM) shadow = adsm_visibility(q + offset, frame.shading.z);
             else if (shadows == SHADOWS_VOLUME) shadow = volume_visibility_from(cached_lighting, q, offset);
