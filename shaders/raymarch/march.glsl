@@ -49,9 +49,9 @@ vec3 offset;
 // at p is the strands' length weighted by the filter around p, whose centroid sits
 // sigma^2 * grad(rho) / rho from p (sigma^2 the filter's variance per axis: a box splat, 1/12,
 // read through a trilinear tent, 1/6). Density and gradient are the trilinear interpolant's
-// own, from the 8 texels around p (the border beyond the volume reads zero, as the sampler's):
-// central differences of filtered reads took 6 filtered fetches, a fifth of the march on a
-// CPU driver.
+// own, from the 8 texels around p (the border beyond the volume reads zero, as the sampler's).
+// With central differences the offset took seven filtered reads (56 texels), a fifth of the
+// march on a CPU driver (README "Measured: the raymarch's density gradient").
 struct DensityGradient {
     float density;
     vec3 gradient;  // per voxel

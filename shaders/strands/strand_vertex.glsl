@@ -37,8 +37,8 @@ StrandVertex strand_vertex_lit(bool cached_lighting, uint index, vec4 instance) 
     v.lod_factor = t.w;
     v.color = vec4(srgb_to_linear(srgb), packed.a);
     v.thickness = frame.widths.x > 0.5 ? p.w * frame.widths.z * frame.shading.w : min(p.w * frame.shading.w, 1.0);
-    // Shadows and occlusion per vertex: they vary slowly along a strand.
     v.cosines = strand_cosines(v.tangent, v.world);
+    // Shadows and occlusion per vertex: they vary slowly along a strand.
     v.visibility = vec2(1.0);
     if (frame.flags.y == SHADOWS_ADSM) {
         v.visibility.x = adsm_visibility(v.world, frame.shading.z);
