@@ -1,6 +1,6 @@
 // What a line-pipeline strand fragment looks like: Kajiya-Kay colour from the cosines and
-// the self-shadowing the vertex stage interpolates, and the line-coverage alpha. Shared by the opaque and the linked-list
-// fragment shaders; the look itself is strand_surface.glsl's.
+// the self-shadowing the vertex stage interpolates, and the line-coverage alpha. Shared by
+// the opaque and the linked-list fragment shaders; the look itself is strand_surface.glsl's.
 #include "common/kajiya_kay.glsl"
 #include "common/instances.glsl"
 #include "strand_surface.glsl"
