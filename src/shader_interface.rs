@@ -140,6 +140,9 @@ pub const SCATTER_SEGMENTS: u32 = 8;
 /// Ambient-occlusion directions (and steps along each) per volume cell.
 pub const AO_DIRECTIONS: u32 = 14;
 pub const AO_STEPS: u32 = 4;
+/// The AO radius (voxels) up to which the AO takes the strands' directions from the moments
+/// at the shaded point (shaders/volume/sample_volume.glsl); beyond it, from each sample's.
+pub const AO_FIXED_MOMENTS_REACH: u32 = 16;
 /// Voxels per side of an occupancy cell (empty-space skipping), which is also the brick the
 /// volume is built by: only bricks a strand touched are built.
 pub const OCCUPANCY_CELL: u32 = 8;
@@ -302,6 +305,7 @@ pub fn glsl_header() -> String {
         ("SCATTER_SEGMENTS", SCATTER_SEGMENTS),
         ("AO_DIRECTIONS", AO_DIRECTIONS),
         ("AO_STEPS", AO_STEPS),
+        ("AO_FIXED_MOMENTS_REACH", AO_FIXED_MOMENTS_REACH),
         ("STRAND_LOD_MIN_DIVISOR", STRAND_LOD_MIN_DIVISOR),
         ("PPLL_COUNTER_FRAGMENTS", ppll_counter::FRAGMENTS),
         ("PPLL_COUNTER_RAYMARCH_RAYS", ppll_counter::RAYMARCH_RAYS),

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use vkhr::hair::{self, prepare::prepare, HairStyle};
 use vkhr::render::camera::Camera;
 use vkhr::render::volume::{cpu_voxel_lengths, VolumeGrid, OCCUPANCY_CELL};
-use vkhr::shader_interface::LENGTH_FIXED_ONE;
+use vkhr::shader_interface::{AO_FIXED_MOMENTS_REACH, LENGTH_FIXED_ONE};
 use vkhr::render::{Renderer, Submission};
 use vkhr::settings::{RenderSettings, Voxelization};
 
@@ -545,4 +545,38 @@ fn the_coarse_raymarch_casts_a_ray_per_four_pixels_and_keeps_the_image() {
     let far = frames(&style, &[settings(&["renderer=raymarch"])], w, h, Some(8.0), false);
     let far = far[0].output.volume.unwrap();
     assert!(far.raymarch_scale == 1 && far.voxel_pixels < 2.0, "{far:?}");
+}
+
+#[test]
+fn the_ambient_occlusion_from_the_directions_at_its_point_meets_the_march_that_reads_each_samples() {
+    // Up to AO_FIXED_MOMENTS_REACH voxels the AO reads the strands' directions once, at the
+    // shaded point; beyond it, at each sample. Either side of the switch the two must agree,
+    // closely next to what AO does at all: with parallel strands (how much a ray's path meets
+    // depends on its angle to them) and with curls (the directions change along the rays).
+    let (curly, _) = hair::load("builtin:curly").unwrap();
+    for (name, style) in [("parallel", broom(3000)), ("curly", curly)] {
+        let prepared = prepare(&style);
+        let base = ["shading=ao", "transparency=off", "antialiasing=off", "shadows=none", "volume_resolution=64"];
+        let (w, h) = (200, 200);
+        let grid = frames(&style, &[settings(&base)], w, h, None, false).pop().unwrap().grid;
+        let switch = AO_FIXED_MOMENTS_REACH as f32;
+        let radius = |voxels: f32| format!("ao_radius={}", voxels * grid.voxel / prepared.radius);
+        let list: Vec<_> = [radius(switch * 0.995), radius(switch * 1.005), "ambient_occlusion=off".to_string()]
+            .iter()
+            .map(|a| settings(&[&base[..], &[a.as_str()]].concat()))
+            .collect();
+        let f = frames(&style, &list, w, h, None, false);
+        assert_eq!(f[0].grid, grid);
+        let bg = background_u8(&list[0]);
+        let hair: Vec<usize> = (0..(w * h) as usize).filter(|&i| f[2].pixels[i * 4..][..3] != bg).collect();
+        assert!(hair.len() > 2000, "{name}: {} hair pixels", hair.len());
+        let mean_difference = |a: &[u8], b: &[u8]| {
+            let channels = |i: usize| (0..3).map(|c| (a[i * 4 + c] as f64 - b[i * 4 + c] as f64).abs()).sum::<f64>() / 3.0;
+            hair.iter().map(|&i| channels(i)).sum::<f64>() / hair.len() as f64
+        };
+        let effect = mean_difference(&f[0].pixels, &f[2].pixels);
+        let switch_step = mean_difference(&f[0].pixels, &f[1].pixels);
+        assert!(effect > 20.0, "{name}: AO changes the hair by {effect:.2} steps only");
+        assert!(switch_step < 1.0, "{name}: across the switch the AO changes by {switch_step:.2} steps (AO itself: {effect:.2})");
+    }
 }

@@ -47,6 +47,12 @@ float width_voxels(vec3 world) {
     return w / frame.volume_origin.w;
 }
 
+// Optical depth per voxel of path at style-space `p` (drawn at `world`) of strands crossing
+// the path at right angles: D × (w / voxel) × alpha.
+float density_depth(vec3 p, vec3 world) {
+    return density_at(volume_uvw(p)) * width_voxels(world) * frame.shading.z;
+}
+
 // Optical depth per voxel of path at style-space `p` (drawn at `world`) along `d`.
 float extinction(vec3 p, vec3 world, vec3 d) {
     vec3 uvw = volume_uvw(p);
@@ -76,8 +82,10 @@ const float OWN_STRAND_DEPTH = 0.38;
 // of `step` voxels; `offset` places the style in the world. The reference's secondary rays
 // skip only the segment they leave from; so this march starts at p and takes out the
 // strand's own share (OWN_STRAND_DEPTH) rather than skipping a distance, which would also
-// skip the neighbours that shade it in dense hair.
-float march_transmittance(vec3 p, vec3 offset, vec3 d, float reach, float step) {
+// skip the neighbours that shade it in dense hair. With `fixed_crossing` (a constant at each
+// call) the strands' crossing factor along d is `crossing` over the whole march instead of
+// read from the moments at each sample.
+float march_transmittance_crossing(vec3 p, vec3 offset, vec3 d, float reach, float step, bool fixed_crossing, float crossing) {
     vec3 pv = (p - frame.volume_origin.xyz) / frame.volume_origin.w;
     float span = min(exit_distance(pv, d), reach);
     int steps = int(ceil(span / step));
@@ -85,10 +93,14 @@ float march_transmittance(vec3 p, vec3 offset, vec3 d, float reach, float step) 
     for (int i = 0; i < steps; ++i) {
         float s = min((float(i) + 0.5) * step, span);
         vec3 q = p + d * (s * frame.volume_origin.w);
-        tau += extinction(q, q + offset, d);
+        tau += fixed_crossing ? density_depth(q, q + offset) * crossing : extinction(q, q + offset, d);
     }
     float own = OWN_STRAND_DEPTH * width_voxels(p + offset) * frame.shading.z;
     return exp(-max(tau * span / max(float(steps), 1.0) - own, 0.0));
+}
+
+float march_transmittance(vec3 p, vec3 offset, vec3 d, float reach, float step) {
+    return march_transmittance_crossing(p, offset, d, reach, step, false, 0.0);
 }
 
 // A fixed set of directions spread over the sphere (the face and corner directions of a cube).
@@ -103,14 +115,29 @@ vec3 ao_direction(int i) {
 }
 
 // Ambient occlusion at `p`: the mean over AO_DIRECTIONS directions of the transmittance within
-// the AO radius (world), what the reference's AO rays measure for a strand point.
-float march_ambient_occlusion(vec3 p, vec3 offset) {
-    float reach = frame.ao.x / frame.volume_origin.w;
+// the AO radius (world), what the reference's AO rays measure for a strand point. With
+// `fixed_crossing` the strands' crossing factor along each direction comes from the moments
+// at p, so a sample reads the density alone: the moments are at half resolution and
+// filtered, so they hold over a few voxels.
+float march_ambient_occlusion_with(vec3 p, vec3 offset, float reach, bool fixed_crossing) {
+    float step = max(reach / float(AO_STEPS), 0.5);
+    mat3 moments = fixed_crossing ? moments_at(volume_uvw(p)) : mat3(0.0);
     float sum = 0.0;
     for (int i = 0; i < AO_DIRECTIONS; ++i) {
-        sum += march_transmittance(p, offset, ao_direction(i), reach, max(reach / float(AO_STEPS), 0.5));
+        vec3 d = ao_direction(i);
+        sum += march_transmittance_crossing(p, offset, d, reach, step, fixed_crossing, crossing_factor(moments, d));
     }
     return sum / float(AO_DIRECTIONS);
+}
+
+// The moments at p up to AO_FIXED_MOMENTS_REACH voxels (the default radius, ao_radius 0.05
+// of the hair's, spans at most 11 at the automatic resolutions), each sample's beyond. A
+// CPU driver runs both sides of a branch, so the density test in `extinction` saved no
+// fetch: with the moments read at each sample the AO took 3.4 times as long.
+float march_ambient_occlusion(vec3 p, vec3 offset) {
+    float reach = frame.ao.x / frame.volume_origin.w;
+    if (reach <= float(AO_FIXED_MOMENTS_REACH)) return march_ambient_occlusion_with(p, offset, reach, true);
+    return march_ambient_occlusion_with(p, offset, reach, false);
 }
 
 // Self-shadowing from the volume at style-space `p`: the cached light transmittance
