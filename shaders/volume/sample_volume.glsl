@@ -47,10 +47,15 @@ float width_voxels(vec3 world) {
     return w / frame.volume_origin.w;
 }
 
-// Optical depth per voxel of path at style-space `p` (drawn at `world`) of strands crossing
+// Optical depth per voxel of path of strands of density `density` drawn at `world`, crossing
 // the path at right angles: D × (w / voxel) × alpha.
+float depth_across(float density, vec3 world) {
+    return density * width_voxels(world) * frame.shading.z;
+}
+
+// The same at style-space `p`, read from the volume.
 float density_depth(vec3 p, vec3 world) {
-    return density_at(volume_uvw(p)) * width_voxels(world) * frame.shading.z;
+    return depth_across(density_at(volume_uvw(p)), world);
 }
 
 // Optical depth per voxel of path at style-space `p` (drawn at `world`) along `d`.
@@ -58,7 +63,7 @@ float extinction(vec3 p, vec3 world, vec3 d) {
     vec3 uvw = volume_uvw(p);
     float density = density_at(uvw);
     if (density <= 0.0) return 0.0;
-    return density * width_voxels(world) * frame.shading.z * crossing_factor(moments_at(uvw), d);
+    return depth_across(density, world) * crossing_factor(moments_at(uvw), d);
 }
 
 // Distance (voxels) from p (voxels) along d to where it leaves the box.
