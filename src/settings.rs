@@ -145,11 +145,11 @@ pub enum VolumeShading {
 
 text_setting!(VolumeShading { Lobes => "lobes", Axis => "axis" });
 
-/// How many rays the raymarcher casts where one copy is raymarched alone (nothing to sort).
+/// How many rays the raymarcher casts per raymarched copy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RaymarchResolution {
-    /// Coarse where a voxel of the volume covers at least two pixels across at the hair's
+    /// Coarse where a voxel of the volume covers at least two pixels across at the copy's
     /// centre (render/raymarch_scale.rs), else one ray per pixel.
     Auto,
     /// One ray per pixel.
@@ -634,8 +634,8 @@ render_settings! {
     volume_resolution: u32 = 0 => Bounds::between(4.0, 1024.0).or_zero(),
     /// Raymarch samples across the volume's diagonal; 0 takes one per voxel.
     raymarch_steps: u32 = 0 => Bounds::between(0.0, 16384.0),
-    /// Rays where one copy is raymarched alone: one per pixel (full), one per 2x2 pixels
-    /// upsampled (coarse), or coarse where a voxel covers at least two pixels (auto).
+    /// Rays of each raymarched copy: one per pixel (full), one per 2x2 pixels upsampled
+    /// (coarse), or coarse where a voxel of the copy covers at least two pixels (auto).
     raymarch_resolution: RaymarchResolution = RaymarchResolution::Auto,
     /// Raymarch shading: Kajiya-Kay averaged over the voxel's strand directions (lobes: the
     /// three axes of their second moments), or along their main axis alone.

@@ -57,6 +57,9 @@ pub mod binding {
     /// compute rasterizer reads it, the farthest of the four rays around each pixel (`DEPTH`).
     pub const OCCLUSION_RAW: u32 = 45;
     pub const OCCLUSION_DEPTH: u32 = 46;
+    /// The coarse raymarch's depth (where half its light is stopped), beside its colour, for
+    /// a copy marched coarse into the linked list (shaders/raymarch/coarse_link.comp).
+    pub const COARSE_RAYMARCH_DEPTH: u32 = 47;
 
     /// (GLSL name, value) of every binding, for the header.
     pub const ALL: &[(&str, u32)] = &[
@@ -100,6 +103,7 @@ pub mod binding {
         ("COARSE_RAYMARCH", COARSE_RAYMARCH),
         ("OCCLUSION_RAW", OCCLUSION_RAW),
         ("OCCLUSION_DEPTH", OCCLUSION_DEPTH),
+        ("COARSE_RAYMARCH_DEPTH", COARSE_RAYMARCH_DEPTH),
     ];
 }
 

@@ -548,6 +548,76 @@ fn the_coarse_raymarch_casts_a_ray_per_four_pixels_and_keeps_the_image() {
 }
 
 #[test]
+fn copies_marched_coarse_into_the_linked_list_keep_the_image_with_a_quarter_of_the_rays() {
+    // Into the linked list (several raymarched copies, or strands cross-fading into one) a
+    // copy marched coarse is upsampled on its own and linked at each of its pixels: against
+    // one ray per pixel it must keep the silhouette, the look and the sort with the strands.
+    let (style, _) = hair::load("builtin:straight").unwrap();
+    let (w, h) = (320, 180);
+    // (name, settings, distance, copies marched coarse, FLIP bound: 1.3x what was measured,
+    // 0.0133 and 0.0103; the link's upsampling half a coarse texel off gave 0.0245 and 0.0161).
+    let cases: [(&str, &[&str], f32, u32, f32); 2] = [
+        ("two raymarched copies", &["renderer=raymarch", "instances=2"], 4.0, 2, 0.0175),
+        ("strands cross-fading into the volume", &["renderer=hybrid", "lod_near=1", "lod_far=3", "lod_dither=off"], 2.0, 1, 0.0135),
+    ];
+    for (name, base, distance, copies, bound) in cases {
+        let base = [base, &["volume_resolution=64"][..]].concat();
+        let with = |value: &str| settings(&[&base[..], &[value]].concat());
+        let list = [with("raymarch_resolution=full"), with("raymarch_resolution=coarse")];
+        let f = frames(&style, &list, w, h, Some(distance), false);
+        let (full, coarse) = (f[0].output.volume.unwrap(), f[1].output.volume.unwrap());
+        assert_eq!((full.coarse_copies, coarse.coarse_copies), (0, copies), "{name}: {full:?} {coarse:?}");
+        assert!(f[1].output.ppll.is_some(), "{name}: the frame must sort its fragments");
+        let ratio = full.rays as f64 / coarse.rays as f64;
+        assert!((3.7..4.3).contains(&ratio), "{name}: {} rays per pixel against {} coarse", full.rays, coarse.rays);
+        let bg = background_u8(&list[0]);
+        let hair = |p: &[u8]| p.chunks_exact(4).filter(|q| q[..3] != bg).count() as f64;
+        let (hair_full, hair_coarse) = (hair(&f[0].pixels), hair(&f[1].pixels));
+        assert!(hair_full > 2000.0, "{name}: {hair_full} hair pixels");
+        // The bilinear upsampling spreads a faint edge up to a pixel out, as the direct path's
+        // does (a single copy here: 6,200 hair pixels coarse against 5,878).
+        assert!((hair_coarse / hair_full - 1.0).abs() < 0.08, "{name}: {hair_coarse} hair pixels coarse against {hair_full}");
+        let mask: Vec<bool> = f[0].pixels.chunks_exact(4).zip(f[1].pixels.chunks_exact(4)).map(|(a, b)| a[..3] != bg || b[..3] != bg).collect();
+        let flip = vkhr::metrics::mean_flip_masked(&f[0].pixels, &f[1].pixels, w, h, &mask);
+        let mean = |p: &[u8]| p.iter().map(|&c| c as f64).sum::<f64>() / p.len() as f64;
+        let shift = (mean(&f[1].pixels) - mean(&f[0].pixels)).abs();
+        eprintln!("{name}: coarse against full: FLIP {flip:.4} inside the hair, mean shift {shift:.3}, hair pixels {hair_coarse} / {hair_full}");
+        assert!(flip < bound && shift < 1.0, "{name}: coarse against full: FLIP {flip:.4} inside the hair, mean shift {shift:.3}");
+    }
+}
+
+#[test]
+fn a_coarse_copy_in_a_tiled_linked_list_matches_one_pass() {
+    // With the list in bands of rows (a pool smaller than the view needs), each band marches
+    // the coarse texels its own pixels read and links only those: the frame is the same.
+    // Every strand of the curls, cross-fading into the volume: enough fragments to outgrow a
+    // third of the smallest pool.
+    let (style, _) = hair::load("builtin:curly").unwrap();
+    let prepared = prepare(&style);
+    let s = settings(&["renderer=hybrid", "lod_near=1", "lod_far=3", "strand_lod=off", "volume_resolution=64", "raymarch_resolution=coarse"]);
+    let (w, h) = (160, 120);
+    let camera = Camera::framing(prepared.center, prepared.radius, Some(2.0), &s, w as f32 / h as f32);
+    let frame = |cap: Option<u64>| {
+        let ctx = context();
+        ctx.shared.cap_pool_bytes(cap);
+        let mut renderer = Renderer::new(Arc::clone(&ctx), &prepared, &style.shading, &s, &camera, w, h).unwrap();
+        let out = renderer.render(&s, &camera, Submission::PerPass, true).unwrap();
+        drop(renderer);
+        assert_no_validation_errors(&ctx.validation);
+        out
+    };
+    let whole = frame(None);
+    let one = whole.ppll.unwrap();
+    assert_eq!((one.tiles, whole.volume.unwrap().coarse_copies), (1, 1), "{whole:?}");
+    let cap_nodes = (one.fragments / 3).max(1 << 16);
+    assert!(cap_nodes * 2 < one.fragments, "the view is too small to need tiles: {one:?}");
+    let tiled = frame(Some(cap_nodes * vkhr::render::ppll::NODE_BYTES));
+    let t = tiled.ppll.unwrap();
+    assert!(t.tiles >= 3 && t.dropped == 0, "{t:?}");
+    assert!(tiled.pixels == whole.pixels, "the tiled frame differs from the one-pass frame");
+}
+
+#[test]
 fn the_ambient_occlusion_from_the_directions_at_its_point_meets_the_march_that_reads_each_samples() {
     // Up to AO_FIXED_MOMENTS_REACH voxels the AO reads the strands' directions once, at the
     // shaded point; beyond it, at each sample. Either side of the switch the two must agree,

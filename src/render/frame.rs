@@ -7,6 +7,7 @@ use super::graph::{self, FrameRecorder, Submission};
 use super::lod;
 use super::plan::{raymarch_shadows, FramePlan};
 use super::renderer::{line_width_for, strand_pixels, Renderer};
+use super::raymarch::CoarseCopy;
 use super::raymarch_scale;
 use super::segment_lod;
 use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
@@ -120,8 +121,6 @@ impl Renderer {
             frame_uniforms.raymarch[3] = shadow_mode_value(raymarch_shadows(settings, list.raster)) as f32;
             slot.uniforms.mapped_mut()?[..std::mem::size_of::<FrameUniforms>()].copy_from_slice(bytemuck::bytes_of(&frame_uniforms));
             written.push(frame_uniforms);
-            let n = list.entries.len();
-            slot.instances.mapped_mut()?[..n * 16].copy_from_slice(bytemuck::cast_slice(&list.entries));
             let widest = strand_pixels(settings, slot.width, slot.scene.base_thickness, (slot.hair_center, slot.hair_radius), camera, self.height, true);
             line_widths.push(line_width_for(&ctx, settings, widest));
             lists.push(list);
@@ -130,12 +129,43 @@ impl Renderer {
         let instances: Vec<(u32, u32)> = lists.iter().map(|l| (l.raster, l.volume)).collect();
         let plan = FramePlan::new(settings, &instances, self.meshes.is_some(), readback);
         let mesh_instances = (&self.mesh_instances, self.offsets.len() as u32);
-        // The direct raymarch's rays: coarse where a voxel of its one copy covers enough pixels.
-        let voxel_pixels = self.slots.iter().zip(&lists).zip(&plan.styles).find(|(_, style)| style.volume_instances > 0).map(|((slot, list), _)| {
-            let e = list.entries[list.raster as usize];
-            raymarch_scale::voxel_pixels(camera, self.height, slot.volume.grid.voxel, slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]))
-        });
-        let pixel_scale = raymarch_scale::choose(settings, plan.direct_raymarch, plan.meshes, voxel_pixels.unwrap_or(0.0));
+        // Each raymarched copy's rays: coarse where a voxel of it covers enough pixels. The
+        // copies marched coarse become one range of the instance list, written here.
+        let mut raymarch_ranges = Vec::with_capacity(self.slots.len());
+        let mut coarse_copies = Vec::with_capacity(self.slots.len());
+        // The largest voxel on screen over the raymarched copies (the nearest copy's).
+        let mut voxel_pixels: Option<f32> = None;
+        let view = (self.width, self.height);
+        for (slot, list) in self.slots.iter_mut().zip(&mut lists) {
+            let voxel = slot.volume.grid.voxel;
+            let pixels = |e: &[f32; 4]| raymarch_scale::voxel_pixels(camera, view.1, voxel, slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]));
+            for e in &list.entries[list.raster as usize..] {
+                voxel_pixels = Some(voxel_pixels.unwrap_or(0.0).max(pixels(e)));
+            }
+            let dithered = |e: &[f32; 4]| settings.lod_dither && e[3] < 1.0;
+            let scale_of = |e: &[f32; 4]| raymarch_scale::choose(settings, plan.meshes, dithered(e), pixels(e));
+            let ranges = raymarch_scale::arrange(list, scale_of);
+            // Into the linked list each copy marched coarse is upsampled on its own, over the
+            // pixels its box covers and the texel of bilinear reach around them.
+            let grid = slot.volume.grid;
+            let reach = 2.0 * raymarch_scale::COARSE_SCALE as f32 + 1.0;
+            let coarse = ranges.iter().filter(|r| r.scale > 1 && !plan.direct_raymarch).flat_map(|r| r.first..r.first + r.count);
+            let copies = coarse.filter_map(|entry| {
+                let e = list.entries[entry as usize];
+                let offset = glam::Vec3::new(e[0], e[1], e[2]);
+                let corners = (grid.origin + offset, grid.origin + grid.dims.as_vec3() * grid.voxel + offset);
+                let pixels = super::screen_rect::covering(camera, [corners], reach, view.0, view.1)?;
+                (pixels.extent.width > 0 && pixels.extent.height > 0).then_some(CoarseCopy { entry, pixels })
+            });
+            coarse_copies.push(copies.collect::<Vec<_>>());
+            raymarch_ranges.push(ranges);
+            let n = list.entries.len();
+            slot.instances.mapped_mut()?[..n * 16].copy_from_slice(bytemuck::cast_slice(&list.entries));
+        }
+        let ranges = raymarch_ranges.iter().flatten();
+        // The direct raymarch's one copy decides whether the composite upsamples a coarse target.
+        let pixel_scale = ranges.clone().map(|r| r.scale).max().unwrap_or(1);
+        let coarse_count: u32 = ranges.filter(|r| r.scale > 1).map(|r| r.count).sum();
         // The volume is voxelized only when what it is built from changed, and its lighting
         // recomputed only when the volume or the uniforms it reads did: a static frame runs
         // neither pass.
@@ -281,10 +311,10 @@ impl Renderer {
             }
             if plan.raymarch {
                 frame.begin_pass("raymarch")?;
-                for (slot, style) in self.slots.iter().zip(&plan.styles) {
+                for (((slot, style), ranges), coarse) in self.slots.iter().zip(&plan.styles).zip(&raymarch_ranges).zip(&coarse_copies) {
                     if style.volume_instances > 0 {
-                        let instances = (&slot.instances, style.raster_instances, style.volume_instances);
-                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &self.shadow_map, &slot.volume, tile, plan.direct_raymarch, pixel_scale)?;
+                        let instances = (&slot.instances, &ranges[..], &coarse[..]);
+                        slot.raymarch.add(&mut frame, &self.targets, &slot.uniforms, instances, &self.pool, &self.shadow_map, &slot.volume, tile, plan.direct_raymarch)?;
                     }
                 }
                 frame.end_pass()?;
@@ -294,7 +324,8 @@ impl Renderer {
                 self.resolve.add(&mut frame, &self.targets, &self.slots[0].uniforms, &self.pool, resolved)?;
             }
         }
-        self.composite.add(&mut frame, &self.targets, background, plan.meshes, plan.raymarch && pixel_scale > 1, pixel_scale, hair_rect)?;
+        let upsampled = plan.raymarch && plan.direct_raymarch && pixel_scale > 1;
+        self.composite.add(&mut frame, &self.targets, background, plan.meshes, upsampled, pixel_scale, hair_rect)?;
         if plan.readback {
             readback::add(&mut frame, &self.targets)?;
         } else {
@@ -334,6 +365,7 @@ impl Renderer {
                 relit: relight.iter().any(|&v| v),
                 strand_ratio: volume_counts[first].strands as f32 / self.slots[first].geometry.strands.max(1) as f32,
                 raymarch_scale: if plan.raymarch { pixel_scale } else { 0 },
+                coarse_copies: coarse_count,
                 voxel_pixels: voxel_pixels.unwrap_or(0.0),
             }
         });

@@ -43,11 +43,13 @@ pub struct VolumeStats {
     /// The share of the style's strands it is built from: all (within `strand_ratio`) for
     /// still hair, the strand level of detail's weighted subset for moving hair.
     pub strand_ratio: f32,
-    /// View pixels per ray along each axis (`raymarch_resolution`: 1, or 2 for the coarse
-    /// march); 0 when nothing was raymarched.
+    /// View pixels per ray along each axis (`raymarch_resolution`: 1, or 2 where any copy
+    /// marched coarse); 0 when nothing was raymarched.
     pub raymarch_scale: u32,
-    /// Pixels across one voxel at the first raymarched copy's centre, what `auto` chose the
-    /// scale from (render/raymarch_scale.rs); 0 when nothing was raymarched.
+    /// The raymarched copies that cast one ray per 2x2 pixels.
+    pub coarse_copies: u32,
+    /// Pixels across one voxel at the nearest raymarched copy's centre (`auto` chooses each
+    /// copy's scale from its own: render/raymarch_scale.rs); 0 when nothing was raymarched.
     pub voxel_pixels: f32,
 }
 

@@ -12,6 +12,8 @@ pub const COLOR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const OUTPUT_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const OCCLUSION_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+/// The coarse raymarch's depth (shaders/raymarch/raymarch_coarse.frag's second output).
+pub const COARSE_DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
 
 /// Occlusion texels along a side of `pixels` pixels.
 pub fn occlusion_side(pixels: u32) -> u32 {
@@ -31,6 +33,9 @@ pub struct Targets {
     /// The coarse raymarch's premultiplied colour, one texel per `COARSE_SCALE`² pixels
     /// (render/raymarch_scale.rs); the composite upsamples it.
     pub coarse_raymarch: Image,
+    /// Beside it, for a copy marched coarse into the linked list: the depth where its light is
+    /// half stopped (shaders/raymarch/coarse_link.comp).
+    pub coarse_depth: Image,
     /// Occlusion culling's depth maps, one texel per `OCCLUSION_TILE`² pixels: as marched,
     /// and dilated for the compute rasterizer (render/occlusion.rs).
     pub occlusion_raw: Image,
@@ -78,6 +83,7 @@ impl Targets {
         )?;
         let coarse_extent = vk::Extent3D { width: raymarch_scale::coarse_side(width), height: raymarch_scale::coarse_side(height), depth: 1 };
         let coarse_raymarch = Image::new(ctx, "coarse raymarch", coarse_extent, COLOR_FORMAT, vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::STORAGE)?;
+        let coarse_depth = Image::new(ctx, "coarse raymarch depth", coarse_extent, COARSE_DEPTH_FORMAT, vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::STORAGE)?;
         let occlusion_extent = vk::Extent3D { width: occlusion_side(width), height: occlusion_side(height), depth: 1 };
         let occlusion_raw = Image::new(ctx, "occlusion raw", occlusion_extent, OCCLUSION_FORMAT, vk::ImageUsageFlags::STORAGE)?;
         // One texel more per side: the squares between the raw map's ray centres, and the
@@ -93,7 +99,7 @@ impl Targets {
             MemoryLocation::GpuToCpu,
         )?;
         let counters = Buffer::new(ctx, "counters", 4 * frame_counter::SLOTS as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
-        Ok(Targets { width, height, color, depth, output, mesh_color, coarse_raymarch, occlusion_raw, occlusion_depth, readback, counters })
+        Ok(Targets { width, height, color, depth, output, mesh_color, coarse_raymarch, coarse_depth, occlusion_raw, occlusion_depth, readback, counters })
     }
 
     pub fn extent(&self) -> vk::Extent2D {
@@ -110,7 +116,7 @@ impl Targets {
             ("depth_target", self.depth.bytes),
             ("output_image", self.output.bytes),
             ("mesh_color", self.mesh_color.bytes),
-            ("coarse_raymarch", self.coarse_raymarch.bytes),
+            ("coarse_raymarch", self.coarse_raymarch.bytes + self.coarse_depth.bytes),
             ("occlusion_depth", self.occlusion_raw.bytes + self.occlusion_depth.bytes),
             ("readback_buffer", self.readback.size),
         ]
