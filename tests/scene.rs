@@ -175,6 +175,29 @@ fn an_entrys_strand_ratio_keeps_that_share_of_its_strands() {
 }
 
 #[test]
+fn an_entrys_width_draws_and_shadows_as_the_same_strand_width_does() {
+    // A scene entry's own width stands in for `strand_width` everywhere, the ADSM density
+    // estimated from the strands' width included: before, that one took `strand_width` and the
+    // scene's frame differed from the setting's in 1,096 of 57,600 pixels.
+    let path = scratch("width.ron");
+    std::fs::write(&path, "(hair: [(path: \"builtin:curly\", material: (width: Some(3.0)))])").unwrap();
+    let frame = |args: &[&str], name: &str| {
+        let png = scratch(name);
+        let mut all = args.to_vec();
+        all.extend_from_slice(&["--headless", "--width", "320", "--height", "180", "--screenshot", png.to_str().unwrap()]);
+        let o = vkhr(&all);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        image::open(&png).unwrap().to_rgba8().into_raw()
+    };
+    let from_scene = frame(&[path.to_str().unwrap()], "width-scene.png");
+    let from_setting = frame(&["builtin:curly", "--set", "strand_width=3"], "width-setting.png");
+    let thin = frame(&["builtin:curly"], "width-thin.png");
+    let differing = |a: &[u8], b: &[u8]| a.chunks_exact(4).zip(b.chunks_exact(4)).filter(|(p, q)| p != q).count();
+    assert_eq!(differing(&from_scene, &from_setting), 0, "the entry's width 3 against strand_width=3");
+    assert!(differing(&from_scene, &thin) > 1000, "width 3 draws like width 1");
+}
+
+#[test]
 fn bad_transforms_name_the_scene_the_entry_and_the_problem() {
     let curly = "(path: \"builtin:curly\")";
     assert_bad_scene(

@@ -48,9 +48,7 @@ impl Renderer {
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
             let width = slot.width.unwrap_or(settings.strand_width);
-            let mut frame_uniforms = FrameUniforms::new(camera, settings, &slot.hints, &slot.scene, self.width, self.height);
-            frame_uniforms.shading[1] = width;
-            frame_uniforms.widths[3] = width;
+            let mut frame_uniforms = FrameUniforms::new(camera, settings, &slot.hints, &slot.scene, self.width, self.height, width);
             let list = lod::instance_lists(settings, camera.eye, slot.hair_center, slot.hair_radius, camera.fov_y, &self.offsets);
             // Strand level of detail from the nearest rasterized copy (the one that needs
             // the most strands).

@@ -58,6 +58,9 @@ pub fn specular_exponent(settings: &RenderSettings, hints: &ShadingHints) -> f32
 }
 
 impl FrameUniforms {
+    /// The uniforms of one style's frame; `pixel_width` is its strand width in pixel mode (the
+    /// scene entry's own, else `strand_width`), which the ADSM density is estimated with.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         camera: &Camera,
         settings: &RenderSettings,
@@ -65,6 +68,7 @@ impl FrameUniforms {
         scene: &SceneInfo,
         width: u32,
         height: u32,
+        pixel_width: f32,
     ) -> Self {
         let light = Vec3::from(settings.light_direction).normalize_or(Vec3::Y);
         let tint = settings.hair_color.map(|c| Vec3::from(c).extend(1.0)).unwrap_or(Vec4::ZERO);
@@ -75,7 +79,7 @@ impl FrameUniforms {
             Some(per_radius) => per_radius * light_depth / scene.hair_radius.max(1e-12),
             None => {
                 // The strands' width where the hair is.
-                let width = super::renderer::strand_world_width(settings, camera, height, scene.center, settings.strand_width, scene.base_thickness);
+                let width = super::renderer::strand_world_width(settings, camera, height, scene.center, pixel_width, scene.base_thickness);
                 scene.crossings.per_length(light, width) * light_depth
             }
         };
@@ -91,7 +95,7 @@ impl FrameUniforms {
             light_direction: v4(light.extend(0.0)),
             light_intensity: v4(Vec3::from(settings.light_intensity).extend(0.0)),
             hair_tint: v4(tint),
-            shading: [specular_exponent(settings, hints), settings.strand_width, settings.hair_alpha, 1.0 / scene.base_thickness.max(1e-12)],
+            shading: [specular_exponent(settings, hints), pixel_width, settings.hair_alpha, 1.0 / scene.base_thickness.max(1e-12)],
             viewport: [width as f32, height as f32, 1.0 / width as f32, 1.0 / height as f32],
             shadow: [settings.shadow_map_size as f32, occluders_per_depth, settings.shadow_kernel as f32, settings.shadow_stride],
             flags: [settings.antialiasing as u32, shadows, 0, scene.pool_capacity],
@@ -104,7 +108,7 @@ impl FrameUniforms {
                 (settings.width_mode == WidthMode::World) as u32 as f32,
                 2.0 * (camera.fov_y * 0.5).tan() / height as f32,
                 scene.base_thickness * settings.thickness_scale,
-                settings.strand_width,
+                pixel_width,
             ],
             view_forward: v4((camera.target - camera.eye).normalize_or(Vec3::NEG_Z).extend(0.0)),
             volume_flags: [
