@@ -152,6 +152,9 @@ impl RaymarchPass {
         let coarse = direct && ranges.iter().any(|r| r.scale > 1);
         // The linked list's copies marched coarse, one at a time, after the others.
         let per_pixel: Vec<RaymarchRange> = ranges.iter().copied().filter(|r| direct || r.scale == 1).collect();
+        if per_pixel.is_empty() {
+            return self.add_coarse_copies(frame, targets, uniforms, instance_buffer, pool, shadow, volume, tile, coarse_copies);
+        }
         let mut uses = march_reads(targets, uniforms, instance_buffer, shadow, volume);
         if direct {
             uses.push(image(if coarse { &targets.coarse_raymarch } else { &targets.color }, Use::ColorAttachment));
@@ -200,7 +203,24 @@ impl RaymarchPass {
         if direct {
             return Ok(());
         }
-        for copy in coarse_copies {
+        self.add_coarse_copies(frame, targets, uniforms, instance_buffer, pool, shadow, volume, tile, coarse_copies)
+    }
+
+    /// The linked list's copies marched coarse, one at a time, each over its part of `tile`.
+    #[allow(clippy::too_many_arguments)]
+    fn add_coarse_copies(
+        &self,
+        frame: &mut FrameRecorder,
+        targets: &Targets,
+        uniforms: &Buffer,
+        instance_buffer: &Buffer,
+        pool: &PpllPool,
+        shadow: &ShadowMap,
+        volume: &VolumeResources,
+        tile: vk::Rect2D,
+        copies: &[CoarseCopy],
+    ) -> Result<()> {
+        for copy in copies {
             let Some(linked) = overlap(tile, copy.pixels) else { continue };
             self.add_coarse_copy(frame, targets, uniforms, instance_buffer, pool, shadow, volume, copy.entry, linked)?;
         }
