@@ -20,7 +20,8 @@ layout(location = 0) in vec3 world_position;
 layout(location = 1) flat in vec4 instance;
 
 // View pixels per ray along each axis: 1, or render/raymarch_scale.rs's coarse scale, where
-// the march draws into a smaller target that the composite upsamples.
+// the march draws into a smaller target that the composite upsamples (raymarch_direct.frag)
+// or that coarse_link.comp links into the linked list (raymarch_coarse.frag).
 layout(push_constant) uniform RaymarchPush { uint pixel_scale; } raymarch_push;
 
 // The first view pixel of this ray's block.
