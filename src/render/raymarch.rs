@@ -153,7 +153,10 @@ impl RaymarchPass {
         // The linked list's copies marched coarse, one at a time, after the others.
         let per_pixel: Vec<RaymarchRange> = ranges.iter().copied().filter(|r| direct || r.scale == 1).collect();
         if per_pixel.is_empty() {
-            return self.add_coarse_copies(frame, targets, uniforms, instance_buffer, pool, shadow, volume, tile, coarse_copies);
+            for copy in coarse_copies {
+                self.add_coarse_copy(frame, targets, uniforms, instance_buffer, pool, shadow, volume, copy, tile)?;
+            }
+            return Ok(());
         }
         let mut uses = march_reads(targets, uniforms, instance_buffer, shadow, volume);
         if direct {
@@ -203,32 +206,15 @@ impl RaymarchPass {
         if direct {
             return Ok(());
         }
-        self.add_coarse_copies(frame, targets, uniforms, instance_buffer, pool, shadow, volume, tile, coarse_copies)
-    }
-
-    /// The linked list's copies marched coarse, one at a time, each over its part of `tile`.
-    #[allow(clippy::too_many_arguments)]
-    fn add_coarse_copies(
-        &self,
-        frame: &mut FrameRecorder,
-        targets: &Targets,
-        uniforms: &Buffer,
-        instance_buffer: &Buffer,
-        pool: &PpllPool,
-        shadow: &ShadowMap,
-        volume: &VolumeResources,
-        tile: vk::Rect2D,
-        copies: &[CoarseCopy],
-    ) -> Result<()> {
-        for copy in copies {
-            let Some(linked) = overlap(tile, copy.pixels) else { continue };
-            self.add_coarse_copy(frame, targets, uniforms, instance_buffer, pool, shadow, volume, copy.entry, linked)?;
+        for copy in coarse_copies {
+            self.add_coarse_copy(frame, targets, uniforms, instance_buffer, pool, shadow, volume, copy, tile)?;
         }
         Ok(())
     }
 
-    /// One copy marched coarse into the linked list: its rays into the coarse targets over
-    /// the texels that `pixels` (view pixels) reads, then linked at those pixels.
+    /// One copy marched coarse into the linked list, over its pixels within `tile` (none: it
+    /// adds nothing): its rays into the coarse targets over the texels those pixels read, then
+    /// linked at those pixels.
     #[allow(clippy::too_many_arguments)]
     fn add_coarse_copy(
         &self,
@@ -239,9 +225,11 @@ impl RaymarchPass {
         pool: &PpllPool,
         shadow: &ShadowMap,
         volume: &VolumeResources,
-        entry: u32,
-        pixels: vk::Rect2D,
+        copy: &CoarseCopy,
+        tile: vk::Rect2D,
     ) -> Result<()> {
+        let Some(pixels) = overlap(tile, copy.pixels) else { return Ok(()) };
+        let entry = copy.entry;
         let mut uses = march_reads(targets, uniforms, instance_buffer, shadow, volume);
         uses.push(image(&targets.coarse_raymarch, Use::ColorAttachment));
         uses.push(image(&targets.coarse_depth, Use::ColorAttachment));
