@@ -7,7 +7,6 @@ use super::graph::{self, FrameRecorder, Submission};
 use super::lod;
 use super::plan::{raymarch_shadows, FramePlan};
 use super::renderer::{line_width_for, strand_pixels, Renderer};
-use super::raymarch::CoarseCopy;
 use super::raymarch_scale;
 use super::segment_lod;
 use super::report::{FrameOutput, LodStats, PpllStats, VolumeStats};
@@ -133,30 +132,15 @@ impl Renderer {
         let mut coarse_copies = Vec::with_capacity(self.slots.len());
         // The largest voxel on screen over the raymarched copies (the nearest copy's).
         let mut voxel_pixels: Option<f32> = None;
-        let view = (self.width, self.height);
+        let frame_view = raymarch_scale::FrameView { camera, width: self.width, height: self.height, meshes: plan.meshes, direct: plan.direct_raymarch };
         for (slot, list) in self.slots.iter_mut().zip(&mut lists) {
-            let voxel = slot.volume.grid.voxel;
-            let pixels = |e: &[f32; 4]| raymarch_scale::voxel_pixels(camera, view.1, voxel, slot.hair_center + glam::Vec3::new(e[0], e[1], e[2]));
-            for e in &list.entries[list.raster as usize..] {
-                voxel_pixels = Some(voxel_pixels.unwrap_or(0.0).max(pixels(e)));
-            }
-            let dithered = |e: &[f32; 4]| settings.lod_dither && e[3] < 1.0;
-            let scale_of = |e: &[f32; 4]| raymarch_scale::choose(settings, plan.meshes, dithered(e), pixels(e));
-            let ranges = raymarch_scale::arrange(list, scale_of);
-            // Into the linked list each copy marched coarse is upsampled on its own, over the
-            // pixels its box covers and the texel of bilinear reach around them.
-            let grid = slot.volume.grid;
-            let reach = 2.0 * raymarch_scale::COARSE_SCALE as f32 + 1.0;
-            let coarse = ranges.iter().filter(|r| r.scale > 1 && !plan.direct_raymarch).flat_map(|r| r.first..r.first + r.count);
-            let copies = coarse.filter_map(|entry| {
-                let e = list.entries[entry as usize];
-                let offset = glam::Vec3::new(e[0], e[1], e[2]);
-                let corners = (grid.origin + offset, grid.origin + grid.dims.as_vec3() * grid.voxel + offset);
-                let pixels = super::screen_rect::covering(camera, [corners], reach, view.0, view.1)?;
-                (pixels.extent.width > 0 && pixels.extent.height > 0).then_some(CoarseCopy { entry, pixels })
-            });
-            coarse_copies.push(copies.collect::<Vec<_>>());
-            raymarch_ranges.push(ranges);
+            let rays = raymarch_scale::plan_style(settings, &frame_view, list, slot.hair_center, slot.volume.grid);
+            voxel_pixels = match (voxel_pixels, rays.voxel_pixels) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                (a, b) => a.or(b),
+            };
+            coarse_copies.push(rays.coarse);
+            raymarch_ranges.push(rays.ranges);
             let n = list.entries.len();
             slot.instances.mapped_mut()?[..n * 16].copy_from_slice(bytemuck::cast_slice(&list.entries));
         }

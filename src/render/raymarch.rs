@@ -16,7 +16,7 @@
 use super::draw::set_viewport_scissor;
 use super::graph::{buffer, image, FrameRecorder, Resource, Stage, Use};
 use super::ppll::PpllPool;
-use super::raymarch_scale::{RaymarchRange, COARSE_SCALE};
+use super::raymarch_scale::{CoarseCopy, RaymarchRange, COARSE_SCALE};
 use super::shadow_map::ShadowMap;
 use super::targets::{Targets, COARSE_DEPTH_FORMAT, COLOR_FORMAT};
 use super::volume::{VolumeResources, VolumeSamplers};
@@ -40,14 +40,6 @@ struct Push {
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct LinkPush {
     rect: [i32; 4],
-}
-
-/// One raymarched copy marched coarse into the linked list: its entry in the instance list
-/// and the view pixels its upsampled result can reach.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct CoarseCopy {
-    pub entry: u32,
-    pub pixels: vk::Rect2D,
 }
 
 pub struct RaymarchPass {
@@ -151,8 +143,8 @@ impl RaymarchPass {
         // Only the direct path marches into the coarse target (one copy, one range).
         let coarse = direct && ranges.iter().any(|r| r.scale > 1);
         // The linked list's copies marched coarse, one at a time, after the others.
-        let per_pixel: Vec<RaymarchRange> = ranges.iter().copied().filter(|r| direct || r.scale == 1).collect();
-        if per_pixel.is_empty() {
+        let per_pixel = || ranges.iter().filter(move |r| direct || r.scale == 1);
+        if per_pixel().next().is_none() {
             for copy in coarse_copies {
                 self.add_coarse_copy(frame, targets, uniforms, instance_buffer, pool, shadow, volume, copy, tile)?;
             }
@@ -195,7 +187,7 @@ impl RaymarchPass {
             let scissor = if coarse { vk::Rect2D { offset: vk::Offset2D::default(), extent } } else { tile };
             set_viewport_scissor(device, cmd, extent, scissor);
             pipeline.push(ctx, cmd, bytemuck::bytes_of(&Push { pixel_scale: if coarse { COARSE_SCALE } else { 1 } }));
-            for range in &per_pixel {
+            for range in per_pixel() {
                 // SAFETY: inside the scope with the pipeline bound; 36 vertices make the box,
                 // and the range lies within the instance list (`raymarch_scale::arrange`).
                 unsafe { device.cmd_draw(cmd, 36, range.count, 0, range.first) };

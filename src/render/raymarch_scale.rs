@@ -86,6 +86,60 @@ pub fn arrange(list: &mut super::lod::InstanceLists, scale_of: impl Fn(&[f32; 4]
     ranges
 }
 
+/// One raymarched copy marched coarse into the linked list: its entry in the instance list
+/// and the view pixels its upsampled result can reach.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CoarseCopy {
+    pub entry: u32,
+    pub pixels: ash::vk::Rect2D,
+}
+
+/// What a frame's rays are chosen against.
+pub struct FrameView<'a> {
+    pub camera: &'a Camera,
+    pub width: u32,
+    pub height: u32,
+    /// The frame draws meshes (every copy marches per pixel).
+    pub meshes: bool,
+    /// One copy raymarched alone (`FramePlan::direct_raymarch`): its coarse rays go to the
+    /// composite, not to `CoarseCopy`s.
+    pub direct: bool,
+}
+
+/// One style's raymarched copies this frame.
+pub struct StyleRays {
+    /// The draws, after `arrange` ordered the list's raymarched entries.
+    pub ranges: Vec<RaymarchRange>,
+    /// The coarse copies the linked list upsamples one at a time.
+    pub coarse: Vec<CoarseCopy>,
+    /// The largest voxel on screen over its raymarched copies (the nearest copy's).
+    pub voxel_pixels: Option<f32>,
+}
+
+/// Chooses each raymarched copy's rays of a style centred at `center` with volume `grid`,
+/// and orders `list` for them (`arrange`).
+pub fn plan_style(settings: &RenderSettings, view: &FrameView, list: &mut super::lod::InstanceLists, center: Vec3, grid: super::volume::VolumeGrid) -> StyleRays {
+    let offset = |e: &[f32; 4]| Vec3::new(e[0], e[1], e[2]);
+    let pixels = |e: &[f32; 4]| voxel_pixels(view.camera, view.height, grid.voxel, center + offset(e));
+    let voxel_pixels = list.entries[list.raster as usize..].iter().map(pixels).reduce(f32::max);
+    let dithered = |e: &[f32; 4]| settings.lod_dither && e[3] < 1.0;
+    let ranges = arrange(list, |e| choose(settings, view.meshes, dithered(e), pixels(e)));
+    // Each coarse copy's pixels: its box on screen and the bilinear reach around it.
+    let reach = 2.0 * COARSE_SCALE as f32 + 1.0;
+    let coarse = ranges
+        .iter()
+        .filter(|r| r.scale > 1 && !view.direct)
+        .flat_map(|r| r.first..r.first + r.count)
+        .filter_map(|entry| {
+            let o = offset(&list.entries[entry as usize]);
+            let corners = (grid.origin + o, grid.origin + grid.dims.as_vec3() * grid.voxel + o);
+            let pixels = super::screen_rect::covering(view.camera, [corners], reach, view.width, view.height)?;
+            (pixels.extent.width > 0 && pixels.extent.height > 0).then_some(CoarseCopy { entry, pixels })
+        })
+        .collect();
+    StyleRays { ranges, coarse, voxel_pixels }
+}
+
 /// The coarse target's side for a view side of `pixels`.
 pub fn coarse_side(pixels: u32) -> u32 {
     pixels.div_ceil(COARSE_SCALE).max(1)
