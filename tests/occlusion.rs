@@ -78,3 +78,29 @@ fn thin_hair_runs_no_culling_and_draws_every_fragment() {
     assert_eq!(r[0].output.ppll.as_ref().unwrap().fragments, r[1].output.ppll.as_ref().unwrap().fragments);
     assert!(r[0].pixels == r[1].pixels, "the same frame differs");
 }
+
+#[test]
+fn a_still_frame_keeps_the_occlusion_depth_and_a_new_view_marches_its_own() {
+    let style = block_before_red();
+    let still = settings(&["occlusion_culling=on"]);
+    let orbit = settings(&["occlusion_culling=on", "camera_yaw=25"]);
+    let f = render_many(&style, &[still.clone(), still.clone(), orbit.clone(), orbit.clone(), still], SIZE.0, SIZE.1, None);
+    let marched: Vec<bool> = f.iter().map(ran_occlusion).collect();
+    assert_eq!(marched, [true, false, true, false, true], "frames that marched the occlusion depth");
+    let fragments = |r: &Rendered| r.output.ppll.as_ref().unwrap().fragments;
+    // A kept map still culls, exactly as the march it keeps: the same fragments, the same image.
+    assert_eq!(fragments(&f[1]), fragments(&f[0]), "the kept map culled otherwise");
+    assert_eq!(f[1].pixels, f[0].pixels);
+    assert_eq!(fragments(&f[3]), fragments(&f[2]));
+    assert_eq!(f[3].pixels, f[2].pixels);
+    assert_eq!(f[4].pixels, f[0].pixels, "back at the first view");
+    // The orbit's map is its own, not the first view's: a fresh renderer culls the same.
+    let fresh = render_many(&style, &[orbit], SIZE.0, SIZE.1, None);
+    assert_ne!(fragments(&f[0]), fragments(&fresh[0]), "the orbit changed nothing the test can see");
+    assert_eq!(fragments(&f[3]), fragments(&fresh[0]), "the orbit culled with a stale map");
+    assert_eq!(f[3].pixels, fresh[0].pixels);
+    // Moving hair is rebuilt, so marched, every frame.
+    let moving = settings(&["occlusion_culling=on", "animate=on"]);
+    let m = render_many(&style, &[moving.clone(), moving], SIZE.0, SIZE.1, None);
+    assert!(m.iter().all(ran_occlusion), "moving hair kept its occlusion depth: {:?}", m.iter().map(ran_occlusion).collect::<Vec<_>>());
+}

@@ -251,10 +251,18 @@ impl Renderer {
             });
         // Where the linked list can hold fragments and the hair colour target can be written.
         let hair_rect = hair_rect(&self.slots, settings, camera, &lists, self.width, self.height);
+        // The map is marched again only when what it is marched from changed (or the hair moves).
+        let mut occlusion_marched = None;
         if let Some((i, rings)) = occluder {
             let slot = &self.slots[i];
             let culling = super::occlusion::Culling { view_proj: written[i].view_proj, share: occluder_shares[i], rings, hair: hair_rect };
-            slot.occlusion.add(&mut frame, &self.targets, &slot.uniforms, &slot.instances, &slot.volume, &culling)?;
+            let key = super::occlusion::OcclusionKey::new(i, &written[i], lists[i].entries[0], &culling);
+            if plan.animate || revoxelize[i] || self.occlusion_drawn.as_ref() != Some(&key) {
+                // Until this frame has run, the map holds nothing a key describes.
+                self.occlusion_drawn = None;
+                slot.occlusion.add(&mut frame, &self.targets, &slot.uniforms, &slot.instances, &slot.volume, &culling)?;
+                occlusion_marched = Some(key);
+            }
         }
         // With the linked list in screen tiles (its fragments beyond the largest pool), each
         // tile draws, raymarches and resolves its own rows with the pool to itself.
@@ -318,6 +326,9 @@ impl Renderer {
         if draw_shadow_map {
             // Moving hair's map is of this frame's positions only.
             self.shadow_drawn = (!plan.animate).then_some(shadow_key);
+        }
+        if let Some(key) = occlusion_marched {
+            self.occlusion_drawn = (!plan.animate).then_some(key);
         }
         for (i, slot) in self.slots.iter_mut().enumerate() {
             if revoxelize[i] {

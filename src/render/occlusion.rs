@@ -17,6 +17,7 @@
 use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::strand_lod::StrandLod;
 use super::targets::Targets;
+use super::uniforms::FrameUniforms;
 use super::volume::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline;
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
@@ -42,6 +43,39 @@ pub struct Culling {
     pub share: f32,
     pub rings: u32,
     pub hair: Option<vk::Rect2D>,
+}
+
+/// What the occlusion depth was last marched from (`Renderer::occlusion_drawn`): a still frame
+/// with the same key keeps the map and runs no march (8–20 ms of the default view's frame on
+/// lavapipe). The march reads the style's frame uniforms without the clock
+/// (`style::lighting_inputs`: camera, volume grid, shading), its first copy's entry, the
+/// culling's share, rings and pixels, and the volume, which the caller checks was not rebuilt.
+#[derive(Clone)]
+pub struct OcclusionKey {
+    pub style: usize,
+    pub uniforms: FrameUniforms,
+    pub first_copy: [f32; 4],
+    pub share: f32,
+    pub rings: u32,
+    pub hair: Option<[i32; 4]>,
+}
+
+impl OcclusionKey {
+    pub fn new(style: usize, uniforms: &FrameUniforms, first_copy: [f32; 4], culling: &Culling) -> OcclusionKey {
+        let hair = culling.hair.map(|r| [r.offset.x, r.offset.y, r.extent.width as i32, r.extent.height as i32]);
+        OcclusionKey { style, uniforms: super::style::lighting_inputs(uniforms), first_copy, share: culling.share, rings: culling.rings, hair }
+    }
+}
+
+impl PartialEq for OcclusionKey {
+    fn eq(&self, other: &OcclusionKey) -> bool {
+        self.style == other.style
+            && bytemuck::bytes_of(&self.uniforms) == bytemuck::bytes_of(&other.uniforms)
+            && self.first_copy.map(f32::to_bits) == other.first_copy.map(f32::to_bits)
+            && self.share.to_bits() == other.share.to_bits()
+            && self.rings == other.rings
+            && self.hair == other.hair
+    }
 }
 
 /// Texels `[x0, x1) × [y0, y1)` of a map of `OCCLUSION_TILE`-pixel texels (at most `size`)

@@ -32,6 +32,8 @@ pub struct Renderer {
     pub(super) shadow_map: ShadowMap,
     /// What the shadow map holds (None: nothing reusable, e.g. moving hair).
     pub(super) shadow_drawn: Option<super::shadow_map::ShadowKey>,
+    /// What the occlusion depth holds (None: nothing reusable).
+    pub(super) occlusion_drawn: Option<super::occlusion::OcclusionKey>,
     pub(super) pool: PpllPool,
     pub(super) resolve: ResolvePass,
     pub(super) composite: CompositePass,
@@ -233,6 +235,7 @@ impl Renderer {
             targets,
             shadow_map,
             shadow_drawn: None,
+            occlusion_drawn: None,
             pool,
             resolve,
             composite,
