@@ -105,6 +105,34 @@ fn the_stats_report_what_each_style_drew() {
     assert_no_validation_errors(&ctx.validation);
 }
 
+#[test]
+fn thinned_hair_sorts_as_large_a_share_of_each_list_as_the_whole_set() {
+    let (style, _) = vkhr::hair::load("builtin:straight").unwrap();
+    let runs = [
+        settings(&["strand_lod=on"]),
+        settings(&["strand_lod=on", "k_buffer=64"]),
+        settings(&["strand_lod=off"]),
+        // Cross-fading into the volume: the raymarched copy's fragments are in the list too.
+        settings(&["strand_lod=on", "renderer=hybrid", "lod_near=2", "lod_far=6"]),
+    ];
+    let r = render_many(&style, &runs, 640, 360, Some(2.0));
+    let k = |r: &Rendered| r.output.ppll.as_ref().unwrap().k_buffer;
+    let drawn = r[0].output.lod.strand_ratios[0];
+    eprintln!("strands drawn {drawn:.3}: k {} / {} / {} / {}", k(&r[0]), k(&r[1]), k(&r[2]), k(&r[3]));
+    // A share r of the strands puts r of each pixel's layers in its list: k r of them.
+    assert!(drawn < 0.3, "{drawn}");
+    assert_eq!(k(&r[0]), ((16.0 * drawn).ceil() as u32).next_power_of_two().max(vkhr::render::resolve::MIN_LOD_K));
+    assert!(k(&r[0]) < 16 && k(&r[1]) > k(&r[0]) && k(&r[1]) < 64, "{} {}", k(&r[0]), k(&r[1]));
+    assert_eq!(k(&r[2]), 16, "every strand: k_buffer as set");
+    assert!(r[3].output.lod.volume_instances > 0 && r[3].output.lod.raster_instances > 0, "{:?}", r[3].output.lod);
+    assert_eq!(k(&r[3]), 16, "raymarched fragments in the list: k_buffer as set");
+    // The kept strands are opaque enough that sorting four times as many changes little.
+    let flip = vkhr::metrics::mean_flip(&r[1].pixels, &r[0].pixels, 640, 360);
+    eprintln!("FLIP against the frame that sorts {}: {flip:.5}", k(&r[1]));
+    assert!(flip < 0.003, "FLIP {flip}");
+    assert!(r[0].pixels != r[1].pixels, "the k-buffer's size changed nothing");
+}
+
 /// Linear light summed over an RGBA8 sRGB image's colour channels.
 fn total_light(image: &[u8]) -> f64 {
     image.chunks_exact(4).map(|p| (0..3).map(|c| vkhr::shading::srgb_to_linear(p[c] as f32 / 255.0) as f64).sum::<f64>()).sum()

@@ -24,7 +24,6 @@ use anyhow::Result;
 impl Renderer {
     pub(super) fn render_once(&mut self, settings: &RenderSettings, camera: &Camera, submission: Submission, readback: bool) -> Result<FrameOutput> {
         let ctx = self.ctx.clone();
-        self.resolve.use_k(&ctx, settings.k_buffer)?;
         let background = settings.background.map(uniforms::srgb_to_linear);
         // Each style and copy picks its level, which decides which paths run for it:
         // nothing is drawn twice for nothing.
@@ -168,6 +167,16 @@ impl Renderer {
             volume_keys.push(key);
         }
 
+        // The k-buffer: fewer fragments where the list holds only strands the level of detail
+        // thinned, the style that keeps the largest share (its nearest copy's) deciding.
+        // (With strands any raymarched copy is linked: only a frame without strands marches directly.)
+        let strands_only = plan.strands && !plan.raymarch;
+        let kept = self.slots.iter().zip(&plan.styles).zip(&strand_lods).filter(|((_, s), _)| s.raster_instances > 0).map(|((slot, _), level)| {
+            let all = slot.geometry.counts(settings.strand_ratio).strands.max(1);
+            slot.geometry.lod_counts(settings.strand_ratio, level.target).strands as f32 / all as f32
+        });
+        let kept = kept.reduce(f32::max);
+        self.resolve.use_k(&ctx, super::resolve::k_for(settings.k_buffer, kept.filter(|_| strands_only)))?;
         let mut frame = FrameRecorder::new(&ctx, &mut self.submitter, &mut self.profiler, &mut self.states, submission);
         if plan.animate {
             frame.begin_pass("animate")?;
@@ -372,6 +381,7 @@ impl Renderer {
                 grows: self.pool.grows,
                 shrinks: self.pool.shrinks,
                 tiles,
+                k_buffer: self.resolve.k(),
             }
         });
         let pixels = if plan.readback {

@@ -21,6 +21,10 @@ pub struct PpllStats {
     /// Screen tiles the frame was rendered in (more than 1 when the device's largest pool
     /// cannot hold the whole view's fragments).
     pub tiles: u32,
+    /// Fragments per pixel the resolve sorted exactly: `k_buffer`, or with the strand level of
+    /// detail as many kept strands as stop the light of `k_buffer` layers of the whole set
+    /// (render/resolve.rs, `k_for`).
+    pub k_buffer: u32,
 }
 
 /// Volume figures of a frame that used the volume.
