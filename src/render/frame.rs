@@ -31,6 +31,8 @@ impl Renderer {
         let mut line_widths = Vec::with_capacity(self.slots.len());
         let mut written = Vec::with_capacity(self.slots.len());
         let mut strand_lods = Vec::with_capacity(self.slots.len());
+        // Per style: what its level draws (the nearest rasterized copy's, the line pipeline's).
+        let mut drawn_counts = Vec::with_capacity(self.slots.len());
         let mut shadow_lods = Vec::with_capacity(self.slots.len());
         let mut shadow_line_widths = Vec::with_capacity(self.slots.len());
         let mut volume_lods = Vec::with_capacity(self.slots.len());
@@ -111,6 +113,7 @@ impl Renderer {
             }
             copy_drawn.push((drawn, list.raster));
             segments_per_chord.push(chords);
+            drawn_counts.push(slot.geometry.lod_counts(settings.strand_ratio, level.target));
             strand_lods.push(level);
             // The raymarched copies' shadow model (the transmittance pass marches towards the
             // light only where volume shadows are read, on strands or raymarched copies).
@@ -171,9 +174,8 @@ impl Renderer {
         // thinned, the style that keeps the largest share (its nearest copy's) deciding.
         // (With strands any raymarched copy is linked: only a frame without strands marches directly.)
         let strands_only = plan.strands && !plan.raymarch;
-        let kept = self.slots.iter().zip(&plan.styles).zip(&strand_lods).filter(|((_, s), _)| s.raster_instances > 0).map(|((slot, _), level)| {
-            let all = slot.geometry.counts(settings.strand_ratio).strands.max(1);
-            slot.geometry.lod_counts(settings.strand_ratio, level.target).strands as f32 / all as f32
+        let kept = self.slots.iter().zip(&plan.styles).zip(&drawn_counts).filter(|((_, s), _)| s.raster_instances > 0).map(|((slot, _), counts)| {
+            counts.strands as f32 / slot.geometry.counts(settings.strand_ratio).strands.max(1) as f32
         });
         let kept = kept.reduce(f32::max);
         self.resolve.use_k(&ctx, super::resolve::k_for(settings.k_buffer, kept.filter(|_| strands_only)))?;
@@ -283,11 +285,10 @@ impl Renderer {
             }
             if plan.strands {
                 frame.begin_pass("strands")?;
-                for (((slot, style), &line_width), level) in self.slots.iter().zip(&plan.styles).zip(&line_widths).zip(&strand_lods) {
+                for (((slot, style), &line_width), counts) in self.slots.iter().zip(&plan.styles).zip(&line_widths).zip(&drawn_counts) {
                     if style.raster_instances == 0 {
                         continue;
                     }
-                    let counts = slot.geometry.lod_counts(settings.strand_ratio, level.target);
                     let draw = StrandDraw {
                         geometry: &slot.geometry,
                         uniforms: &slot.uniforms,
@@ -391,13 +392,13 @@ impl Renderer {
             None
         };
         let mut lod = LodStats::default();
-        for ((slot, level), &(copies_drawn, copies)) in self.slots.iter().zip(&strand_lods).zip(&copy_drawn) {
+        for (((slot, level), counts), &(copies_drawn, copies)) in self.slots.iter().zip(&strand_lods).zip(&drawn_counts).zip(&copy_drawn) {
             let all = slot.geometry.counts(1.0).strands.max(1) as f32;
             // The mean share over the rasterized copies where each has its own level.
             let drawn = if compute_strands && copies > 0 {
                 copies_drawn as f32 / copies as f32
             } else {
-                slot.geometry.lod_counts(settings.strand_ratio, level.target).strands as f32
+                counts.strands as f32
             };
             lod.strand_ratios.push(drawn / all);
             lod.strand_layers.push(level.layers);

@@ -21,9 +21,9 @@ pub struct PpllStats {
     /// Screen tiles the frame was rendered in (more than 1 when the device's largest pool
     /// cannot hold the whole view's fragments).
     pub tiles: u32,
-    /// Fragments per pixel the resolve sorted exactly: `k_buffer`, or with the strand level of
-    /// detail as many kept strands as stop the light of `k_buffer` layers of the whole set
-    /// (render/resolve.rs, `k_for`).
+    /// Fragments per pixel the resolve sorted exactly: `k_buffer`, or where the strand level of
+    /// detail draws a share r of the strands (and the list holds only strands) `k_buffer` × r,
+    /// a power of two, at least 4 (render/resolve.rs, `k_for`).
     pub k_buffer: u32,
 }
 
