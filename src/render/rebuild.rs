@@ -30,9 +30,11 @@ impl Renderer {
             for (i, slot) in self.slots.iter().enumerate() {
                 let grid = style::grid_for(settings, camera, slot.volume_bounds, slot.hair_radius, self.height);
                 // An automatic resolution changes with every zoom step; rebuilding the volumes
-                // costs more than a frame, so keep them until the voxel size is off by 25%.
+                // costs more than a frame, so keep them until the voxel size is off by 25% (or
+                // the lighting cells change: `animate` toggled).
                 let ratio = grid.voxel / slot.volume.grid.voxel;
-                let close = settings.volume_resolution == 0 && (0.8..1.25).contains(&ratio);
+                let same_cells = grid.lighting_cell == slot.volume.grid.lighting_cell;
+                let close = settings.volume_resolution == 0 && (0.8..1.25).contains(&ratio) && same_cells;
                 if grid != slot.volume.grid && !close {
                     super::limits::check_volume(&self.ctx, &grid)?;
                     wanted.push((i, grid));

@@ -89,11 +89,11 @@ pub fn needs_volume(settings: &RenderSettings) -> bool {
 pub fn grid_for(settings: &RenderSettings, camera: &Camera, bounds: (glam::Vec3, glam::Vec3), radius: f32, height: u32) -> VolumeGrid {
     if !needs_volume(settings) {
         // A placeholder: bound but never read.
-        return VolumeGrid::around(bounds.0, bounds.1, 4);
+        return VolumeGrid::around(bounds.0, bounds.1, 4, false);
     }
     let distance = (camera.eye - camera.target).length();
     let resolution = volume::choose_resolution(settings, radius, distance, camera.fov_y, height);
-    VolumeGrid::around(bounds.0, bounds.1, resolution)
+    VolumeGrid::around(bounds.0, bounds.1, resolution, settings.animate)
 }
 
 /// The bounds a style's volume covers: the hair, grown by the animation's reach.

@@ -17,11 +17,23 @@ use crate::shader_interface::VOXEL_FIXED_ONE;
 use glam::{UVec3, Vec3};
 
 pub use crate::shader_interface::OCCUPANCY_CELL;
-/// Density voxels per side of a transmittance cell: 2, or 4 for volumes over 128 voxels
-/// along a side, so that a march per cell costs less than a march per shaded pixel
-/// (cells³ × cell-steps against pixels × voxel-steps) while shadows stay smooth.
-pub fn transmittance_cell(dims: UVec3) -> u32 {
-    if dims.max_element() > 128 { 4 } else { 2 }
+/// Density voxels per side of a lighting cell (the transmittance and AO caches): 2, the
+/// moments' half resolution, or 4 where the grid is over `fine_up_to` voxels along a side.
+/// Still hair lights its volume once per build (and light), so every automatic grid gets 2:
+/// read between cells of 4, a strand at the hair's surface took much of its light from the
+/// near-empty cells around it (AO alone at 640x360 against the reference: the bear at 2 radii
+/// +22%, the ponytail at 3 +20%; with cells of 2 +6% and +9%). Moving hair (`animate`)
+/// relights every frame: there 4 beyond 128 voxels, so that a march per cell costs less than
+/// a march per shaded pixel (cells of 2 took the default view's moving frame from 459 to 751
+/// ms). Manual grids beyond the automatic maximum take 4 either way.
+pub fn lighting_cell(dims: UVec3, relit_every_frame: bool) -> u32 {
+    // An automatic grid is at most MAX_AUTO_RESOLUTION voxels plus its border (`around`).
+    let fine_up_to = if relit_every_frame { 128 } else { MAX_AUTO_RESOLUTION + GRID_BORDER };
+    if dims.max_element() > fine_up_to {
+        4
+    } else {
+        2
+    }
 }
 /// Largest automatic resolution along the longest side (the reference's fixed size).
 pub const MAX_AUTO_RESOLUTION: u32 = 256;
@@ -43,17 +55,23 @@ pub struct VolumeGrid {
     /// Edge of one (cubic) voxel, world units.
     pub voxel: f32,
     pub dims: UVec3,
+    /// Voxels per side of a cell of the lighting caches (`lighting_cell`).
+    pub lighting_cell: u32,
 }
+
+/// Voxels a grid adds to the hair's extent along each axis: one of border on either side.
+pub const GRID_BORDER: u32 = 2;
 
 impl VolumeGrid {
     /// A grid over `[min, max]` with `resolution` voxels along the longest side, plus one
-    /// voxel of border on every side so trilinear filtering never clips the hair.
-    pub fn around(min: Vec3, max: Vec3, resolution: u32) -> VolumeGrid {
+    /// voxel of border on every side so trilinear filtering never clips the hair; its lighting
+    /// recomputed every frame or not (`lighting_cell`).
+    pub fn around(min: Vec3, max: Vec3, resolution: u32, relit_every_frame: bool) -> VolumeGrid {
         let extent = (max - min).max(Vec3::splat(1e-6));
         let inner = resolution.max(2) as f32;
         let voxel = extent.max_element() / inner;
-        let dims = (extent / voxel).ceil().as_uvec3().max(UVec3::ONE) + UVec3::splat(2);
-        VolumeGrid { origin: min - Vec3::splat(voxel), voxel, dims }
+        let dims = (extent / voxel).ceil().as_uvec3().max(UVec3::ONE) + UVec3::splat(GRID_BORDER);
+        VolumeGrid { origin: min - Vec3::splat(voxel), voxel, dims, lighting_cell: lighting_cell(dims, relit_every_frame) }
     }
 
     pub fn voxels(&self) -> u64 {
@@ -118,5 +136,19 @@ mod tests {
         let mut s = RenderSettings::default();
         s.apply("volume_resolution=40").unwrap();
         assert_eq!(choose_resolution(&s, 1.0, 500.0, 0.8, 360), 40);
+    }
+
+    #[test]
+    fn still_hair_is_lit_in_fine_cells_on_every_automatic_grid() {
+        let grid = |resolution: u32, moving: bool| VolumeGrid::around(Vec3::ZERO, Vec3::new(1.0, 2.0, 1.0), resolution, moving);
+        for resolution in [MIN_AUTO_RESOLUTION, 128, 200, MAX_AUTO_RESOLUTION] {
+            assert_eq!(grid(resolution, false).lighting_cell, 2, "still, {resolution}");
+        }
+        // Relit every frame: coarse beyond 128 voxels (border included).
+        assert_eq!(grid(126, true).lighting_cell, 2);
+        assert_eq!(grid(200, true).lighting_cell, 4);
+        // A manual grid beyond the automatic maximum: coarse either way.
+        assert_eq!(grid(512, false).lighting_cell, 4);
+        assert_eq!(grid(512, true).lighting_cell, 4);
     }
 }

@@ -3,7 +3,7 @@
 //! the occupancy grid (empty-space skipping) and the light-transmittance and AO volumes; plus
 //! an optional host copy of the lengths.
 
-use super::{transmittance_cell, VolumeGrid};
+use super::VolumeGrid;
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Image, Owned};
 use crate::render::graph::{image, Resource, Stage, Use};
 use crate::shader_interface::{binding, OCCUPANCY_CELL};
@@ -66,8 +66,7 @@ pub fn images_for(grid: &VolumeGrid) -> [VolumeImage; 8] {
     let dims = UVec3::new(grid.dims.x, grid.dims.y, grid.dims.z.max(2));
     let half = dims.map(|d| d.div_ceil(2)).max(UVec3::new(1, 1, 2));
     let occupancy = dims.map(|d| d.div_ceil(OCCUPANCY_CELL)).max(UVec3::new(1, 1, 2));
-    let cell = transmittance_cell(dims);
-    let lighting = dims.map(|d| d.div_ceil(cell).max(2));
+    let lighting = dims.map(|d| d.div_ceil(grid.lighting_cell).max(2));
     [
         VolumeImage { name: "voxel lengths", extent: dims, format: vk::Format::R32_UINT, texel_bytes: 4 },
         VolumeImage { name: "voxel moment sums", extent: UVec3::new(half.x * crate::shader_interface::MOMENT_SUMS, half.y, half.z), format: vk::Format::R32_SINT, texel_bytes: 4 },

@@ -1,5 +1,5 @@
 //! transmittance: the light's transmittance through the strands and their ambient occlusion,
-//! once per 2³- or 4³-voxel cell (volume_lighting in the shaders' words).
+//! once per 2³- or 4³-voxel cell (`lighting_cell`; volume_lighting in the shaders' words).
 //!
 //! Reads: frame uniforms, density, moments, occupancy (cells far from hair are not marched).
 //! Writes: transmittance, AO.
