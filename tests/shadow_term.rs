@@ -7,7 +7,6 @@ mod common;
 
 use common::*;
 use vkhr::bench::{measure, references};
-use vkhr::render::uniforms::srgb_to_linear;
 use vkhr::settings::RenderSettings;
 
 const SIZE: (u32, u32) = (192, 108);
@@ -20,11 +19,6 @@ fn settings(assignments: &[&str]) -> RenderSettings {
     s
 }
 
-/// Mean linear light of `image`'s pixels inside `mask` (red channel).
-fn mean_linear(image: &[u8], mask: &[bool]) -> f64 {
-    let (sum, n) = image.chunks_exact(4).zip(mask).filter(|(_, &m)| m).fold((0.0, 0usize), |(s, n), (p, _)| (s + srgb_to_linear(p[0] as f32 / 255.0) as f64, n + 1));
-    sum / n.max(1) as f64
-}
 
 /// Mean of the brightest tenth of `image`'s pixels inside `mask` (sRGB red channel, 0..1).
 fn brightest_tenth(image: &[u8], mask: &[bool]) -> f64 {
@@ -98,7 +92,7 @@ fn adsm_passes_the_references_light_near_and_far() {
         let camera = measure::camera(&content, &s, distance, w, h);
         let reference = references::get(&cache, &content, &s, &camera, w, h, 32).expect("reference");
         let m = measure::measure(&ctx, &content, &s, &camera, w, h, 0, 1).expect("render");
-        let (truth, adsm) = (mean_linear(&reference.srgb, &reference.hair_mask), mean_linear(&m.image, &reference.hair_mask));
+        let (truth, adsm) = (mean_linear_red(&reference.srgb, &reference.hair_mask), mean_linear_red(&m.image, &reference.hair_mask));
         let flip = vkhr::metrics::mean_flip_masked(&reference.srgb, &m.image, w, h, &reference.hair_mask);
         eprintln!("{distance} radii: mean light inside the hair, reference {truth:.4}, ADSM {adsm:.4} ({:+.1}%), FLIP {flip:.4}", 100.0 * (adsm / truth - 1.0));
         assert!((adsm / truth - 1.0).abs() < 0.15, "{distance} radii: ADSM passes {adsm:.4} of light where the reference passes {truth:.4}");

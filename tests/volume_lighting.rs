@@ -6,7 +6,6 @@ mod common;
 
 use common::*;
 use vkhr::bench::{measure, references};
-use vkhr::render::uniforms::srgb_to_linear;
 use vkhr::settings::RenderSettings;
 
 fn settings(assignments: &[&str]) -> RenderSettings {
@@ -17,11 +16,6 @@ fn settings(assignments: &[&str]) -> RenderSettings {
     s
 }
 
-/// Mean linear light of `image`'s pixels inside `mask` (the red channel: AO alone is grey).
-fn mean_linear(image: &[u8], mask: &[bool]) -> f64 {
-    let (sum, n) = image.chunks_exact(4).zip(mask).filter(|(_, &m)| m).fold((0.0, 0usize), |(s, n), (p, _)| (s + srgb_to_linear(p[0] as f32 / 255.0) as f64, n + 1));
-    sum / n.max(1) as f64
-}
 
 fn bytes_of(m: &measure::Measured, name: &str) -> u64 {
     m.memory.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("no {name} in {:?}", m.memory)).1
@@ -55,7 +49,7 @@ fn the_cached_ambient_occlusion_passes_the_references_light_close_up() {
         assert!(voxels > 2_000_000, "{file}: a grid of {voxels} voxels");
         let per_cell = voxels_per_cell(&m);
         assert!((4.0..=8.0).contains(&per_cell), "{file}: {per_cell} voxels per lighting cell");
-        let (truth, ao) = (mean_linear(&reference.srgb, &reference.hair_mask), mean_linear(&m.image, &reference.hair_mask));
+        let (truth, ao) = (mean_linear_red(&reference.srgb, &reference.hair_mask), mean_linear_red(&m.image, &reference.hair_mask));
         eprintln!("{file} at {distance} radii: mean light inside the hair, reference {truth:.4}, cached AO {ao:.4} ({:+.1}%)", 100.0 * (ao / truth - 1.0));
         assert!((ao / truth - 1.0).abs() < 0.12, "{file}: the cached AO passes {ao:.4} where the reference passes {truth:.4}");
         // The same view with the hair moving: cells of 4³.

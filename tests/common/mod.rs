@@ -93,6 +93,15 @@ pub fn mae(a: &[u8], b: &[u8]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.len() as f64
 }
 
+/// Mean linear light of an RGBA8 sRGB image's pixels inside `mask`, from the red channel (the
+/// shading modes that show one term alone are grey).
+pub fn mean_linear_red(image: &[u8], mask: &[bool]) -> f64 {
+    let (sum, n) = image.chunks_exact(4).zip(mask).filter(|(_, &m)| m).fold((0.0, 0usize), |(s, n), (p, _)| {
+        (s + vkhr::render::uniforms::srgb_to_linear(p[0] as f32 / 255.0) as f64, n + 1)
+    });
+    sum / n.max(1) as f64
+}
+
 pub fn assert_no_validation_errors(validation: &ValidationCounts) {
     assert_eq!(validation.errors(), 0, "validation errors: {:#?}", validation.messages());
 }
