@@ -209,6 +209,34 @@ fn a_thinned_pixel_passes_the_light_of_the_strands_it_stands_for() {
 }
 
 #[test]
+fn the_subsets_shadow_map_lights_the_hair_as_every_strands_does() {
+    // White strands under ADSM alone (no AO, no Kajiya-Kay): a pixel's light is the shadow of
+    // the strands it shows. The subset's map finds its first strand deeper than every strand's
+    // (strand_lod::shadow_map_gap); ADSM counted from the mean gap nearer the light, which put
+    // most texels' first strand in front of the hair's surface: the default view 0.68 of every
+    // strand's light at 1280x720. From the median gap it is 0.86 (measured).
+    let content = vkhr::input::load_input("builtin:straight").expect("builtin").prepare();
+    let ctx = context();
+    let (w, h) = (1280, 720);
+    let base = settings(&["shading=shadows", "shadows=adsm", "lod_layers=32"]);
+    let camera = vkhr::bench::measure::camera(&content, &base, 4.0, w, h);
+    let render = |lod: &str| {
+        let mut s = base.clone();
+        s.apply(lod).unwrap();
+        vkhr::bench::measure::measure(&ctx, &content, &s, &camera, w, h, 0, 1).expect("render")
+    };
+    let (full, lod) = (render("strand_lod=off"), render("strand_lod=on"));
+    let background = full.image[..4].to_vec();
+    let mask: Vec<bool> = full.image.chunks_exact(4).map(|p| p != &background[..]).collect();
+    let (all, subset) = (mean_linear_red(&full.image, &mask), mean_linear_red(&lod.image, &mask));
+    let drawn = lod.strands as f64 / full.strands as f64;
+    eprintln!("strands drawn {drawn:.3}; mean light inside the hair: every strand {all:.4}, the subset {subset:.4} ({:.3})", subset / all);
+    assert!(drawn < 0.3, "the level of detail kept {drawn:.3} of the strands");
+    assert!((subset / all - 0.93).abs() < 0.13, "the subset's strands get {:.3} of every strand's light", subset / all);
+    assert_no_validation_errors(&ctx.validation);
+}
+
+#[test]
 fn measuring_in_turn_renders_what_measuring_alone_does() {
     // `vkhr bench --preset lod` measures LOD off and on frame by frame in turn, both renderers
     // alive: each must draw exactly the image, strands and fragments it draws alone.

@@ -10,7 +10,7 @@ pub mod tfx;
 pub mod tfxproj;
 pub mod yuksel;
 mod bytes;
-mod rng;
+pub(crate) mod rng;
 
 use glam::{DVec3, Vec3};
 use std::path::Path;

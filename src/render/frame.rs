@@ -77,7 +77,7 @@ impl Renderer {
                 Some(_) => StrandLod { target: own_shadow_level.target.max(level.target), ..own_shadow_level },
                 None => own_shadow_level,
             };
-            frame_uniforms.lod = [settings.hair_alpha, level.target, shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), line_texels];
+            frame_uniforms.lod = [settings.hair_alpha, level.target, strand_lod::shadow_map_gap(&shadow_level, frame_uniforms.shadow[1]), line_texels];
             shadow_lods.push(shadow_level);
             // The compute rasterizer gives each rasterized copy its own level (the line
             // pipeline's one instanced draw takes the nearest copy's for all): strands drawn
@@ -433,15 +433,3 @@ fn hair_rect(slots: &[super::style::StyleSlot], settings: &RenderSettings, camer
     super::screen_rect::covering(camera, boxes, 0.5 * pixels.ceil() + 2.0, width, height)
 }
 
-/// How much deeper (in light depth) the first strand in the shadow map lies than the whole
-/// set's would, on average, where the map holds the level of detail's subset: strands cross
-/// a light ray `occluders_per_depth` per unit depth, so the first of a share r of them lies
-/// 1 / (r · density) in, not 1 / density. ADSM counts from that much nearer the light.
-fn shadow_map_gap(level: &StrandLod, occluders_per_depth: f32) -> f32 {
-    let kept = level.target.clamp(strand_lod::MIN_RATIO, 1.0);
-    if occluders_per_depth > 0.0 && kept < 1.0 {
-        (1.0 / kept - 1.0) / occluders_per_depth
-    } else {
-        0.0
-    }
-}

@@ -23,7 +23,7 @@ pub struct PpllStats {
     pub tiles: u32,
     /// Fragments per pixel the resolve sorted exactly: `k_buffer`, or where the strand level of
     /// detail draws a share r of the strands (and the list holds only strands) `k_buffer` × r,
-    /// a power of two, at least 4 (render/resolve.rs, `k_for`).
+    /// a power of two, at least 8 (render/resolve.rs, `k_for`, `MIN_LOD_K`).
     pub k_buffer: u32,
 }
 

@@ -91,8 +91,10 @@ impl ResolvePass {
 
 /// The fewest fragments the k-buffer sorts under the strand level of detail: below four a
 /// pixel's partly covered band fragments (most of an anti-aliased strand's) leave too much
-/// to the merged rest.
-pub const MIN_LOD_K: u32 = 4;
+/// to the merged rest, and four still cost the default view (19% of its strands drawn) 0.0007
+/// of FLIP inside the hair against eight, for about 12 ms of its ~250 ms frame on lavapipe
+/// (README "Measured: strand level of detail", the k-buffer).
+pub const MIN_LOD_K: u32 = 8;
 
 /// The k-buffer size for a linked list of strands whose level of detail draws at most share
 /// `kept` of a style's strands (the nearest copy's; None: the list holds other fragments too,
@@ -114,15 +116,18 @@ mod tests {
         assert_eq!(k_for(16, None), 16);
         assert_eq!(k_for(16, Some(1.0)), 16);
         assert_eq!(k_for(16, Some(f32::NAN)), 16);
-        // k r kept layers, up to a power of two: the default view (drawing 0.19 of its
-        // strands) sorts 4, the ponytail at 8 radii (0.48) 8, the bear at 8 radii (0.64) 16.
-        assert_eq!(k_for(16, Some(0.188)), 4);
+        // k r kept layers, up to a power of two and at least MIN_LOD_K (8): the default view
+        // (drawing 0.19 of its strands) sorts 8, the ponytail at 8 radii (0.48) 8, the bear
+        // at 8 radii (0.64) 16.
+        assert_eq!(k_for(16, Some(0.188)), 8);
+        assert_eq!(k_for(32, Some(0.188)), 8);
+        assert_eq!(k_for(64, Some(0.188)), 16);
         assert_eq!(k_for(16, Some(0.484)), 8);
         assert_eq!(k_for(16, Some(0.5)), 8);
         assert_eq!(k_for(16, Some(0.51)), 16);
         assert_eq!(k_for(16, Some(0.636)), 16);
         assert_eq!(k_for(64, Some(0.3)), 32);
-        // Never below four, never above what was asked for.
+        // Never below eight, never above what was asked for.
         assert_eq!(k_for(16, Some(1.0 / 64.0)), MIN_LOD_K);
         assert_eq!(k_for(2, Some(0.1)), 2);
         assert_eq!(k_for(5, Some(0.9)), 5);

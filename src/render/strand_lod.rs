@@ -101,6 +101,25 @@ pub fn choose_for_shadow_map(settings: &RenderSettings, crossings: &StrandCrossi
     from_layers(settings, crossings.layers(light.normalize_or(Vec3::Y), line_width))
 }
 
+/// How much deeper (in light depth) the first strand of a shadow map drawn from a share r of
+/// the strands lies than the whole set's, where strands cross a light ray
+/// `occluders_per_depth` (ρ) per unit depth: the first of the whole set lies an exponential
+/// depth of rate ρ behind the hair's surface, the first of the subset one of rate r·ρ. ADSM
+/// counts from that much nearer the light. The gap is the difference of their medians,
+/// ln 2 · (1/r − 1) / ρ, not of their means, (1/r − 1) / ρ: the subset's depth is skewed
+/// (long-tailed), and a shift by the mean put 63% of the texels' first strands in front of the
+/// hair's surface, which darkened the lit strands there (the default view with shadows alone
+/// 32% darker than every strand; `lod_layers` 16 far worse: README "Measured: the shadow
+/// map's gap").
+pub fn shadow_map_gap(level: &StrandLod, occluders_per_depth: f32) -> f32 {
+    let kept = level.target.clamp(MIN_RATIO, 1.0);
+    if occluders_per_depth > 0.0 && kept < 1.0 {
+        std::f32::consts::LN_2 * (1.0 / kept - 1.0) / occluders_per_depth
+    } else {
+        0.0
+    }
+}
+
 fn from_layers(settings: &RenderSettings, layers: f32) -> StrandLod {
     if !settings.strand_lod || layers.is_nan() || layers <= 0.0 {
         return StrandLod { target: ALL_STRANDS, layers };
@@ -131,6 +150,49 @@ mod tests {
             s.apply(e).unwrap();
         }
         choose(&s, &cube(), &camera(distance), 100, Vec3::ZERO, 1.0, 0.05)
+    }
+
+    /// Strands along a light ray at `density` per unit depth (a Poisson process), each in the
+    /// map's subset with probability `kept`: the depth of the first of all and of the first kept.
+    fn first_occluders(density: f64, kept: f64, rays: usize) -> (Vec<f64>, Vec<f64>) {
+        let mut rng = crate::hair::rng::Rng::new(7);
+        let (mut all, mut subset) = (Vec::with_capacity(rays), Vec::with_capacity(rays));
+        for _ in 0..rays {
+            let mut depth = 0.0;
+            let mut first = None;
+            loop {
+                depth += -(1.0 - unit(&mut rng)).ln() / density;
+                first.get_or_insert(depth);
+                if unit(&mut rng) < kept {
+                    break;
+                }
+            }
+            all.push(first.unwrap());
+            subset.push(depth);
+        }
+        (all, subset)
+    }
+
+    fn unit(rng: &mut crate::hair::rng::Rng) -> f64 {
+        (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn median(mut v: Vec<f64>) -> f64 {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    }
+
+    #[test]
+    fn the_shadow_maps_gap_is_how_much_deeper_the_subsets_median_first_strand_lies() {
+        let density = 40.0;
+        for kept in [0.5f32, 0.25, 0.1] {
+            let (all, subset) = first_occluders(density as f64, kept as f64, 200_000);
+            let measured = median(subset.clone()) - median(all);
+            let gap = shadow_map_gap(&StrandLod { target: kept, layers: 100.0 }, density) as f64;
+            assert!((gap / measured - 1.0).abs() < 0.03, "kept {kept}: gap {gap}, simulated {measured}");
+        }
+        assert_eq!(shadow_map_gap(&StrandLod::ALL, density), 0.0);
+        assert_eq!(shadow_map_gap(&StrandLod { target: 0.5, layers: 10.0 }, 0.0), 0.0);
     }
 
     #[test]
