@@ -27,6 +27,18 @@ fn mean_linear_difference(a: &[u8], b: &[u8]) -> f64 {
     sum / (a.len() / 4 * 3) as f64
 }
 
+/// `content` rendered with `base` from `distance` radii at w x h, every strand and then the
+/// level of detail's subset.
+fn every_strand_and_subset(ctx: &std::sync::Arc<vkhr::gpu::GpuContext>, content: &vkhr::render::content::SceneContent, base: &RenderSettings, distance: f32, (w, h): (u32, u32)) -> (vkhr::bench::measure::Measured, vkhr::bench::measure::Measured) {
+    let camera = vkhr::bench::measure::camera(content, base, distance, w, h);
+    let render = |lod: &str| {
+        let mut s = base.clone();
+        s.apply(lod).unwrap();
+        vkhr::bench::measure::measure(ctx, content, &s, &camera, w, h, 0, 1).expect("render")
+    };
+    (render("strand_lod=off"), render("strand_lod=on"))
+}
+
 /// Frames along a zoom from `near` to `far` radii, with `s`, on one renderer; returns each
 /// frame's pixels, its drawn strand ratio and its segments per chord.
 fn zoom(s: &RenderSettings, near: f32, far: f32, frames: usize) -> Vec<(Vec<u8>, f32, u32)> {
@@ -190,13 +202,7 @@ fn a_thinned_pixel_passes_the_light_of_the_strands_it_stands_for() {
     };
     for rasterizer in ["compute", "lines"] {
         let base = settings(&["shadows=none", "ambient_occlusion=off", "background=1,1,1", "light_intensity=0,0,0", &format!("strand_rasterizer={rasterizer}")]);
-        let camera = vkhr::bench::measure::camera(&content, &base, 3.0, w, h);
-        let render = |lod: &str| {
-            let mut s = base.clone();
-            s.apply(lod).unwrap();
-            vkhr::bench::measure::measure(&ctx, &content, &s, &camera, w, h, 0, 1).expect("render")
-        };
-        let (full, lod) = (render("strand_lod=off"), render("strand_lod=on"));
+        let (full, lod) = every_strand_and_subset(&ctx, &content, &base, 3.0, (w, h));
         // The hair: wherever the full set is not the white background.
         let mask: Vec<bool> = full.image.chunks_exact(4).map(|p| p[..3] != [255, 255, 255]).collect();
         let ratio = light(&lod.image, &mask) / light(&full.image, &mask);
@@ -217,15 +223,8 @@ fn the_subsets_shadow_map_lights_the_hair_as_every_strands_does() {
     // strand's light at 1280x720. From the median gap it is 0.86 (measured).
     let content = vkhr::input::load_input("builtin:straight").expect("builtin").prepare();
     let ctx = context();
-    let (w, h) = (1280, 720);
     let base = settings(&["shading=shadows", "shadows=adsm", "lod_layers=32"]);
-    let camera = vkhr::bench::measure::camera(&content, &base, 4.0, w, h);
-    let render = |lod: &str| {
-        let mut s = base.clone();
-        s.apply(lod).unwrap();
-        vkhr::bench::measure::measure(&ctx, &content, &s, &camera, w, h, 0, 1).expect("render")
-    };
-    let (full, lod) = (render("strand_lod=off"), render("strand_lod=on"));
+    let (full, lod) = every_strand_and_subset(&ctx, &content, &base, 4.0, (1280, 720));
     let background = full.image[..4].to_vec();
     let mask: Vec<bool> = full.image.chunks_exact(4).map(|p| p != &background[..]).collect();
     let (all, subset) = (mean_linear_red(&full.image, &mask), mean_linear_red(&lod.image, &mask));
