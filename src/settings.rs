@@ -612,7 +612,7 @@ render_settings! {
     /// the hair coarser).
     lod_layers: f32 = 32.0 => Bounds::between(1.0, 1000.0),
     /// Fragments per pixel kept and sorted exactly; the rest are merged order-independently.
-    /// With strand_lod, the share of them the kept strands are (at least 4).
+    /// With strand_lod, the share of them the kept strands are (at least 8: resolve::MIN_LOD_K).
     k_buffer: u32 = 16 => Bounds::between(1.0, crate::shader_interface::MAX_K_BUFFER as f64),
     /// Initial linked-list pool in fragments; 0 estimates it from the projected strands.
     ppll_nodes: u32 = 0 => Bounds::between(0.0, 100_000_000.0),

@@ -19,7 +19,6 @@ fn settings(assignments: &[&str]) -> RenderSettings {
     s
 }
 
-
 /// Mean of the brightest tenth of `image`'s pixels inside `mask` (sRGB red channel, 0..1).
 fn brightest_tenth(image: &[u8], mask: &[bool]) -> f64 {
     let mut values: Vec<u8> = image.chunks_exact(4).zip(mask).filter(|(_, &m)| m).map(|(p, _)| p[0]).collect();

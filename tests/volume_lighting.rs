@@ -16,7 +16,6 @@ fn settings(assignments: &[&str]) -> RenderSettings {
     s
 }
 
-
 fn bytes_of(m: &measure::Measured, name: &str) -> u64 {
     m.memory.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("no {name} in {:?}", m.memory)).1
 }

@@ -187,7 +187,7 @@ mod tests {
         let density = 40.0;
         for kept in [0.5f32, 0.25, 0.1] {
             let (all, subset) = first_occluders(density as f64, kept as f64, 200_000);
-            let measured = median(subset.clone()) - median(all);
+            let measured = median(subset) - median(all);
             let gap = shadow_map_gap(&StrandLod { target: kept, layers: 100.0 }, density) as f64;
             assert!((gap / measured - 1.0).abs() < 0.03, "kept {kept}: gap {gap}, simulated {measured}");
         }
