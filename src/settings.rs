@@ -605,6 +605,11 @@ render_settings! {
     /// With strand_lod, far copies drawn through the compute rasterizer draw up to 4
     /// consecutive segments of a strand as one chord, within half a pixel of them.
     segment_lod: bool = true,
+    /// With strand_lod, the compute rasterizer draws a strand no wider than a pixel as one
+    /// fragment per column of its band, at the pixel nearest its centre line, wherever that
+    /// fragment can stop the light its anti-aliased footprint's would; off keeps every
+    /// footprint.
+    column_lod: bool = true,
     // 32, not 16: at 16 the few opaque strands left made the hair's FLIP against the
     // reference 0.02 to 0.06 worse than every strand's (README "Measured: strand level of
     // detail").

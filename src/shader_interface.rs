@@ -46,8 +46,9 @@ pub mod binding {
     pub const MOMENTS_B_OUT: u32 = 39;
     pub const AO_VOLUME: u32 = 40;
     pub const AO_OUT: u32 = 41;
-    /// Per strand: the end of its segments in the index buffer (in segments).
-    pub const STRAND_SEGMENT_ENDS: u32 = 42;
+    /// Per strand of the level of detail's order: the end of its segments in the index buffer
+    /// (in segments), and the strand that invocation slot walks (render/strand_walk.rs).
+    pub const STRAND_WALK: u32 = 42;
     /// The bricks (occupancy cells) the scatter touched: flags and a list (voxelize).
     pub const VOLUME_BRICKS: u32 = 43;
     /// The coarse raymarch's colour (one ray per `COARSE_SCALE`² pixels), for the composite.
@@ -98,7 +99,7 @@ pub mod binding {
         ("MOMENTS_B_OUT", MOMENTS_B_OUT),
         ("AO_VOLUME", AO_VOLUME),
         ("AO_OUT", AO_OUT),
-        ("STRAND_SEGMENT_ENDS", STRAND_SEGMENT_ENDS),
+        ("STRAND_WALK", STRAND_WALK),
         ("VOLUME_BRICKS", VOLUME_BRICKS),
         ("COARSE_RAYMARCH", COARSE_RAYMARCH),
         ("OCCLUSION_RAW", OCCLUSION_RAW),
@@ -166,6 +167,10 @@ pub const STRAND_LOD_MIN_RATIO: f32 = 1.0 / STRAND_LOD_MIN_DIVISOR as f32;
 /// fragments contiguous in the pool (the resolve walks a pixel's neighbours' lists through the
 /// same cache lines), and at most the last segment's culled pixels left unused when it ends.
 pub const PPLL_CHUNK_NODES: u32 = 16;
+
+/// The compute rasterizer's workgroup: the block of strands (in the level of detail's order)
+/// within which its lanes take the strands shortest first (render/strand_walk.rs).
+pub const STRAND_WALK_BLOCK: u32 = 64;
 
 /// Pixels per side of an occlusion-culling texel: one view ray through the hair volume per
 /// this many² pixels (render/occlusion.rs).
@@ -318,6 +323,7 @@ pub fn glsl_header() -> String {
         ("PPLL_COUNTER_SLOTS", ppll_counter::SLOTS),
         ("PPLL_CHUNK_NODES", PPLL_CHUNK_NODES),
         ("OCCLUSION_TILE", OCCLUSION_TILE),
+        ("STRAND_WALK_BLOCK", STRAND_WALK_BLOCK),
         ("FRAME_COUNTER_HAIR_PIXELS", frame_counter::HAIR_PIXELS),
         ("FRAME_COUNTER_NODES", frame_counter::NODES),
         ("FRAME_COUNTER_FRAGMENTS", frame_counter::FRAGMENTS),

@@ -323,7 +323,9 @@ fn far_strands_are_drawn_as_chords_of_their_points() {
     // Curling strands whose segments cover under two pixels: the level of detail draws a few
     // of them as one chord. Its image is that of the strands cut down to the chords' points
     // drawn segment by segment (white, unshadowed: only where they cover counts), and it lies
-    // within half a pixel of every segment's.
+    // within half a pixel of every segment's. Both are drawn under the level of detail with
+    // `segment_lod=off`, which keeps its subset (here every strand) and its one fragment per
+    // column, and draws every segment.
     // 42 segments: with chords of 2, 3 or 4 (41 is prime) the last would end at the tip,
     // which is drawn on its own.
     let style = curling_strands(12, 42, 0.05, 0.1);
@@ -331,28 +333,83 @@ fn far_strands_are_drawn_as_chords_of_their_points() {
     let (w, h) = (320, 180);
     let look = ["shadows=none", "ambient_occlusion=off", "shading=occlusion"];
     let on = settings(&[&look[..], &["strand_lod=on"]].concat());
-    let off = settings(&[&look[..], &["strand_lod=off"]].concat());
+    let unchorded = settings(&[&look[..], &["strand_lod=on", "segment_lod=off"]].concat());
     let single = |style: &vkhr::hair::HairStyle| vkhr::render::SceneContent::single(vkhr::hair::prepare::prepare(style), Default::default());
     let chords = render_scene(&single(&style), std::slice::from_ref(&on), &camera, w, h).pop().unwrap();
     let k = chords.output.lod.segments_per_chord[0];
     eprintln!("segments per chord {k}, strands drawn {}", chords.output.lod.strand_ratios[0]);
     assert!(k >= 2, "segments of under two pixels drawn one by one");
     assert_eq!(chords.output.lod.strand_ratios[0], 1.0, "sparse strands are all kept");
-    let cut = render_scene(&single(&chord_points(&style, k)), std::slice::from_ref(&off), &camera, w, h).pop().unwrap();
-    let every = render_scene(&single(&style), std::slice::from_ref(&off), &camera, w, h).pop().unwrap();
+    let cut = render_scene(&single(&chord_points(&style, k)), std::slice::from_ref(&unchorded), &camera, w, h).pop().unwrap();
+    let every = render_scene(&single(&style), std::slice::from_ref(&unchorded), &camera, w, h).pop().unwrap();
     assert_eq!(every.output.lod.segments_per_chord[0], 1);
-    // `segment_lod=off` keeps the strand level of detail's subset (here every strand) and
-    // draws every segment.
-    let unchorded = settings(&[&look[..], &["strand_lod=on", "segment_lod=off"]].concat());
-    let segments = render_scene(&single(&style), std::slice::from_ref(&unchorded), &camera, w, h).pop().unwrap();
-    assert_eq!(segments.output.lod.segments_per_chord[0], 1);
-    assert_eq!(segments.pixels, every.pixels, "segment_lod=off differs from every segment");
+    assert_eq!(every.output.lod.strand_ratios[0], 1.0);
     let bg = background_u8(&on);
     let covered = chords.count_not(bg);
-    assert!(covered > 1000, "{covered} hair pixels");
+    // One fragment per column: a pixel-wide band of the twelve strands (643 pixels).
+    assert!(covered > 500, "{covered} hair pixels");
     let largest = chords.pixels.iter().zip(&cut.pixels).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
     let flip = vkhr::metrics::mean_flip(&every.pixels, &chords.pixels, w, h);
     eprintln!("{covered} hair pixels; chords against their points' segments: largest difference {largest}; against every segment: FLIP {flip:.4}, mean 8-bit {:.3}", mae(&every.pixels, &chords.pixels));
     assert!(largest <= 1, "the chords differ from the segments between their points by {largest} / 255");
     assert!(flip < 0.01, "the chords differ from every segment by FLIP {flip}");
+}
+
+#[test]
+fn a_sub_pixel_strand_under_the_level_of_detail_leaves_one_fragment_per_column() {
+    // Twelve straight strands a pixel wide, turned by 15° each (flat, tilted and steep), one
+    // per cell of a grid so none lies over another: too sparse to thin, so the level of detail
+    // keeps them all, but it draws each as one fragment per column of its band (per row where
+    // it is steep), at the pixel nearest its centre line, where the anti-aliased footprint
+    // leaves two or three. That fragment stops the light the footprint's pixels would
+    // together: unlit black strands over white take as much light from the image either way.
+    let (w, h) = (320u32, 180u32);
+    let camera = Camera { eye: Vec3::new(0.0, 0.0, 7.2), target: Vec3::ZERO, up: Vec3::Y, fov_y: std::f32::consts::FRAC_PI_4, aspect: w as f32 / h as f32, near: 0.1, far: 100.0 };
+    let (length, segments) = (1.6f32, 6u32);
+    let mut style = segments_style(&[]);
+    style.colors = None;
+    let mut ends = Vec::new();
+    for k in 0..12 {
+        let centre = Vec3::new(-3.9 + 2.6 * (k % 4) as f32, -1.9 + 1.9 * (k / 4) as f32, 0.0);
+        let angle = (15.0 * k as f32).to_radians();
+        let half = 0.5 * length * Vec3::new(angle.cos(), angle.sin(), 0.0);
+        for i in 0..=segments {
+            style.points.push(centre - half + 2.0 * half * (i as f32 / segments as f32));
+        }
+        style.strand_segments.push(segments);
+        ends.push((centre - half, centre + half));
+    }
+    // Every point at full thickness: no tip fade, so every column's fragment passes.
+    style.thickness = Some(vec![1.0; style.points.len()]);
+    let look = ["shadows=none", "ambient_occlusion=off", "background=1,1,1", "light_intensity=0,0,0", "strand_rasterizer=compute"];
+    let on = settings(&[&look[..], &["strand_lod=on"]].concat());
+    let off = settings(&[&look[..], &["strand_lod=off"]].concat());
+    let content = vkhr::render::SceneContent::single(vkhr::hair::prepare::prepare(&style), Default::default());
+    let mut frames = render_scene(&content, &[on, off], &camera, w, h).into_iter();
+    let (one, footprint) = (frames.next().unwrap(), frames.next().unwrap());
+    assert_eq!(one.output.lod.strand_ratios[0], 1.0, "sparse strands are all kept");
+    let fragments = |r: &common::Rendered| r.output.ppll.as_ref().expect("linked list").fragments;
+    // The columns (rows) a strand spans: its projected extent along its major axis.
+    let columns: f32 = ends
+        .iter()
+        .map(|&(a, b)| {
+            let (p, q) = (camera.project(a, w, h).unwrap(), camera.project(b, w, h).unwrap());
+            (q.x - p.x).abs().max((q.y - p.y).abs())
+        })
+        .sum();
+    let (single, full) = (fragments(&one), fragments(&footprint));
+    let covered = one.count_not([255, 255, 255]);
+    eprintln!("columns {columns:.0}; fragments: one per column {single} ({covered} pixels), anti-aliased footprint {full}");
+    // One per column, give or take a strand's end column each.
+    assert!((single as f32 - columns).abs() <= 12.0 + 0.01 * columns, "{single} fragments for {columns:.0} columns");
+    assert_eq!(covered, single, "a pixel holds at most one strand's fragment");
+    assert!(full as f32 >= 1.8 * single as f32, "the footprint left {full} fragments, one per column {single}");
+    // The light the strands take from the white image, in linear light.
+    let taken = |image: &[u8]| -> f64 {
+        let lin = |v: u8| vkhr::shading::srgb_to_linear(v as f32 / 255.0) as f64;
+        image.chunks_exact(4).map(|p| (0..3).map(|c| 1.0 - lin(p[c])).sum::<f64>()).sum()
+    };
+    let ratio = taken(&one.pixels) / taken(&footprint.pixels);
+    eprintln!("light taken, one per column over the footprint: {ratio:.4}");
+    assert!((ratio - 1.0).abs() < 0.03, "one fragment per column takes {ratio:.4} of the footprint's light");
 }

@@ -16,12 +16,13 @@ fn settings(assignments: &[&str]) -> RenderSettings {
     RenderSettings::from_assignments(assignments.iter().copied()).unwrap()
 }
 
-/// Both rasterizers on one renderer: (lines, compute). Without occlusion culling and chords,
-/// which only the compute rasterizer does (tests/occlusion.rs, tests/strand_lod.rs): the two
-/// draw the same fragments.
+/// Both rasterizers on one renderer: (lines, compute). Without occlusion culling, chords and
+/// one fragment per column, which only the compute rasterizer does (tests/occlusion.rs,
+/// tests/strand_lod.rs): the two draw the same fragments.
 fn both(style: &hair::HairStyle, extra: &[&str], width: u32, height: u32, distance: Option<f32>) -> (Rendered, Rendered) {
     let lines = settings(&[extra, &["strand_rasterizer=lines", "occlusion_culling=off"]].concat());
-    let compute = settings(&[extra, &["strand_rasterizer=compute", "occlusion_culling=off", "segment_lod=off"]].concat());
+    // Chords and one fragment per column are the compute rasterizer's alone.
+    let compute = settings(&[extra, &["strand_rasterizer=compute", "occlusion_culling=off", "segment_lod=off", "column_lod=off"]].concat());
     let mut r = render_many(style, &[lines, compute], width, height, distance);
     let compute = r.pop().unwrap();
     (r.pop().unwrap(), compute)

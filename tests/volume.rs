@@ -443,7 +443,8 @@ fn the_raymarched_box_keeps_its_pixels_past_the_far_plane() {
         segments.push((a, b, Vec3::new(0.6, 0.45, 0.3)));
     }
     let style = segments_style(&segments);
-    let common = ["shadows=none", "ambient_occlusion=off", "camera_yaw=45", "camera_pitch=35.26", "volume_resolution=32"];
+    // The strands' anti-aliased footprints (`column_lod=off`), which cover the middle.
+    let common = ["shadows=none", "ambient_occlusion=off", "camera_yaw=45", "camera_pitch=35.26", "volume_resolution=32", "column_lod=off"];
     let raster = settings(&common);
     let march = settings(&[&common[..], &["renderer=raymarch"]].concat());
     let f = frames(&style, &[raster.clone(), march], 160, 160, Some(3.0), false);

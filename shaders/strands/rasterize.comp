@@ -23,9 +23,8 @@
 //
 // Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
 // map, volume, scene depth, occlusion depth. Writes: the linked list (heads, counter, nodes).
-layout(local_size_x = 64) in;
-
 #include "common/frame.glsl"
+layout(local_size_x = STRAND_WALK_BLOCK) in;
 #include "common/color.glsl"
 
 layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
@@ -38,8 +37,10 @@ layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "ppll/ppll.glsl"
 #include "common/strand_lod.glsl"
 
-// Per strand, where its segments end in the index list (in segments).
-layout(set = 0, binding = BINDING_STRAND_SEGMENT_ENDS) uniform usamplerBuffer strand_segment_ends;
+// Per strand of the order: r where its segments end in the index list (in segments), g the
+// strand that invocation slot walks (render/strand_walk.rs: lanes side by side walk strands of
+// about one length).
+layout(set = 0, binding = BINDING_STRAND_WALK) uniform usamplerBuffer strand_walk;
 layout(set = 0, binding = BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
 // Where the hair hides everything behind it (render/occlusion.rs), per OCCLUSION_TILE² pixels.
 layout(set = 0, binding = BINDING_OCCLUSION_DEPTH, r32f) uniform readonly image2D occlusion_depth;
@@ -56,6 +57,8 @@ layout(push_constant) uniform Push {
     uint depth_test;
     // 1 when the occlusion depth holds this frame's (occlusion culling).
     uint occlusion;
+    // 1 when a sub-pixel strand may leave one fragment per column (`strand_lod`, `column_lod`).
+    uint one_per_column;
 } push;
 
 // Fragments too faint to change an 8-bit pixel (as the line pipeline's).
@@ -107,12 +110,38 @@ void clip_to(float fa, float fb, inout float t0, inout float t1) {
     }
 }
 
-// Column m of a band (major axis m, centre line q0 + t (1, slope)): its first pixel along
-// the minor axis and how many (at least 1, so that the walk always moves on).
-ivec2 band_column(vec2 q0, float slope, float half_minor, int m) {
-    float centre = q0.y + (float(m) + 0.5 - q0.x) * slope;
-    int first = int(floor(centre - half_minor - 0.5)) + 1;
-    int last = int(ceil(centre + half_minor - 0.5 + BAND_MARGIN)) - 1;
+// A segment's band in its major / minor axes: from q0 along dq, the centre line's slope, and
+// how far from it along the minor axis a pixel centre may lie.
+struct Band {
+    vec2 q0;
+    float slope;
+    float half_minor;
+    // The slab 0 <= t < 1 (the segment's own pixels, t along it) in a column at `along` from
+    // q0 lies between minor offsets -along * slab.x and that + slab.y (slab.x = dq.x / dq.y,
+    // slab.y = |dq|² / dq.y); slab.z is 1 where a tilted segment makes the slab worth cutting.
+    vec3 slab;
+};
+
+// Column m of a band: its first pixel along the minor axis and how many (at least 1, so that
+// the walk always moves on). The pixels lie within half_minor of the centre line and within
+// the slab: the band's parallelogram reaches past a tilted segment's ends into its neighbours'
+// pixels, which the walk would only reject (a quarter of the steps far away: the bear at 8
+// radii walked 1.60M pixels for 1.00M fragments, 1.18M with the slab; the same image).
+ivec2 band_column(Band band, int m) {
+    float along = float(m) + 0.5 - band.q0.x;
+    float centre = band.q0.y + along * band.slope;
+    float low = centre - band.half_minor;
+    float high = centre + band.half_minor + BAND_MARGIN;
+    if (band.slab.z > 0.0) {
+        float a = -along * band.slab.x;
+        float b = a + band.slab.y;
+        // Relative slack for the rounding of far-off-screen ends; the walk's own test decides.
+        float slack = BAND_MARGIN + 1e-6 * (abs(a) + abs(b));
+        low = max(low, band.q0.y + min(a, b) - slack);
+        high = min(high, band.q0.y + max(a, b) + slack);
+    }
+    int first = int(floor(low - 0.5)) + 1;
+    int last = int(ceil(high - 0.5)) - 1;
     return ivec2(first, max(last - first + 1, 1));
 }
 
@@ -145,18 +174,38 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
     float widest = max(strand_width_and_fade(look, mix(a.world, b.world, t0), mix(a.thickness, b.thickness, t0)).x,
                        strand_width_and_fade(look, mix(a.world, b.world, t1), mix(a.thickness, b.thickness, t1)).x);
     float reach = 0.5 * widest + 0.5;
+    // Under the level of detail a strand no wider than a pixel leaves one fragment per column,
+    // at the pixel nearest its centre line, instead of the two or three of its anti-aliased
+    // footprint, where that one fragment can stop all the light the footprint's would: the
+    // column's two pixels, covered c (1 - f) and c f (f the centre line's offset from the
+    // nearer pixel's centre, c the column's share of a pixel's area), stop
+    // 2 - (1 - o c (1 - f))^e - (1 - o c f)^e of a pixel's light together (o the strand's
+    // opacity, e the level of detail's exponent), at most 2 (1 - (1 - o c / 2)^e) at f = 1/2,
+    // which must stay within one pixel's. A strand the level of detail raises far (e above
+    // about 2.4 at alpha 0.5) keeps its footprint: one pixel cannot stop what its stand-ins
+    // would over two (README "Measured: one fragment per column").
+    float opacity_bound = max(a.color.a, b.color.a) * hair_alpha;
+    bool one_per_column = push.one_per_column != 0u && widest <= 1.0
+        && 2.0 * strand_lod_opacity(min(0.5 * opacity_bound * widest * len / max(abs(delta.x), abs(delta.y)), 1.0), lod_exponent) <= 1.0;
     // Walk the major axis; per step, the minor span of the band.
     bool x_major = abs(delta.x) >= abs(delta.y);
     vec2 q0 = x_major ? p0 : p0.yx;
     vec2 dq = x_major ? delta : delta.yx;
     ivec2 lo = x_major ? push.tile.xy : push.tile.yx;
     ivec2 hi = x_major ? push.tile.zw : push.tile.wz;
-    float slope = dq.y / dq.x;
     // A pixel is in the band when its centre is under `reach` from the centre line: within
     // half_minor of it along the minor axis. Along the major axis the band reaches past the
-    // ends by reach × the minor share of the direction.
-    float half_minor = reach * len / abs(dq.x);
-    float overhang = reach * abs(dq.y) / len;
+    // ends by reach × the minor share of the direction. One fragment per column: the columns
+    // whose centres the segment spans (half-open, so a strand's joints share none), each at
+    // the pixel nearest the centre line.
+    float secant = len / abs(dq.x);
+    Band band;
+    band.q0 = q0;
+    band.slope = dq.y / dq.x;
+    band.half_minor = one_per_column ? 0.5 : reach * secant;
+    bool tilted = abs(dq.y) > 1e-6 * abs(dq.x);
+    band.slab = vec3(tilted ? dq.x / dq.y : 0.0, tilted ? dot(dq, dq) / dq.y : 0.0, tilted && !one_per_column ? 1.0 : 0.0);
+    float overhang = one_per_column ? 0.0 : reach * abs(dq.y) / len;
     int major_begin = max(int(ceil(min(q0.x, q0.x + dq.x) - overhang - 0.5)), lo.x);
     int major_end = min(int(floor(max(q0.x, q0.x + dq.x) + overhang - 0.5)) + 1, hi.x);
     float level = instance.w;
@@ -165,10 +214,10 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
     // the pixels whose centres lie within half_minor of the centre line, with a margin for
     // rounding (the distance test below decides): a tilted thin strand's columns hold 2 or 3
     // pixels, where a fixed ceil(2 half_minor) walked 3 in each.
-    int span = int(ceil(2.0 * half_minor)) + 1;
+    int span = int(ceil(2.0 * band.half_minor)) + 1;
     int m = major_begin;
     int j = 0;
-    ivec2 minor = band_column(q0, slope, half_minor, m);
+    ivec2 minor = band_column(band, m);
     while (m < major_end) {
         int n = minor.x + j;
         ivec2 pixel = x_major ? ivec2(m, n) : ivec2(n, m);
@@ -177,14 +226,32 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
         if (++j >= minor.y) {
             j = 0;
             ++m;
-            minor = band_column(q0, slope, half_minor, m);
+            minor = band_column(band, m);
         }
-        if (n < lo.y || n >= hi.y) continue;
         vec2 offset = vec2(pixel) + 0.5 - p0;
-        // Half-open along the segment, so that a strand's joints are covered once.
-        float t = dot(offset, dir) / len;
-        float distance = abs(offset.x * dir.y - offset.y * dir.x);
-        if (t < 0.0 || t >= 1.0 || distance >= reach) continue;
+        float t;
+        float distance = 0.0;
+        if (n < lo.y || n >= hi.y) continue;
+        // One fragment per column: the share of the column's coverage its other pixel holds.
+        float straddle = 0.0;
+        if (one_per_column) {
+            // Along the segment by the column; the pixel whose centre lies within half a pixel
+            // of the centre line (along the minor axis) takes the column. The line straddles it
+            // and the next pixel towards the line, which a box filter across a line of a pixel
+            // or less gives the line's offset of the column's coverage.
+            vec2 o = x_major ? offset : offset.yx;
+            t = o.x / dq.x;
+            // Half-open across the column too: a line on a pixel edge belongs to the pixel
+            // above it along the minor axis, not to neither.
+            float centre = o.x * band.slope - o.y;
+            if (t < 0.0 || t >= 1.0 || centre < -0.5 || centre >= 0.5) continue;
+            straddle = abs(centre);
+        } else {
+            // Half-open along the segment, so that a strand's joints are covered once.
+            t = dot(offset, dir) / len;
+            distance = abs(offset.x * dir.y - offset.y * dir.x);
+            if (t < 0.0 || t >= 1.0 || distance >= reach) continue;
+        }
         float z = mix(z0, z1, t);
         if (push.depth_test != 0u && z >= texelFetch(scene_depth, pixel, 0).r) continue;
         if (push.occlusion != 0u && z > imageLoad(occlusion_depth, occlusion_texel(pixel)).r) continue;
@@ -193,8 +260,14 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
         float u = mix(t0, t1, s);
         vec3 world = mix(a.world, b.world, u);
         vec2 width_fade = strand_width_and_fade(look, world, mix(a.thickness, b.thickness, u));
-        float covered = mix(a.color.a, b.color.a, u) * hair_alpha * width_fade.y * box_coverage(distance, width_fade.x);
-        float alpha = strand_lod_opacity(covered, lod_exponent) * strand_level_weight(look, pixel, level);
+        // One fragment per column stops what the column's two pixels would, from its whole
+        // share of coverage, width × secant of a pixel's area.
+        float coverage = one_per_column ? width_fade.x * secant : box_coverage(distance, width_fade.x);
+        float covered = min(mix(a.color.a, b.color.a, u) * hair_alpha * width_fade.y * coverage, 1.0);
+        float stopped = one_per_column
+            ? strand_lod_opacity(covered * (1.0 - straddle), lod_exponent) + strand_lod_opacity(covered * straddle, lod_exponent)
+            : strand_lod_opacity(covered, lod_exponent);
+        float alpha = min(stopped, 1.0) * strand_level_weight(look, pixel, level);
         if (alpha < MIN_ALPHA) continue;
         vec3 color = strand_color(mix(a.color.rgb, b.color.rgb, u), mix(a.cosines, b.cosines, u),
                                   mix(a.visibility, b.visibility, u));
@@ -213,9 +286,14 @@ void rasterize_strands(bool cached_lighting) {
     uint per_chord = max(uint(copy_lod.w + 0.5), 1u);
     uint strands = min(uint(copy_lod.x + 0.5), push.strands);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-    for (uint strand = gl_GlobalInvocationID.x; strand < strands; strand += stride) {
-        uint first = strand == 0u ? 0u : texelFetch(strand_segment_ends, int(strand) - 1).r;
-        uint last = texelFetch(strand_segment_ends, int(strand)).r;
+    // The slots of every block that holds a drawn strand; a slot whose strand lies past the
+    // drawn prefix (in the last such block) walks nothing.
+    uint slots = min((strands + STRAND_WALK_BLOCK - 1u) / STRAND_WALK_BLOCK * STRAND_WALK_BLOCK, uint(textureSize(strand_walk)));
+    for (uint slot = gl_GlobalInvocationID.x; slot < slots; slot += stride) {
+        uint strand = texelFetch(strand_walk, int(slot)).g;
+        if (strand >= strands) continue;
+        uint first = strand == 0u ? 0u : texelFetch(strand_walk, int(strand) - 1).r;
+        uint last = texelFetch(strand_walk, int(strand)).r;
         if (first == last) continue;
         float lod_exponent = strand_lod_exponent(copy_lod.z, hair_tangent(hair_index(2u * first)).w);
         uint shaded = 0xffffffffu;

@@ -300,6 +300,7 @@ impl Renderer {
                         copy_lods_at: (super::style::COPY_LODS_AT * self.offsets.len()) as u32,
                         depth_test: plan.meshes,
                         occlusion: occluder.is_some(),
+                        one_per_column: settings.strand_lod && settings.column_lod,
                         line_width,
                         indices: counts.indices,
                         strands: counts.strands,

@@ -12,8 +12,9 @@ pub struct HairGeometry {
     pub colors: Buffer,
     pub indices: Buffer,
     /// Per strand: where its segments end in `indices`, in segments (the compute rasterizer
-    /// walks a strand's segments in order, shading each shared vertex once).
-    pub strand_segment_ends: Buffer,
+    /// walks a strand's segments in order, shading each shared vertex once), and the strand
+    /// that invocation slot walks (`strand_walk.rs`).
+    pub strand_walk: Buffer,
     pub strands: usize,
     pub segments: usize,
     /// Per strand: (points, indices) before the next one (`PreparedHair::strand_ends`).
@@ -41,7 +42,7 @@ impl HairGeometry {
         // The passes read them as texel buffers; animation writes positions and tangents as
         // storage texel buffers.
         let usage = vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER | vk::BufferUsageFlags::STORAGE_TEXEL_BUFFER;
-        let (vec4, word) = (vk::Format::R32G32B32A32_SFLOAT, vk::Format::R32_UINT);
+        let (vec4, word, words) = (vk::Format::R32G32B32A32_SFLOAT, vk::Format::R32_UINT, vk::Format::R32G32_UINT);
         let upload = |name: &str, data: &[u8], usage: vk::BufferUsageFlags, format: vk::Format| {
             // A buffer may not be empty: no data keeps one zero texel (16 bytes hold any).
             let data = if data.is_empty() { &[0u8; 16][..] } else { data };
@@ -51,14 +52,14 @@ impl HairGeometry {
         let tangents = upload("hair tangents", bytemuck::cast_slice(&hair.tangents), usage, vec4)?;
         let colors = upload("hair colors", bytemuck::cast_slice(&hair.colors), usage, word)?;
         let indices = upload("hair indices", bytemuck::cast_slice(&hair.indices), usage | vk::BufferUsageFlags::INDEX_BUFFER, word)?;
-        let ends: Vec<u32> = hair.strand_ends.iter().map(|e| e[1] / 2).collect();
-        let strand_segment_ends = upload("hair strand ends", bytemuck::cast_slice(&ends), usage, word)?;
+        let walk = super::strand_walk::walk_table(hair);
+        let strand_walk = upload("hair strand walk", bytemuck::cast_slice(&walk), usage, words)?;
         Ok(HairGeometry {
             positions,
             tangents,
             colors,
             indices,
-            strand_segment_ends,
+            strand_walk,
             strands: hair.strands,
             segments: hair.segments,
             strand_ends: hair.strand_ends.clone(),
@@ -94,7 +95,7 @@ impl HairGeometry {
             ("hair_tangents", self.tangents.size),
             ("hair_colors", self.colors.size),
             ("hair_indices", self.indices.size),
-            ("hair_strand_ends", self.strand_segment_ends.size),
+            ("hair_strand_walk", self.strand_walk.size),
         ]
     }
 }

@@ -12,7 +12,7 @@
 //!   `raymarch`, `resolve`, `composite`, `readback`;
 //! - their helpers: `camera`, `lod`, `uniforms`, `targets`, `geometry`, `draw`, `crossings`
 //!   (strands crossed per unit length, for ADSM), `strand_lod` and `segment_lod` (the strands
-//!   and segments a copy draws).
+//!   and segments a copy draws), `strand_walk` (which strand each rasterizer lane walks).
 
 pub mod animate;
 pub mod camera;
@@ -41,6 +41,7 @@ pub mod screen_rect;
 pub mod segment_lod;
 pub mod shadow_map;
 pub mod strand_lod;
+pub mod strand_walk;
 pub mod strands;
 pub mod style;
 pub mod targets;

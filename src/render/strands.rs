@@ -62,6 +62,8 @@ struct RasterizePush {
     depth_test: u32,
     /// 1: cull against the occlusion depth this frame drew (render/occlusion.rs).
     occlusion: u32,
+    /// 1: sub-pixel strands may leave one fragment per column (`column_lod`: see rasterize.comp).
+    one_per_column: u32,
 }
 
 /// What one strand draw reads, besides the pass's own bindings.
@@ -81,6 +83,10 @@ pub struct StrandDraw<'a> {
     pub depth_test: bool,
     /// The frame drew the occlusion depth: the compute rasterizer culls against it.
     pub occlusion: bool,
+    /// `strand_lod` and `column_lod`: the compute rasterizer may draw a sub-pixel strand as one
+    /// fragment per column (shaders/strands/rasterize.comp); else every strand keeps its
+    /// anti-aliased footprint.
+    pub one_per_column: bool,
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).
     pub indices: u32,
@@ -111,7 +117,7 @@ impl StrandPass {
         descriptors.bind_buffer(binding::FRAME, uniforms)?;
         geometry.bind_points(&descriptors)?;
         descriptors.bind_buffer(binding::INSTANCES, instances)?;
-        descriptors.bind_buffer(binding::STRAND_SEGMENT_ENDS, &geometry.strand_segment_ends)?;
+        descriptors.bind_buffer(binding::STRAND_WALK, &geometry.strand_walk)?;
         descriptors.bind_sampled(binding::SCENE_DEPTH, &targets.depth, ctx.nearest_sampler())?;
         descriptors.bind_storage_image(binding::OCCLUSION_DEPTH, &targets.occlusion_depth)?;
         shadow.bind(&descriptors)?;
@@ -236,7 +242,7 @@ impl StrandPass {
             buffer(&geometry.tangents, Use::Sampled(stage)),
             buffer(&geometry.colors, Use::Sampled(stage)),
             buffer(&geometry.indices, Use::Sampled(stage)),
-            buffer(&geometry.strand_segment_ends, Use::Sampled(stage)),
+            buffer(&geometry.strand_walk, Use::Sampled(stage)),
             image(&draw.shadow.map, Use::Sampled(stage)),
             image(&targets.depth, Use::Sampled(stage)),
             image(&targets.occlusion_depth, Use::StorageRead(stage)),
@@ -256,6 +262,7 @@ impl StrandPass {
             copy_lods_at: draw.copy_lods_at,
             depth_test: draw.depth_test as u32,
             occlusion: draw.occlusion as u32,
+            one_per_column: draw.one_per_column as u32,
         };
         frame.pass("strands", &uses, |ctx, cmd| {
             if strands == 0 || instance_count == 0 {

@@ -218,6 +218,7 @@ fn controls(ui: &mut Ui, s: &mut SettingsDraft) {
         slider_u32(ui, &mut s.k_buffer, 1..=64, "k_buffer", false);
         checkbox(ui, &mut s.strand_lod, "strand_lod");
         checkbox(ui, &mut s.segment_lod, "segment_lod");
+        checkbox(ui, &mut s.column_lod, "column_lod");
         slider_f32(ui, &mut s.lod_layers, 1.0..=128.0, "lod_layers");
         checkbox(ui, &mut s.occlusion_culling, "occlusion_culling");
     });
