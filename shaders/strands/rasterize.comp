@@ -184,13 +184,15 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
     // which must stay within one pixel's. A strand the level of detail raises far (e above
     // about 2.4 at alpha 0.5) keeps its footprint: one pixel cannot stop what its stand-ins
     // would over two (README "Measured: one fragment per column").
-    float opacity_bound = max(a.color.a, b.color.a) * hair_alpha;
-    bool one_per_column = push.one_per_column != 0u && widest <= 1.0
-        && 2.0 * strand_lod_opacity(min(0.5 * opacity_bound * widest * len / max(abs(delta.x), abs(delta.y)), 1.0), lod_exponent) <= 1.0;
     // Walk the major axis; per step, the minor span of the band.
     bool x_major = abs(delta.x) >= abs(delta.y);
     vec2 q0 = x_major ? p0 : p0.yx;
     vec2 dq = x_major ? delta : delta.yx;
+    // A column's share of a pixel-wide line's area.
+    float secant = len / abs(dq.x);
+    float opacity_bound = max(a.color.a, b.color.a) * hair_alpha;
+    bool one_per_column = push.one_per_column != 0u && widest <= 1.0
+        && 2.0 * strand_lod_opacity(min(0.5 * opacity_bound * widest * secant, 1.0), lod_exponent) <= 1.0;
     ivec2 lo = x_major ? push.tile.xy : push.tile.yx;
     ivec2 hi = x_major ? push.tile.zw : push.tile.wz;
     // A pixel is in the band when its centre is under `reach` from the centre line: within
@@ -198,7 +200,6 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
     // ends by reach × the minor share of the direction. One fragment per column: the columns
     // whose centres the segment spans (half-open, so a strand's joints share none), each at
     // the pixel nearest the centre line.
-    float secant = len / abs(dq.x);
     Band band;
     band.q0 = q0;
     band.slope = dq.y / dq.x;

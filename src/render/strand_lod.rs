@@ -96,7 +96,7 @@ pub fn choose_for_volume(settings: &RenderSettings, crossings: &StrandCrossings,
 /// The level for a style's shadow map, the subset a texel of it can show (`lod_layers` layers
 /// per texel along the light): `line_width` is the strands' world width in the map. The map
 /// keeps only the first strand over each texel, so ADSM counts the rest from it; a sparser
-/// subset finds that first strand deeper (`frame.rs`'s `shadow_map_gap` corrects the mean).
+/// subset finds that first strand deeper (`shadow_map_gap` below gives by how much).
 pub fn choose_for_shadow_map(settings: &RenderSettings, crossings: &StrandCrossings, light: Vec3, line_width: f32) -> StrandLod {
     from_layers(settings, crossings.layers(light.normalize_or(Vec3::Y), line_width))
 }
