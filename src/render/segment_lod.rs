@@ -16,12 +16,13 @@ use super::camera::Camera;
 use crate::hair::prepare::PreparedHair;
 use glam::Vec3;
 
-/// How far a chord may depart from the segments it stands for, in pixels: half a pixel, within
-/// the anti-aliased band's own reach (a strand's coverage spreads a pixel to either side).
-/// Measured against a quarter pixel (README "Measured: segment level of detail"): the ponytail
-/// at 8 radii draws chords of 3 instead of 2, its frame 18% faster, for +0.0013 FLIP inside
-/// the hair.
-pub const TOLERANCE_PIXELS: f32 = 0.5;
+/// How far a chord may depart from the segments it stands for, in pixels: a quarter pixel.
+/// Even sub-pixel departures register in FLIP (the band's coverage and its one fragment per
+/// column move with the line). Measured against half a pixel (README "Measured: segment level
+/// of detail"): the ponytail at 8 radii draws chords of 2 instead of 3, FLIP inside the hair
+/// 0.0847 against 0.0886 (every strand 0.0768: issue 12's bound of +0.01 met, not missed), its
+/// frame about 9% slower.
+pub const TOLERANCE_PIXELS: f32 = 0.25;
 
 /// The longest chord on screen, in pixels.
 pub const MAX_CHORD_PIXELS: f32 = 8.0;
