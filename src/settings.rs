@@ -603,7 +603,8 @@ render_settings! {
     /// ones), the kept ones more opaque so the hair stops as much light.
     strand_lod: bool = true,
     /// With strand_lod, far copies drawn through the compute rasterizer draw up to 4
-    /// consecutive segments of a strand as one chord, within half a pixel of them.
+    /// consecutive segments of a strand as one chord, within a quarter pixel of them
+    /// (segment_lod::TOLERANCE_PIXELS).
     segment_lod: bool = true,
     /// With strand_lod, the compute rasterizer draws a strand no wider than a pixel as one
     /// fragment per column of its band, at the pixel nearest its centre line, wherever that
