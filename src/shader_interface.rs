@@ -61,6 +61,9 @@ pub mod binding {
     /// The coarse raymarch's depth (where half its light is stopped), beside its colour, for
     /// a copy marched coarse into the linked list (shaders/raymarch/coarse_link.comp).
     pub const COARSE_RAYMARCH_DEPTH: u32 = 47;
+    /// Each strand point's shadow and AO for the first rasterized copy, one word per point
+    /// (render/vertex_light.rs).
+    pub const VERTEX_LIGHT: u32 = 48;
 
     /// (GLSL name, value) of every binding, for the header.
     pub const ALL: &[(&str, u32)] = &[
@@ -105,6 +108,7 @@ pub mod binding {
         ("OCCLUSION_RAW", OCCLUSION_RAW),
         ("OCCLUSION_DEPTH", OCCLUSION_DEPTH),
         ("COARSE_RAYMARCH_DEPTH", COARSE_RAYMARCH_DEPTH),
+        ("VERTEX_LIGHT", VERTEX_LIGHT),
     ];
 }
 
@@ -205,6 +209,15 @@ pub mod shadow_mode {
     pub const NONE: u32 = 0;
     pub const ADSM: u32 = 1;
     pub const VOLUME: u32 = 2;
+}
+
+/// What the compute rasterizer's first rasterized copy does with the vertex light cache
+/// (render/vertex_light.rs): light its vertices as it draws them, light and store them, or
+/// read them.
+pub mod light_cache {
+    pub const OFF: u32 = 0;
+    pub const STORE: u32 = 1;
+    pub const READ: u32 = 2;
 }
 
 /// `shading` as the shaders see it (the reference's "Reflection Model").
@@ -333,6 +346,9 @@ pub fn glsl_header() -> String {
         ("SHADOWS_NONE", shadow_mode::NONE),
         ("SHADOWS_ADSM", shadow_mode::ADSM),
         ("SHADOWS_VOLUME", shadow_mode::VOLUME),
+        ("LIGHT_CACHE_OFF", light_cache::OFF),
+        ("LIGHT_CACHE_STORE", light_cache::STORE),
+        ("LIGHT_CACHE_READ", light_cache::READ),
         ("SHADE_KAJIYA_KAY", shading_mode::KAJIYA_KAY),
         ("SHADE_OCCLUSION", shading_mode::OCCLUSION),
         ("SHADE_SHADOWS", shading_mode::SHADOWS),

@@ -22,7 +22,8 @@
 // view's segments hidden, its pass 307 against 296 ms; the bear's 16%, 385 against 311.)
 //
 // Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
-// map, volume, scene depth, occlusion depth. Writes: the linked list (heads, counter, nodes).
+// map, volume, scene depth, occlusion depth, the vertex light cache. Writes: the linked list
+// (heads, counter, nodes), the vertex light cache (a frame that stores it).
 #include "common/frame.glsl"
 layout(local_size_x = STRAND_WALK_BLOCK) in;
 #include "common/color.glsl"
@@ -36,6 +37,7 @@ layout(set = 0, binding = BINDING_SHADOW_MAP) uniform sampler2D shadow_map;
 #include "strand_vertex.glsl"
 #include "ppll/ppll.glsl"
 #include "common/strand_lod.glsl"
+#include "vertex_light.glsl"
 
 // Per strand of the order: r where its segments end in the index list (in segments), g the
 // strand that invocation slot walks (render/strand_walk.rs: lanes side by side walk strands of
@@ -59,6 +61,9 @@ layout(push_constant) uniform Push {
     uint occlusion;
     // 1 when a sub-pixel strand may leave one fragment per column (`strand_lod`, `column_lod`).
     uint one_per_column;
+    // What the first rasterized copy does with the vertex light cache (vertex_light.glsl):
+    // LIGHT_CACHE_OFF, _STORE (light from the cached volumes and store) or _READ.
+    uint light_cache;
 } push;
 
 // Fragments too faint to change an 8-bit pixel (as the line pipeline's).
@@ -276,8 +281,34 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
     }
 }
 
-// This workgroup's share of its copy's strands, their volume lighting cached or marched.
-void rasterize_strands(bool cached_lighting) {
+// Where a walk's vertices take their shadow and AO from: the vertex light cache (the first
+// rasterized copy of a frame whose light the cache holds), the cached volumes or a march per
+// vertex (sample_volume.glsl). A constant at each call: each walk has only its own lookups in
+// its loop.
+const int LIGHT_FROM_CACHE = 0;
+const int LIGHT_CACHED_VOLUMES = 1;
+const int LIGHT_MARCHED = 2;
+
+// `store`: light from the cached volumes into the cache too (the first rasterized copy of a
+// frame whose light changed); the vertex then takes the cache's fixed point, so that the
+// frames that read it back draw what this one drew.
+StrandVertex vertex_with_light(int source, uint index, vec4 instance, bool store) {
+    if (source == LIGHT_FROM_CACHE) {
+        StrandVertex v = strand_vertex_unlit(index, instance);
+        v.visibility = vertex_light_unpack(imageLoad(vertex_light, int(index)).r);
+        return v;
+    }
+    StrandVertex v = strand_vertex_lit(source == LIGHT_CACHED_VOLUMES, index, instance);
+    if (store) {
+        uint word = vertex_light_pack(v.visibility);
+        imageStore(vertex_light, int(index), uvec4(word));
+        v.visibility = vertex_light_unpack(word);
+    }
+    return v;
+}
+
+// This workgroup's share of its copy's strands, their light from `source`.
+void rasterize_strands(int source) {
     // One row of workgroups per rasterized copy (they come first in the instance list), each
     // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];
@@ -287,6 +318,7 @@ void rasterize_strands(bool cached_lighting) {
     uint per_chord = max(uint(copy_lod.w + 0.5), 1u);
     uint strands = min(uint(copy_lod.x + 0.5), push.strands);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+    bool store = source == LIGHT_CACHED_VOLUMES && push.light_cache == LIGHT_CACHE_STORE && gl_WorkGroupID.y == 0u;
     // The slots of every block that holds a drawn strand; a slot whose strand lies past the
     // drawn prefix (in the last such block) walks nothing.
     uint slots = min((strands + STRAND_WALK_BLOCK - 1u) / STRAND_WALK_BLOCK * STRAND_WALK_BLOCK, uint(textureSize(strand_walk)));
@@ -308,8 +340,8 @@ void rasterize_strands(bool cached_lighting) {
             segment = end;
             // The previous chord's end is this one's start unless a zero-length segment
             // between them was dropped.
-            StrandVertex a = ia == shaded ? b : strand_vertex_lit(cached_lighting, ia, instance);
-            b = strand_vertex_lit(cached_lighting, ib, instance);
+            StrandVertex a = ia == shaded ? b : vertex_with_light(source, ia, instance, store);
+            b = vertex_with_light(source, ib, instance, store);
             shaded = ib;
             rasterize_segment(a, b, instance, copy_lod.y, lod_exponent);
         }
@@ -318,11 +350,15 @@ void rasterize_strands(bool cached_lighting) {
 
 void main() {
     LOAD_FRAME
-    // One copy of the walk per lighting source, each with only its own lookups in its loop.
-    if (frame.volume_flags.y != 0u) {
-        rasterize_strands(true);
+    // One copy of the walk per lighting source, each with only its own lookups in its loop
+    // (a CPU driver runs a branch's code under a mask even where no lane takes it: lit inline
+    // under a cache test, the bear's walk at 8 radii took 108 against 75 ms without).
+    if (push.light_cache == LIGHT_CACHE_READ && gl_WorkGroupID.y == 0u) {
+        rasterize_strands(LIGHT_FROM_CACHE);
+    } else if (frame.volume_flags.y != 0u) {
+        rasterize_strands(LIGHT_CACHED_VOLUMES);
     } else {
-        rasterize_strands(false);
+        rasterize_strands(LIGHT_MARCHED);
     }
     // The rest of the last chunk stays unused: counted, so that the stats report fragments.
     if (nodes_left > 0u) atomicAdd(ppll_unused, nodes_left);

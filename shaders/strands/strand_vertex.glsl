@@ -24,9 +24,9 @@ struct StrandVertex {
     float lod_factor;
 };
 
-// `cached_lighting`: volume shadows and AO from the cached volumes, else marched per vertex
-// (a constant where the caller loops: sample_volume.glsl, volume_visibility_from).
-StrandVertex strand_vertex_lit(bool cached_lighting, uint index, vec4 instance) {
+// A strand vertex without its light (`visibility` left at 1): the compute rasterizer takes
+// the light from its cache where it can (render/vertex_light.rs).
+StrandVertex strand_vertex_unlit(uint index, vec4 instance) {
     vec4 p = hair_position(index);
     vec4 packed = unpackUnorm4x8(hair_color(index));
     vec3 srgb = frame.hair_tint.w > 0.5 ? frame.hair_tint.rgb : packed.rgb;
@@ -38,17 +38,31 @@ StrandVertex strand_vertex_lit(bool cached_lighting, uint index, vec4 instance) 
     v.color = vec4(srgb_to_linear(srgb), packed.a);
     v.thickness = frame.widths.x > 0.5 ? p.w * frame.widths.z * frame.shading.w : min(p.w * frame.shading.w, 1.0);
     v.cosines = strand_cosines(v.tangent, v.world);
-    // Shadows and occlusion per vertex: they vary slowly along a strand.
     v.visibility = vec2(1.0);
+    return v;
+}
+
+// The shadow (x) and ambient occlusion (y) at a vertex drawn at `world`, style-space `p`
+// (the volume lies in the style's own space: it is sampled at the untranslated point).
+// `cached_lighting`: volume shadows and AO from the cached volumes, else marched per vertex
+// (a constant where the caller loops: sample_volume.glsl, volume_visibility_from).
+// Per vertex: they vary slowly along a strand.
+vec2 strand_visibility(bool cached_lighting, vec3 p, vec3 world, vec4 instance) {
+    vec2 visibility = vec2(1.0);
     if (frame.flags.y == SHADOWS_ADSM) {
-        v.visibility.x = adsm_visibility(v.world, frame.shading.z);
+        visibility.x = adsm_visibility(world, frame.shading.z);
     } else if (frame.flags.y == SHADOWS_VOLUME) {
-        // The volume lies in the style's own space: it is sampled at the untranslated point.
-        v.visibility.x = volume_visibility_from(cached_lighting, p.xyz, instance.xyz);
+        visibility.x = volume_visibility_from(cached_lighting, p, instance.xyz);
     }
     if (frame.ao.y > 0.5) {
-        v.visibility.y = volume_ambient_occlusion_from(cached_lighting, p.xyz, instance.xyz);
+        visibility.y = volume_ambient_occlusion_from(cached_lighting, p, instance.xyz);
     }
+    return visibility;
+}
+
+StrandVertex strand_vertex_lit(bool cached_lighting, uint index, vec4 instance) {
+    StrandVertex v = strand_vertex_unlit(index, instance);
+    v.visibility = strand_visibility(cached_lighting, hair_position(index).xyz, v.world, instance);
     return v;
 }
 

@@ -16,6 +16,7 @@ use super::strand_lod::{self, StrandLod};
 use super::style::VolumeKey;
 use super::uniforms::{self, shadow_mode_value, FrameUniforms};
 use super::draw::tile_rect;
+use super::vertex_light::{LightCache, VertexLightDraw, VertexLightKey};
 use super::{clear, readback};
 use crate::settings::{RenderSettings, StrandRasterizer};
 use crate::shader_interface::frame_counter;
@@ -44,6 +45,7 @@ impl Renderer {
         let mut occluder_shares = Vec::with_capacity(self.slots.len());
         // Per style: segments per chord of its nearest rasterized copy (segment_lod.rs).
         let mut segments_per_chord = Vec::with_capacity(self.slots.len());
+        let mut first_copies = Vec::with_capacity(self.slots.len());
         let compute_strands = settings.antialiasing && settings.transparency && settings.strand_rasterizer == StrandRasterizer::Compute;
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
@@ -87,6 +89,8 @@ impl Renderer {
             let mut drawn = 0u64;
             // The nearest copy's segments per chord, for the stats (1: every segment).
             let mut chords = 1;
+            // The first rasterized copy's strands and segments per chord (vertex_light.rs).
+            let mut first_copy = None;
             // Only the compute rasterizer reads them.
             let rasterized = if compute_strands { list.raster as usize } else { 0 };
             for e in &list.entries[..rasterized] {
@@ -103,6 +107,7 @@ impl Renderer {
                 let per_chord = segment_lod::choose(settings.strand_lod && settings.segment_lod, &slot.scene.segment_shape, camera, self.height, nearest_point);
                 if copy_lods.is_empty() {
                     chords = per_chord;
+                    first_copy = Some((strands, per_chord));
                 }
                 copy_lods.push(own.copy_uniforms(strands, settings.hair_alpha, per_chord));
             }
@@ -113,6 +118,7 @@ impl Renderer {
             }
             copy_drawn.push((drawn, list.raster));
             segments_per_chord.push(chords);
+            first_copies.push(first_copy);
             drawn_counts.push(slot.geometry.lod_counts(settings.strand_ratio, level.target));
             strand_lods.push(level);
             // The raymarched copies' shadow model (the transmittance pass marches towards the
@@ -219,6 +225,31 @@ impl Renderer {
             }
             frame.end_pass()?;
         }
+        // Each style's first rasterized copy reads its vertices' light back from the cache
+        // where nothing that light reads changed since it was stored (vertex_light.rs): moving
+        // hair and light marched per vertex (which reads the camera) are lit every frame, and
+        // the line pipeline lights its own.
+        let light_draws: Vec<Option<VertexLightDraw>> = self.slots.iter().zip(&plan.styles).zip(&written).zip(&lists).zip(&first_copies).zip(&drawn_counts)
+            .map(|(((((_, style), uniforms), list), first), counts)| {
+                let cached = compute_strands && plan.strands && !plan.animate && settings.transmittance_cache && style.raster_instances > 0;
+                let (&(strands, segments_per_chord), e) = (first.as_ref()?, list.entries.first()?);
+                cached.then(|| VertexLightDraw { key: VertexLightKey::new(uniforms, [e[0], e[1], e[2]]), strands: strands.min(counts.strands), segments_per_chord })
+            })
+            .collect();
+        let light_caches: Vec<LightCache> = self.slots.iter().zip(&light_draws).enumerate()
+            .map(|(i, (slot, draw))| slot.vertex_light.plan(draw.as_ref(), draw_shadow_map || revoxelize[i] || relight[i]))
+            .collect();
+        // What each cache holds once this frame has run; until then, nothing a key describes.
+        let light_filled: Vec<Option<VertexLightDraw>> = self.slots.iter_mut().zip(&light_draws).zip(&light_caches)
+            .map(|((slot, draw), cache)| {
+                let held = slot.vertex_light.forget();
+                match cache {
+                    LightCache::Store => *draw,
+                    LightCache::Read => held,
+                    LightCache::Off => None,
+                }
+            })
+            .collect();
         if revoxelize.iter().any(|&v| v) {
             frame.begin_pass("voxelize")?;
             for ((slot, &voxelize), &counts) in self.slots.iter().zip(&revoxelize).zip(&volume_counts) {
@@ -285,7 +316,7 @@ impl Renderer {
             }
             if plan.strands {
                 frame.begin_pass("strands")?;
-                for (((slot, style), &line_width), counts) in self.slots.iter().zip(&plan.styles).zip(&line_widths).zip(&drawn_counts) {
+                for ((((slot, style), &line_width), counts), &light_cache) in self.slots.iter().zip(&plan.styles).zip(&line_widths).zip(&drawn_counts).zip(&light_caches) {
                     if style.raster_instances == 0 {
                         continue;
                     }
@@ -301,6 +332,7 @@ impl Renderer {
                         depth_test: plan.meshes,
                         occlusion: occluder.is_some(),
                         one_per_column: settings.strand_lod && settings.column_lod,
+                        vertex_light: (&slot.vertex_light.buffer, light_cache),
                         line_width,
                         indices: counts.indices,
                         strands: counts.strands,
@@ -348,6 +380,7 @@ impl Renderer {
             if relight[i] {
                 slot.lighting_built = Some(super::style::lighting_inputs(&written[i]));
             }
+            slot.vertex_light.set_filled(light_filled[i]);
         }
 
         let counters: &[u32] = bytemuck::cast_slice(&self.targets.counters.mapped()?[..4 * frame_counter::SLOTS as usize]);
@@ -405,6 +438,7 @@ impl Renderer {
             lod.strand_layers.push(level.layers);
         }
         lod.segments_per_chord = segments_per_chord;
+        lod.vertex_light = light_caches;
         for list in lists {
             lod.raster_instances += list.raster;
             lod.volume_instances += list.volume;

@@ -47,6 +47,7 @@ pub mod style;
 pub mod targets;
 pub mod uniforms;
 mod upload;
+pub mod vertex_light;
 pub mod volume;
 
 pub use content::{framing_sphere, PreparedStyle, SceneContent, StyleRef};

@@ -73,6 +73,9 @@ pub struct LodStats {
     /// Per style, the segments its nearest rasterized copy draws as one chord (the compute
     /// rasterizer's segment level of detail; 1: every segment on its own).
     pub segments_per_chord: Vec<u32>,
+    /// Per style, what its first rasterized copy did with the vertex light cache
+    /// (render/vertex_light.rs): lit its vertices (`off`), lit and stored them, or read them.
+    pub vertex_light: Vec<super::vertex_light::LightCache>,
 }
 
 /// What one rendered frame produced.

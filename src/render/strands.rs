@@ -7,8 +7,9 @@
 //! - opaque (`transparency = off`): depth-tested and written, coverage blended unsorted.
 //!
 //! Reads: frame uniforms, instances, hair positions / tangents / colours / indices, shadow
-//! map, density and transmittance volumes, depth, occlusion depth (the compute rasterizer).
-//! Writes: the PPLL (heads, counter, nodes), or the colour target and depth when opaque.
+//! map, density and transmittance volumes, depth, occlusion depth and the vertex light cache
+//! (the compute rasterizer). Writes: the PPLL (heads, counter, nodes), or the colour target
+//! and depth when opaque.
 
 use super::draw::set_viewport_scissor;
 use super::geometry::HairGeometry;
@@ -16,6 +17,7 @@ use super::graph::{buffer, image, FrameRecorder, Stage, Use};
 use super::ppll::PpllPool;
 use super::shadow_map::ShadowMap;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
+use super::vertex_light::LightCache;
 use super::volume::{VolumeResources, VolumeSamplers};
 use crate::gpu::pipeline::{self, GraphicsDesc, LINEAR_ROW_GROUPS};
 use crate::gpu::{Buffer, DescriptorSet, GpuContext, Pipeline, PipelineLayout, Shader};
@@ -64,6 +66,8 @@ struct RasterizePush {
     occlusion: u32,
     /// 1: sub-pixel strands may leave one fragment per column (`column_lod`: see rasterize.comp).
     one_per_column: u32,
+    /// What the first rasterized copy does with the vertex light cache (vertex_light.rs).
+    light_cache: u32,
 }
 
 /// What one strand draw reads, besides the pass's own bindings.
@@ -87,6 +91,9 @@ pub struct StrandDraw<'a> {
     /// fragment per column (shaders/strands/rasterize.comp); else every strand keeps its
     /// anti-aliased footprint.
     pub one_per_column: bool,
+    /// The style's vertex light cache and what the compute rasterizer's first rasterized copy
+    /// does with it (vertex_light.rs).
+    pub vertex_light: (&'a Buffer, LightCache),
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).
     pub indices: u32,
@@ -108,6 +115,7 @@ impl StrandPass {
         volume: &VolumeResources,
         samplers: &VolumeSamplers,
         targets: &Targets,
+        vertex_light: &super::vertex_light::VertexLightCache,
     ) -> Result<StrandPass> {
         let vertex = Shader::load("strands/strands.vert")?;
         let opaque_fragment = Shader::load("strands/strands.frag")?;
@@ -120,6 +128,7 @@ impl StrandPass {
         descriptors.bind_buffer(binding::STRAND_WALK, &geometry.strand_walk)?;
         descriptors.bind_sampled(binding::SCENE_DEPTH, &targets.depth, ctx.nearest_sampler())?;
         descriptors.bind_storage_image(binding::OCCLUSION_DEPTH, &targets.occlusion_depth)?;
+        descriptors.bind_buffer(binding::VERTEX_LIGHT, &vertex_light.buffer)?;
         shadow.bind(&descriptors)?;
         pool.bind(&descriptors)?;
         volume.bind_sampled(&descriptors, samplers)?;
@@ -249,6 +258,11 @@ impl StrandPass {
         ];
         uses.extend(draw.volume.sampled_uses(stage));
         uses.extend(pool.uses(Use::StorageWrite(stage)));
+        match draw.vertex_light {
+            (cache, LightCache::Store) => uses.push(buffer(cache, Use::StorageWrite(stage))),
+            (cache, LightCache::Read) => uses.push(buffer(cache, Use::StorageRead(stage))),
+            (_, LightCache::Off) => {}
+        }
         let strands = draw.strands;
         let tile = draw.tile;
         let push = RasterizePush {
@@ -263,6 +277,7 @@ impl StrandPass {
             depth_test: draw.depth_test as u32,
             occlusion: draw.occlusion as u32,
             one_per_column: draw.one_per_column as u32,
+            light_cache: draw.vertex_light.1.shader_value(),
         };
         frame.pass("strands", &uses, |ctx, cmd| {
             if strands == 0 || instance_count == 0 {

@@ -12,6 +12,7 @@ use super::raymarch::RaymarchPass;
 use super::shadow_map::{ShadowMap, ShadowMapPass};
 use super::strands::StrandPass;
 use super::targets::Targets;
+use super::vertex_light::VertexLightCache;
 use super::uniforms::{self, FrameUniforms, SceneInfo};
 use super::volume::{self, TransmittancePass, VolumeGrid, VolumeResources, VolumeSamplers, VoxelizePass};
 use crate::gpu::{Buffer, GpuContext};
@@ -29,6 +30,8 @@ pub struct StyleSlot {
     pub instances: Buffer,
     pub shadow: ShadowMapPass,
     pub strands: StrandPass,
+    /// Its first rasterized copy's vertex light, kept for static frames.
+    pub vertex_light: VertexLightCache,
     pub volume: VolumeResources,
     pub voxelize: VoxelizePass,
     pub transmittance: TransmittancePass,
@@ -157,7 +160,8 @@ impl StyleSlot {
         let grid = grid_for(settings, camera, volume_bounds, hair.radius, height);
         let volume = VolumeResources::new(ctx, grid)?;
         let samplers = shared.samplers;
-        let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, samplers, shared.targets)?;
+        let vertex_light = VertexLightCache::new(ctx, hair.positions.len())?;
+        let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, samplers, shared.targets, &vertex_light)?;
         let voxelize = VoxelizePass::new(ctx, &geometry, &uniforms, &volume)?;
         let transmittance = TransmittancePass::new(ctx, &uniforms, &volume, samplers)?;
         let occlusion = OcclusionPass::new(ctx, &uniforms, &instances, &volume, samplers, shared.targets)?;
@@ -183,6 +187,7 @@ impl StyleSlot {
             instances,
             shadow,
             strands,
+            vertex_light,
             volume,
             voxelize,
             transmittance,
@@ -232,7 +237,7 @@ impl StyleSlot {
         if let Some(a) = &self.animate {
             out.extend(a.memory());
         }
-        out.extend([("frame_uniforms", self.uniforms.size), ("instances", self.instances.size)]);
+        out.extend([("frame_uniforms", self.uniforms.size), ("instances", self.instances.size), self.vertex_light.memory()]);
         out
     }
 }
