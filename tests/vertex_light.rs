@@ -10,11 +10,7 @@ use vkhr::render::vertex_light::LightCache;
 use vkhr::settings::RenderSettings;
 
 fn settings(assignments: &[&str]) -> RenderSettings {
-    let mut s = RenderSettings::default();
-    for a in assignments {
-        s.apply(a).unwrap_or_else(|e| panic!("{a}: {e}"));
-    }
-    s
+    RenderSettings::from_assignments(assignments.iter().copied()).unwrap_or_else(|e| panic!("{assignments:?}: {e}"))
 }
 
 fn cache(r: &Rendered) -> LightCache {

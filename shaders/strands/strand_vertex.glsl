@@ -24,10 +24,9 @@ struct StrandVertex {
     float lod_factor;
 };
 
-// A strand vertex without its light (`visibility` left at 1): the compute rasterizer takes
-// the light from its cache where it can (render/vertex_light.rs).
-StrandVertex strand_vertex_unlit(uint index, vec4 instance) {
-    vec4 p = hair_position(index);
+// A strand vertex at style-space point `p` (xyz, w thickness) without its light
+// (`visibility` left at 1).
+StrandVertex strand_vertex_at(uint index, vec4 p, vec4 instance) {
     vec4 packed = unpackUnorm4x8(hair_color(index));
     vec3 srgb = frame.hair_tint.w > 0.5 ? frame.hair_tint.rgb : packed.rgb;
     StrandVertex v;
@@ -60,9 +59,16 @@ vec2 strand_visibility(bool cached_lighting, vec3 p, vec3 world, vec4 instance) 
     return visibility;
 }
 
+// A strand vertex without its light: the compute rasterizer takes the light from its cache
+// where it can (render/vertex_light.rs).
+StrandVertex strand_vertex_unlit(uint index, vec4 instance) {
+    return strand_vertex_at(index, hair_position(index), instance);
+}
+
 StrandVertex strand_vertex_lit(bool cached_lighting, uint index, vec4 instance) {
-    StrandVertex v = strand_vertex_unlit(index, instance);
-    v.visibility = strand_visibility(cached_lighting, hair_position(index).xyz, v.world, instance);
+    vec4 p = hair_position(index);
+    StrandVertex v = strand_vertex_at(index, p, instance);
+    v.visibility = strand_visibility(cached_lighting, p.xyz, v.world, instance);
     return v;
 }
 

@@ -87,9 +87,8 @@ impl Renderer {
             let copies = self.offsets.len();
             let mut copy_lods = Vec::with_capacity(list.raster as usize);
             let mut drawn = 0u64;
-            // The nearest copy's segments per chord, for the stats (1: every segment).
-            let mut chords = 1;
-            // The first rasterized copy's strands and segments per chord (vertex_light.rs).
+            // The first rasterized copy's strands and segments per chord: what the vertex light
+            // cache holds (vertex_light.rs), and its chords for the stats.
             let mut first_copy = None;
             // Only the compute rasterizer reads them.
             let rasterized = if compute_strands { list.raster as usize } else { 0 };
@@ -106,7 +105,6 @@ impl Renderer {
                 let nearest_point = lod::nearest_point(camera.eye, center, slot.hair_radius);
                 let per_chord = segment_lod::choose(settings.strand_lod && settings.segment_lod, &slot.scene.segment_shape, camera, self.height, nearest_point);
                 if copy_lods.is_empty() {
-                    chords = per_chord;
                     first_copy = Some((strands, per_chord));
                 }
                 copy_lods.push(own.copy_uniforms(strands, settings.hair_alpha, per_chord));
@@ -117,7 +115,8 @@ impl Renderer {
                 occluder_shares.push(0.0);
             }
             copy_drawn.push((drawn, list.raster));
-            segments_per_chord.push(chords);
+            // 1 (every segment) where no copy is rasterized.
+            segments_per_chord.push(first_copy.map_or(1, |(_, k)| k));
             first_copies.push(first_copy);
             drawn_counts.push(slot.geometry.lod_counts(settings.strand_ratio, level.target));
             strand_lods.push(level);
