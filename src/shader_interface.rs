@@ -211,7 +211,7 @@ pub mod shadow_mode {
     pub const VOLUME: u32 = 2;
 }
 
-/// What the compute rasterizer's first rasterized copy does with the vertex light cache
+/// What one of the compute rasterizer's copies does with its slot of the vertex light cache
 /// (render/vertex_light.rs): light its vertices as it draws them, light and store them, or
 /// read them.
 pub mod light_cache {

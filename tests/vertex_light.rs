@@ -1,6 +1,7 @@
-//! The vertex light cache (render/vertex_light.rs): a frame whose light changed lights its
-//! first rasterized copy's vertices and stores them; a static frame, or one whose camera only
-//! moved around the hair, reads them back and draws what a renderer that lit them afresh draws.
+//! The vertex light cache (render/vertex_light.rs): a frame whose light changed lights each
+//! rasterized copy's vertices and stores them in the copy's slot; a static frame, or one whose
+//! camera only moved around the hair, reads them back and draws what a renderer that lit them
+//! afresh draws.
 
 mod common;
 
@@ -18,6 +19,12 @@ fn cache(r: &Rendered) -> LightCache {
     r.output.lod.vertex_light[0]
 }
 
+/// What each rasterized copy did with its slot.
+fn copies(r: &Rendered) -> &[LightCache] {
+    assert_eq!(r.output.lod.copy_vertex_light.len(), 1, "one style");
+    &r.output.lod.copy_vertex_light[0]
+}
+
 const SIZE: u32 = 96;
 
 #[test]
@@ -29,6 +36,9 @@ fn a_static_frame_reads_back_the_light_the_frame_before_stored() {
         assert_eq!(cache(&frames[0]), LightCache::Store, "{extra:?}: the first frame lights and stores");
         assert_eq!(cache(&frames[1]), LightCache::Read, "{extra:?}: a static frame reads");
         assert_eq!(cache(&frames[2]), LightCache::Read, "{extra:?}");
+        let rasterized = frames[0].output.lod.raster_instances as usize;
+        assert_eq!(copies(&frames[0]), vec![LightCache::Store; rasterized], "{extra:?}: every copy stores");
+        assert_eq!(copies(&frames[2]), vec![LightCache::Read; rasterized], "{extra:?}: every copy reads");
         assert!(frames[0].count_not(background_u8(&RenderSettings::default())) > 500, "{extra:?}: the hair is drawn");
         assert_eq!(frames[0].pixels, frames[1].pixels, "{extra:?}: the light read back changed the image");
         assert_eq!(frames[1].pixels, frames[2].pixels, "{extra:?}");
@@ -58,15 +68,20 @@ fn an_orbiting_camera_reads_the_light_and_draws_what_a_fresh_renderer_does() {
     let style = procedural::generate("curly").unwrap();
     // Shadows from the map alone (no volume lighting, which a moving camera relights) and
     // every strand, so that the map is not redrawn either: nothing the light reads changes.
-    let at = |yaw: &str| settings(&["ambient_occlusion=off", "strand_lod=off", &format!("camera_yaw={yaw}")]);
-    let frames = render_many(&style, &[at("150"), at("60"), at("300")], SIZE, SIZE, None);
-    for (i, yaw) in [(1, "60"), (2, "300")] {
-        assert_eq!(cache(&frames[i]), LightCache::Read, "yaw {yaw}: the light does not depend on the view");
-        let fresh = render_many(&style, &[at(yaw)], SIZE, SIZE, None);
-        assert_eq!(cache(&fresh[0]), LightCache::Store);
-        assert_eq!(frames[i].pixels, fresh[0].pixels, "yaw {yaw}: the light read back is not what lighting it afresh gives");
+    // Three copies on a grid, lit from the side along its rows, shadow one another: each
+    // copy's slot holds its own light.
+    for extra in ["instances=1", "instances=3"] {
+        let at = |yaw: &str| settings(&["ambient_occlusion=off", "strand_lod=off", extra, "light_direction=1,0.3,0", &format!("camera_yaw={yaw}")]);
+        let frames = render_many(&style, &[at("150"), at("60"), at("300")], SIZE, SIZE, None);
+        for (i, yaw) in [(1, "60"), (2, "300")] {
+            let rasterized = frames[i].output.lod.raster_instances as usize;
+            assert_eq!(copies(&frames[i]), vec![LightCache::Read; rasterized], "{extra} yaw {yaw}: the light does not depend on the view");
+            let fresh = render_many(&style, &[at(yaw)], SIZE, SIZE, None);
+            assert_eq!(cache(&fresh[0]), LightCache::Store);
+            assert_eq!(frames[i].pixels, fresh[0].pixels, "{extra} yaw {yaw}: the light read back is not what lighting it afresh gives");
+        }
+        assert_ne!(frames[1].pixels, frames[2].pixels, "{extra}: the views differ");
     }
-    assert_ne!(frames[1].pixels, frames[2].pixels, "the views differ");
 }
 
 #[test]

@@ -61,9 +61,11 @@ layout(push_constant) uniform Push {
     uint occlusion;
     // 1 when a sub-pixel strand may leave one fragment per column (`strand_lod`, `column_lod`).
     uint one_per_column;
-    // What the first rasterized copy does with the vertex light cache (vertex_light.glsl):
-    // LIGHT_CACHE_OFF, _STORE (light from the cached volumes and store) or _READ.
-    uint light_cache;
+    // Instance entry of the first rasterized copy's vertex light cache mode and slot (x
+    // LIGHT_CACHE_OFF, _STORE: light from the cached volumes and store, or _READ; y its slot).
+    uint copy_lights_at;
+    // Words per slot of the vertex light cache (the style's strand points).
+    uint light_slot_points;
 } push;
 
 // Fragments too faint to change an 8-bit pixel (as the line pipeline's).
@@ -289,26 +291,27 @@ const int LIGHT_FROM_CACHE = 0;
 const int LIGHT_CACHED_VOLUMES = 1;
 const int LIGHT_MARCHED = 2;
 
-// `store`: light from the cached volumes into the cache too (the first rasterized copy of a
-// frame whose light changed); the vertex then takes the cache's fixed point, so that the
-// frames that read it back draw what this one drew.
-StrandVertex vertex_with_light(int source, uint index, vec4 instance, bool store) {
+// `store`: light from the cached volumes into the cache too (a copy whose light changed); the
+// vertex then takes the cache's fixed point, so that the frames that read it back draw what
+// this one drew. `slot`: the copy's first word in the cache.
+StrandVertex vertex_with_light(int source, uint index, vec4 instance, bool store, uint slot) {
     if (source == LIGHT_FROM_CACHE) {
         StrandVertex v = strand_vertex_unlit(index, instance);
-        v.visibility = vertex_light_unpack(imageLoad(vertex_light, int(index)).r);
+        v.visibility = vertex_light_unpack(imageLoad(vertex_light, int(slot + index)).r);
         return v;
     }
     StrandVertex v = strand_vertex_lit(source == LIGHT_CACHED_VOLUMES, index, instance);
     if (store) {
         uint word = vertex_light_pack(v.visibility);
-        imageStore(vertex_light, int(index), uvec4(word));
+        imageStore(vertex_light, int(slot + index), uvec4(word));
         v.visibility = vertex_light_unpack(word);
     }
     return v;
 }
 
-// This workgroup's share of its copy's strands, their light from `source`.
-void rasterize_strands(int source) {
+// This workgroup's share of its copy's strands, their light from `source`; `light_cache` and
+// `light_slot`: what the copy does with the vertex light cache, and its slot.
+void rasterize_strands(int source, uint light_cache, uint light_slot) {
     // One row of workgroups per rasterized copy (they come first in the instance list), each
     // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];
@@ -318,7 +321,8 @@ void rasterize_strands(int source) {
     uint per_chord = max(uint(copy_lod.w + 0.5), 1u);
     uint strands = min(uint(copy_lod.x + 0.5), push.strands);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-    bool store = source == LIGHT_CACHED_VOLUMES && push.light_cache == LIGHT_CACHE_STORE && gl_WorkGroupID.y == 0u;
+    bool store = source == LIGHT_CACHED_VOLUMES && light_cache == LIGHT_CACHE_STORE;
+    uint slot_start = light_slot * push.light_slot_points;
     // The slots of every block that holds a drawn strand; a slot whose strand lies past the
     // drawn prefix (in the last such block) walks nothing.
     uint slots = min((strands + STRAND_WALK_BLOCK - 1u) / STRAND_WALK_BLOCK * STRAND_WALK_BLOCK, uint(textureSize(strand_walk)));
@@ -340,8 +344,8 @@ void rasterize_strands(int source) {
             segment = end;
             // The previous chord's end is this one's start unless a zero-length segment
             // between them was dropped.
-            StrandVertex a = ia == shaded ? b : vertex_with_light(source, ia, instance, store);
-            b = vertex_with_light(source, ib, instance, store);
+            StrandVertex a = ia == shaded ? b : vertex_with_light(source, ia, instance, store, slot_start);
+            b = vertex_with_light(source, ib, instance, store, slot_start);
             shaded = ib;
             rasterize_segment(a, b, instance, copy_lod.y, lod_exponent);
         }
@@ -353,12 +357,16 @@ void main() {
     // One copy of the walk per lighting source, each with only its own lookups in its loop
     // (a CPU driver runs a branch's code under a mask even where no lane takes it: lit inline
     // under a cache test, the bear's walk at 8 radii took 108 against 75 ms without).
-    if (push.light_cache == LIGHT_CACHE_READ && gl_WorkGroupID.y == 0u) {
-        rasterize_strands(LIGHT_FROM_CACHE);
+    // Each row of workgroups is one copy (render/vertex_light.rs: its mode and slot).
+    vec4 copy_light = instances[push.copy_lights_at + gl_WorkGroupID.y];
+    uint light_cache = uint(copy_light.x + 0.5);
+    uint light_slot = uint(copy_light.y + 0.5);
+    if (light_cache == LIGHT_CACHE_READ) {
+        rasterize_strands(LIGHT_FROM_CACHE, light_cache, light_slot);
     } else if (frame.volume_flags.y != 0u) {
-        rasterize_strands(LIGHT_CACHED_VOLUMES);
+        rasterize_strands(LIGHT_CACHED_VOLUMES, light_cache, light_slot);
     } else {
-        rasterize_strands(LIGHT_MARCHED);
+        rasterize_strands(LIGHT_MARCHED, light_cache, light_slot);
     }
     // The rest of the last chunk stays unused: counted, so that the stats report fragments.
     if (nodes_left > 0u) atomicAdd(ppll_unused, nodes_left);

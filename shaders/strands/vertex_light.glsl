@@ -1,5 +1,5 @@
-// The vertex light cache (render/vertex_light.rs): per strand point, its shadow and AO for the
-// first rasterized copy as two 16-bit fixed-point values (the volumes' light is 8-bit), as the
+// The vertex light cache (render/vertex_light.rs): per rasterized copy's slot and strand point,
+// its shadow and AO as two 16-bit fixed-point values (the volumes' light is 8-bit), as the
 // compute rasterizer lit it. A texel buffer: on lavapipe its load is one gather for a SIMD row.
 layout(set = 0, binding = BINDING_VERTEX_LIGHT, r32ui) uniform uimageBuffer vertex_light;
 

@@ -16,7 +16,7 @@ use super::strand_lod::{self, StrandLod};
 use super::style::VolumeKey;
 use super::uniforms::{self, shadow_mode_value, FrameUniforms};
 use super::draw::tile_rect;
-use super::vertex_light::{LightCache, VertexLightDraw, VertexLightKey};
+use super::vertex_light::{self, LightCache, VertexLightDraw, VertexLightKey};
 use super::{clear, readback};
 use crate::settings::{RenderSettings, StrandRasterizer};
 use crate::shader_interface::frame_counter;
@@ -45,7 +45,9 @@ impl Renderer {
         let mut occluder_shares = Vec::with_capacity(self.slots.len());
         // Per style: segments per chord of its nearest rasterized copy (segment_lod.rs).
         let mut segments_per_chord = Vec::with_capacity(self.slots.len());
-        let mut first_copies = Vec::with_capacity(self.slots.len());
+        // Per style: each rasterized copy's strands and segments per chord (what its slot of the
+        // vertex light cache holds: vertex_light.rs).
+        let mut copy_draws = Vec::with_capacity(self.slots.len());
         let compute_strands = settings.antialiasing && settings.transparency && settings.strand_rasterizer == StrandRasterizer::Compute;
         for slot in &mut self.slots {
             slot.scene.pool_capacity = self.pool.capacity as u32;
@@ -87,9 +89,7 @@ impl Renderer {
             let copies = self.offsets.len();
             let mut copy_lods = Vec::with_capacity(list.raster as usize);
             let mut drawn = 0u64;
-            // The first rasterized copy's strands and segments per chord: what the vertex light
-            // cache holds (vertex_light.rs), and its chords for the stats.
-            let mut first_copy = None;
+            let mut drawn_by_copy = Vec::with_capacity(list.raster as usize);
             // Only the compute rasterizer reads them.
             let rasterized = if compute_strands { list.raster as usize } else { 0 };
             for e in &list.entries[..rasterized] {
@@ -104,9 +104,7 @@ impl Renderer {
                 drawn += strands as u64;
                 let nearest_point = lod::nearest_point(camera.eye, center, slot.hair_radius);
                 let per_chord = segment_lod::choose(settings.strand_lod && settings.segment_lod, &slot.scene.segment_shape, camera, self.height, nearest_point);
-                if copy_lods.is_empty() {
-                    first_copy = Some((strands, per_chord));
-                }
+                drawn_by_copy.push((strands, per_chord));
                 copy_lods.push(own.copy_uniforms(strands, settings.hair_alpha, per_chord));
             }
             let at = super::style::COPY_LODS_AT * copies * 16;
@@ -115,9 +113,9 @@ impl Renderer {
                 occluder_shares.push(0.0);
             }
             copy_drawn.push((drawn, list.raster));
-            // 1 (every segment) where no copy is rasterized.
-            segments_per_chord.push(first_copy.map_or(1, |(_, k)| k));
-            first_copies.push(first_copy);
+            // The first rasterized copy's chords; 1 (every segment) where no copy is rasterized.
+            segments_per_chord.push(drawn_by_copy.first().map_or(1, |&(_, k)| k));
+            copy_draws.push(drawn_by_copy);
             drawn_counts.push(slot.geometry.lod_counts(settings.strand_ratio, level.target));
             strand_lods.push(level);
             // The raymarched copies' shadow model (the transmittance pass marches towards the
@@ -224,31 +222,37 @@ impl Renderer {
             }
             frame.end_pass()?;
         }
-        // Each style's first rasterized copy reads its vertices' light back from the cache
-        // where nothing that light reads changed since it was stored (vertex_light.rs): moving
-        // hair and light marched per vertex (which reads the camera) are lit every frame, and
-        // the line pipeline lights its own.
-        let light_draws: Vec<Option<VertexLightDraw>> = self.slots.iter().zip(&plan.styles).zip(&written).zip(&lists).zip(&first_copies).zip(&drawn_counts)
-            .map(|(((((_, style), uniforms), list), first), counts)| {
+        // Each style's rasterized copies read their vertices' light back from their slots of the
+        // cache where nothing that light reads changed since it was stored (vertex_light.rs):
+        // moving hair and light marched per vertex (which reads the camera) are lit every
+        // frame, and the line pipeline lights its own.
+        let light_draws: Vec<Vec<VertexLightDraw>> = self.slots.iter().zip(&plan.styles).zip(&written).zip(&lists).zip(&copy_draws).zip(&drawn_counts)
+            .map(|(((((_, style), uniforms), list), drawn), counts)| {
                 let cached = compute_strands && plan.strands && !plan.animate && settings.transmittance_cache && style.raster_instances > 0;
-                let (&(strands, segments_per_chord), e) = (first.as_ref()?, list.entries.first()?);
-                cached.then(|| VertexLightDraw { key: VertexLightKey::new(uniforms, [e[0], e[1], e[2]]), strands: strands.min(counts.strands), segments_per_chord })
+                let copies = if cached { drawn.len() } else { 0 };
+                (0..copies)
+                    .map(|k| {
+                        let (e, (strands, segments_per_chord)) = (list.entries[k], drawn[k]);
+                        VertexLightDraw { key: VertexLightKey::new(uniforms, [e[0], e[1], e[2]]), strands: strands.min(counts.strands), segments_per_chord }
+                    })
+                    .collect()
             })
             .collect();
-        let light_caches: Vec<LightCache> = self.slots.iter().zip(&light_draws).enumerate()
-            .map(|(i, (slot, draw))| slot.vertex_light.plan(draw.as_ref(), draw_shadow_map || revoxelize[i] || relight[i]))
+        let light_caches: Vec<Vec<LightCache>> = self.slots.iter().zip(&light_draws).enumerate()
+            .map(|(i, (slot, draws))| slot.vertex_light.plan(draws, draw_shadow_map || revoxelize[i] || relight[i]))
             .collect();
-        // What each cache holds once this frame has run; until then, nothing a key describes.
-        let light_filled: Vec<Option<VertexLightDraw>> = self.slots.iter_mut().zip(&light_draws).zip(&light_caches)
-            .map(|((slot, draw), cache)| {
-                let held = slot.vertex_light.forget();
-                match cache {
-                    LightCache::Store => *draw,
-                    LightCache::Read => held,
-                    LightCache::Off => None,
-                }
-            })
-            .collect();
+        // Each copy's mode and slot, where the compute rasterizer reads them (the copies not
+        // planned light theirs).
+        for ((slot, modes), drawn) in self.slots.iter_mut().zip(&light_caches).zip(&copy_draws) {
+            let at = vertex_light::COPY_LIGHTS_AT * self.offsets.len() * 16;
+            let entries: Vec<[f32; 4]> = (0..drawn.len())
+                .map(|k| [modes.get(k).copied().unwrap_or(LightCache::Off).shader_value() as f32, k as f32, 0.0, 0.0])
+                .collect();
+            slot.instances.mapped_mut()?[at..at + entries.len() * 16].copy_from_slice(bytemuck::cast_slice(&entries));
+        }
+        // What each slot held, set again once this frame has run; until then, nothing a key
+        // describes.
+        let mut light_held: Vec<Vec<Option<VertexLightDraw>>> = self.slots.iter_mut().map(|slot| slot.vertex_light.forget()).collect();
         if revoxelize.iter().any(|&v| v) {
             frame.begin_pass("voxelize")?;
             for ((slot, &voxelize), &counts) in self.slots.iter().zip(&revoxelize).zip(&volume_counts) {
@@ -315,7 +319,8 @@ impl Renderer {
             }
             if plan.strands {
                 frame.begin_pass("strands")?;
-                for ((((slot, style), &line_width), counts), &light_cache) in self.slots.iter().zip(&plan.styles).zip(&line_widths).zip(&drawn_counts).zip(&light_caches) {
+                for ((((slot, style), &line_width), counts), light_cache) in self.slots.iter().zip(&plan.styles).zip(&line_widths).zip(&drawn_counts).zip(&light_caches) {
+                    let light_cache = &light_cache[..];
                     if style.raster_instances == 0 {
                         continue;
                     }
@@ -328,10 +333,11 @@ impl Renderer {
                         transparent: settings.transparency,
                         compute: compute_strands,
                         copy_lods_at: (super::style::COPY_LODS_AT * self.offsets.len()) as u32,
+                        copy_lights_at: (vertex_light::COPY_LIGHTS_AT * self.offsets.len()) as u32,
                         depth_test: plan.meshes,
                         occlusion: occluder.is_some(),
                         one_per_column: settings.strand_lod && settings.column_lod,
-                        vertex_light: (&slot.vertex_light.buffer, light_cache),
+                        vertex_light: (&slot.vertex_light, light_cache),
                         line_width,
                         indices: counts.indices,
                         strands: counts.strands,
@@ -379,7 +385,7 @@ impl Renderer {
             if relight[i] {
                 slot.lighting_built = Some(super::style::lighting_inputs(&written[i]));
             }
-            slot.vertex_light.set_filled(light_filled[i]);
+            slot.vertex_light.set_filled(&light_draws[i], &light_caches[i], std::mem::take(&mut light_held[i]));
         }
 
         let counters: &[u32] = bytemuck::cast_slice(&self.targets.counters.mapped()?[..4 * frame_counter::SLOTS as usize]);
@@ -437,7 +443,8 @@ impl Renderer {
             lod.strand_layers.push(level.layers);
         }
         lod.segments_per_chord = segments_per_chord;
-        lod.vertex_light = light_caches;
+        lod.vertex_light = light_caches.iter().map(|modes| modes.first().copied().unwrap_or(LightCache::Off)).collect();
+        lod.copy_vertex_light = light_caches;
         for list in lists {
             lod.raster_instances += list.raster;
             lod.volume_instances += list.volume;

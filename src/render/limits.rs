@@ -141,7 +141,8 @@ pub fn check_scene(
             return refuse(format!("{why}: more segments than 32-bit indices address"));
         }
         texel_buffers_fit(&why, hair.positions.len() as u64, hair.indices.len() as u64, texels, &ctx.device_name)?;
-        for (what, bytes) in [("positions", point_bytes), ("tangents", point_bytes), ("colours", point_bytes / 4), ("indices", hair.indices.len() as u64 * 4)] {
+        let (_, light_cache) = super::vertex_light::size_on(ctx, hair.positions.len(), offsets.len());
+        for (what, bytes) in [("positions", point_bytes), ("tangents", point_bytes), ("colours", point_bytes / 4), ("indices", hair.indices.len() as u64 * 4), ("vertex light cache", light_cache)] {
             budget.allocation(what, bytes, &why)?;
         }
         if needs_volume(settings) {

@@ -76,6 +76,9 @@ pub struct LodStats {
     /// Per style, what its first rasterized copy did with the vertex light cache
     /// (render/vertex_light.rs): lit its vertices (`off`), lit and stored them, or read them.
     pub vertex_light: Vec<super::vertex_light::LightCache>,
+    /// Per style, the same for each of its copies the compute rasterizer draws, in the order
+    /// of their slots (empty where the frame lights every vertex).
+    pub copy_vertex_light: Vec<Vec<super::vertex_light::LightCache>>,
 }
 
 /// What one rendered frame produced.

@@ -66,8 +66,10 @@ struct RasterizePush {
     occlusion: u32,
     /// 1: sub-pixel strands may leave one fragment per column (`column_lod`: see rasterize.comp).
     one_per_column: u32,
-    /// What the first rasterized copy does with the vertex light cache (vertex_light.rs).
-    light_cache: u32,
+    /// Entry of the first rasterized copy's vertex light cache mode and slot (vertex_light.rs).
+    copy_lights_at: u32,
+    /// Words per slot of the vertex light cache.
+    light_slot_points: u32,
 }
 
 /// What one strand draw reads, besides the pass's own bindings.
@@ -83,6 +85,8 @@ pub struct StrandDraw<'a> {
     pub compute: bool,
     /// Where the rasterized copies' own strand levels start in the instance buffer (entries).
     pub copy_lods_at: u32,
+    /// Where their vertex light cache modes and slots start (entries).
+    pub copy_lights_at: u32,
     /// The frame draws meshes: the compute rasterizer tests against their depth.
     pub depth_test: bool,
     /// The frame drew the occlusion depth: the compute rasterizer culls against it.
@@ -91,9 +95,9 @@ pub struct StrandDraw<'a> {
     /// fragment per column (shaders/strands/rasterize.comp); else every strand keeps its
     /// anti-aliased footprint.
     pub one_per_column: bool,
-    /// The style's vertex light cache and what the compute rasterizer's first rasterized copy
-    /// does with it (vertex_light.rs).
-    pub vertex_light: (&'a Buffer, LightCache),
+    /// The style's vertex light cache and what each of the compute rasterizer's copies does
+    /// with it (vertex_light.rs; the modes and slots are in the instance buffer).
+    pub vertex_light: (&'a super::vertex_light::VertexLightCache, &'a [LightCache]),
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).
     pub indices: u32,
@@ -258,10 +262,11 @@ impl StrandPass {
         ];
         uses.extend(draw.volume.sampled_uses(stage));
         uses.extend(pool.uses(Use::StorageWrite(stage)));
-        match draw.vertex_light {
-            (cache, LightCache::Store) => uses.push(buffer(cache, Use::StorageWrite(stage))),
-            (cache, LightCache::Read) => uses.push(buffer(cache, Use::StorageRead(stage))),
-            (_, LightCache::Off) => {}
+        let (cache, modes) = draw.vertex_light;
+        if modes.contains(&LightCache::Store) {
+            uses.push(buffer(&cache.buffer, Use::StorageWrite(stage)));
+        } else if modes.contains(&LightCache::Read) {
+            uses.push(buffer(&cache.buffer, Use::StorageRead(stage)));
         }
         let strands = draw.strands;
         let tile = draw.tile;
@@ -277,7 +282,8 @@ impl StrandPass {
             depth_test: draw.depth_test as u32,
             occlusion: draw.occlusion as u32,
             one_per_column: draw.one_per_column as u32,
-            light_cache: draw.vertex_light.1.shader_value(),
+            copy_lights_at: draw.copy_lights_at,
+            light_slot_points: cache.slot_points(),
         };
         frame.pass("strands", &uses, |ctx, cmd| {
             if strands == 0 || instance_count == 0 {

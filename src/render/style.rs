@@ -108,10 +108,12 @@ pub fn volume_bounds(style: &StyleRef, settings: &RenderSettings) -> (glam::Vec3
 
 /// Entries per copy in a style's instance buffer: a copy may be in both the rasterized and the
 /// raymarched list, then each rasterized copy's strand level of detail
-/// (`COPY_LODS_AT` × copies on).
-pub const INSTANCE_ENTRIES_PER_COPY: usize = 3;
+/// (`COPY_LODS_AT` × copies on) and its vertex light cache mode (`COPY_LIGHTS_AT` × copies on).
+pub const INSTANCE_ENTRIES_PER_COPY: usize = 4;
 /// Where the rasterized copies' own strand levels start, in copies (entries of 16 bytes).
 pub const COPY_LODS_AT: usize = 2;
+/// Where the rasterized copies' vertex light cache modes and slots start (vertex_light.rs).
+pub const COPY_LIGHTS_AT: usize = 3;
 
 pub fn instance_buffer(ctx: &GpuContext, count: usize) -> Result<Buffer> {
     let bytes = INSTANCE_ENTRIES_PER_COPY * count.max(1) * 16;
@@ -160,7 +162,7 @@ impl StyleSlot {
         let grid = grid_for(settings, camera, volume_bounds, hair.radius, height);
         let volume = VolumeResources::new(ctx, grid)?;
         let samplers = shared.samplers;
-        let vertex_light = VertexLightCache::new(ctx, hair.positions.len())?;
+        let vertex_light = VertexLightCache::new(ctx, hair.positions.len(), shared.instances)?;
         let strands = StrandPass::new(ctx, &geometry, &uniforms, &instances, shared.shadow_map, shared.pool, &volume, samplers, shared.targets, &vertex_light)?;
         let voxelize = VoxelizePass::new(ctx, &geometry, &uniforms, &volume)?;
         let transmittance = TransmittancePass::new(ctx, &uniforms, &volume, samplers)?;

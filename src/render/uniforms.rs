@@ -57,6 +57,18 @@ pub fn specular_exponent(settings: &RenderSettings, hints: &ShadingHints) -> f32
     settings.specular_exponent.or(hints.specular_exponent).unwrap_or(DEFAULT_SPECULAR_EXPONENT)
 }
 
+/// `x` rounded to 12 significant bits (a relative change under 2^-12). The automatic ADSM
+/// density follows the camera's distance to the hair, which an orbit keeps but recomputes with
+/// rounding: kept to fewer bits, it stays the same, and so does the light the vertex light
+/// cache holds (vertex_light.rs; three copies orbited relit every frame over one ulp).
+fn steady(x: f32) -> f32 {
+    const DROPPED_BITS: u32 = 23 - 12;
+    if !x.is_finite() || x <= 0.0 {
+        return x;
+    }
+    f32::from_bits((x.to_bits() + (1 << (DROPPED_BITS - 1))) & !((1 << DROPPED_BITS) - 1))
+}
+
 impl FrameUniforms {
     /// The uniforms of one style's frame; `pixel_width` is its strand width in pixel mode (the
     /// scene entry's own, else `strand_width`), which the ADSM density is estimated with.
@@ -80,7 +92,7 @@ impl FrameUniforms {
             None => {
                 // The strands' width where the hair is.
                 let width = super::renderer::strand_world_width(settings, camera, height, scene.center, pixel_width, scene.base_thickness);
-                scene.crossings.per_length(light, width) * light_depth
+                steady(scene.crossings.per_length(light, width) * light_depth)
             }
         };
         let shadows = shadow_mode_value(settings.shadows);
@@ -152,4 +164,26 @@ pub fn srgb_to_linear(c: f32) -> f32 {
 pub fn linear_to_srgb(c: f32) -> f32 {
     let c = c.clamp(0.0, 1.0);
     if c <= 0.0031308 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::steady;
+
+    #[test]
+    fn steady_values_move_by_under_a_4096th_and_ignore_the_last_bits() {
+        for x in [1e-6f32, 0.3, 1.0, 11330.203, 7.5e8] {
+            let s = steady(x);
+            assert!(((s - x) / x).abs() <= 1.0 / 4096.0, "{x} -> {s}");
+            assert_eq!(steady(s), s, "{x}: steady twice");
+            // One ulp either way, away from a rounding boundary, gives the same value.
+            let up = f32::from_bits(s.to_bits() + 1);
+            let down = f32::from_bits(s.to_bits() - 1);
+            assert_eq!((steady(up), steady(down)), (s, s), "{x}");
+        }
+        // The orbit that relit every frame: 11330.203 against 11330.204.
+        assert_eq!(steady(11330.203), steady(11330.204));
+        assert_eq!(steady(0.0), 0.0);
+        assert_eq!(steady(f32::INFINITY), f32::INFINITY);
+    }
 }
