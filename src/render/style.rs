@@ -30,7 +30,7 @@ pub struct StyleSlot {
     pub instances: Buffer,
     pub shadow: ShadowMapPass,
     pub strands: StrandPass,
-    /// Its first rasterized copy's vertex light, kept for static frames.
+    /// Its rasterized copies' vertex light (a slot each), kept for static frames.
     pub vertex_light: VertexLightCache,
     pub volume: VolumeResources,
     pub voxelize: VoxelizePass,
