@@ -61,10 +61,10 @@ layout(push_constant) uniform Push {
     uint occlusion;
     // 1 when a sub-pixel strand may leave one fragment per column (`strand_lod`, `column_lod`).
     uint one_per_column;
-    // Instance entry of the first rasterized copy's vertex light cache mode and slot (x
-    // LIGHT_CACHE_OFF, _STORE: light from the cached volumes and store, or _READ; y its slot).
+    // Instance entry of the first rasterized copy's vertex light cache mode (x: LIGHT_CACHE_OFF,
+    // _STORE: light from the cached volumes and store, or _READ).
     uint copy_lights_at;
-    // Words per slot of the vertex light cache (the style's strand points).
+    // Words per slot of the vertex light cache (the style's strand points); copy n's slot is n.
     uint light_slot_points;
 } push;
 
@@ -283,9 +283,8 @@ void rasterize_segment(StrandVertex a, StrandVertex b, vec4 instance, float hair
     }
 }
 
-// Where a walk's vertices take their shadow and AO from: the vertex light cache (the first
-// rasterized copy of a frame whose light the cache holds), the cached volumes or a march per
-// vertex (sample_volume.glsl). A constant at each call: each walk has only its own lookups in
+// Where a walk's vertices take their shadow and AO from: the vertex light cache (a copy whose
+// slot holds its light this frame), the cached volumes or a march per vertex (sample_volume.glsl). A constant at each call: each walk has only its own lookups in
 // its loop.
 const int LIGHT_FROM_CACHE = 0;
 const int LIGHT_CACHED_VOLUMES = 1;
@@ -309,9 +308,9 @@ StrandVertex vertex_with_light(int source, uint index, vec4 instance, bool store
     return v;
 }
 
-// This workgroup's share of its copy's strands, their light from `source`; `light_cache` and
-// `light_slot`: what the copy does with the vertex light cache, and its slot.
-void rasterize_strands(int source, uint light_cache, uint light_slot) {
+// This workgroup's share of its copy's strands, their light from `source`; `store`: the copy
+// stores its light in its slot of the vertex light cache.
+void rasterize_strands(int source, bool store) {
     // One row of workgroups per rasterized copy (they come first in the instance list), each
     // with its own strand level of detail: a far copy of a crowd draws fewer, more opaque strands.
     vec4 instance = instances[gl_WorkGroupID.y];
@@ -321,8 +320,7 @@ void rasterize_strands(int source, uint light_cache, uint light_slot) {
     uint per_chord = max(uint(copy_lod.w + 0.5), 1u);
     uint strands = min(uint(copy_lod.x + 0.5), push.strands);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-    bool store = source == LIGHT_CACHED_VOLUMES && light_cache == LIGHT_CACHE_STORE;
-    uint slot_start = light_slot * push.light_slot_points;
+    uint slot_start = gl_WorkGroupID.y * push.light_slot_points;
     // The slots of every block that holds a drawn strand; a slot whose strand lies past the
     // drawn prefix (in the last such block) walks nothing.
     uint slots = min((strands + STRAND_WALK_BLOCK - 1u) / STRAND_WALK_BLOCK * STRAND_WALK_BLOCK, uint(textureSize(strand_walk)));
@@ -357,16 +355,14 @@ void main() {
     // One copy of the walk per lighting source, each with only its own lookups in its loop
     // (a CPU driver runs a branch's code under a mask even where no lane takes it: lit inline
     // under a cache test, the bear's walk at 8 radii took 108 against 75 ms without).
-    // Each row of workgroups is one copy (render/vertex_light.rs: its mode and slot).
-    vec4 copy_light = instances[push.copy_lights_at + gl_WorkGroupID.y];
-    uint light_cache = uint(copy_light.x + 0.5);
-    uint light_slot = uint(copy_light.y + 0.5);
+    // Each row of workgroups is one copy (render/vertex_light.rs: its mode; its slot is its row).
+    uint light_cache = uint(instances[push.copy_lights_at + gl_WorkGroupID.y].x + 0.5);
     if (light_cache == LIGHT_CACHE_READ) {
-        rasterize_strands(LIGHT_FROM_CACHE, light_cache, light_slot);
+        rasterize_strands(LIGHT_FROM_CACHE, false);
     } else if (frame.volume_flags.y != 0u) {
-        rasterize_strands(LIGHT_CACHED_VOLUMES, light_cache, light_slot);
+        rasterize_strands(LIGHT_CACHED_VOLUMES, light_cache == LIGHT_CACHE_STORE);
     } else {
-        rasterize_strands(LIGHT_MARCHED, light_cache, light_slot);
+        rasterize_strands(LIGHT_MARCHED, false);
     }
     // The rest of the last chunk stays unused: counted, so that the stats report fragments.
     if (nodes_left > 0u) atomicAdd(ppll_unused, nodes_left);

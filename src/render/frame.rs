@@ -16,7 +16,7 @@ use super::strand_lod::{self, StrandLod};
 use super::style::VolumeKey;
 use super::uniforms::{self, shadow_mode_value, FrameUniforms};
 use super::draw::tile_rect;
-use super::vertex_light::{self, LightCache, VertexLightDraw, VertexLightKey};
+use super::vertex_light::{LightCache, VertexLightDraw, VertexLightKey};
 use super::{clear, readback};
 use crate::settings::{RenderSettings, StrandRasterizer};
 use crate::shader_interface::frame_counter;
@@ -241,12 +241,12 @@ impl Renderer {
         let light_caches: Vec<Vec<LightCache>> = self.slots.iter().zip(&light_draws).enumerate()
             .map(|(i, (slot, draws))| slot.vertex_light.plan(draws, draw_shadow_map || revoxelize[i] || relight[i]))
             .collect();
-        // Each copy's mode and slot, where the compute rasterizer reads them (the copies not
-        // planned light theirs).
+        // Each copy's mode, where the compute rasterizer reads it (the copies not planned light
+        // theirs).
         for ((slot, modes), drawn) in self.slots.iter_mut().zip(&light_caches).zip(&copy_draws) {
-            let at = vertex_light::COPY_LIGHTS_AT * self.offsets.len() * 16;
+            let at = super::style::COPY_LIGHTS_AT * self.offsets.len() * 16;
             let entries: Vec<[f32; 4]> = (0..drawn.len())
-                .map(|k| [modes.get(k).copied().unwrap_or(LightCache::Off).shader_value() as f32, k as f32, 0.0, 0.0])
+                .map(|k| [modes.get(k).copied().unwrap_or(LightCache::Off).shader_value() as f32, 0.0, 0.0, 0.0])
                 .collect();
             slot.instances.mapped_mut()?[at..at + entries.len() * 16].copy_from_slice(bytemuck::cast_slice(&entries));
         }
@@ -320,7 +320,6 @@ impl Renderer {
             if plan.strands {
                 frame.begin_pass("strands")?;
                 for ((((slot, style), &line_width), counts), light_cache) in self.slots.iter().zip(&plan.styles).zip(&line_widths).zip(&drawn_counts).zip(&light_caches) {
-                    let light_cache = &light_cache[..];
                     if style.raster_instances == 0 {
                         continue;
                     }
@@ -333,11 +332,11 @@ impl Renderer {
                         transparent: settings.transparency,
                         compute: compute_strands,
                         copy_lods_at: (super::style::COPY_LODS_AT * self.offsets.len()) as u32,
-                        copy_lights_at: (vertex_light::COPY_LIGHTS_AT * self.offsets.len()) as u32,
+                        copy_lights_at: (super::style::COPY_LIGHTS_AT * self.offsets.len()) as u32,
                         depth_test: plan.meshes,
                         occlusion: occluder.is_some(),
                         one_per_column: settings.strand_lod && settings.column_lod,
-                        vertex_light: (&slot.vertex_light, light_cache),
+                        vertex_light: (&slot.vertex_light, light_cache.as_slice()),
                         line_width,
                         indices: counts.indices,
                         strands: counts.strands,

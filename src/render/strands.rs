@@ -66,7 +66,7 @@ struct RasterizePush {
     occlusion: u32,
     /// 1: sub-pixel strands may leave one fragment per column (`column_lod`: see rasterize.comp).
     one_per_column: u32,
-    /// Entry of the first rasterized copy's vertex light cache mode and slot (vertex_light.rs).
+    /// Entry of the first rasterized copy's vertex light cache mode (vertex_light.rs).
     copy_lights_at: u32,
     /// Words per slot of the vertex light cache.
     light_slot_points: u32,
@@ -85,7 +85,7 @@ pub struct StrandDraw<'a> {
     pub compute: bool,
     /// Where the rasterized copies' own strand levels start in the instance buffer (entries).
     pub copy_lods_at: u32,
-    /// Where their vertex light cache modes and slots start (entries).
+    /// Where their vertex light cache modes start (entries).
     pub copy_lights_at: u32,
     /// The frame draws meshes: the compute rasterizer tests against their depth.
     pub depth_test: bool,
@@ -96,7 +96,7 @@ pub struct StrandDraw<'a> {
     /// anti-aliased footprint.
     pub one_per_column: bool,
     /// The style's vertex light cache and what each of the compute rasterizer's copies does
-    /// with it (vertex_light.rs; the modes and slots are in the instance buffer).
+    /// with it (vertex_light.rs; the modes are in the instance buffer).
     pub vertex_light: (&'a super::vertex_light::VertexLightCache, &'a [LightCache]),
     pub line_width: f32,
     /// Indices drawn (the strands `strand_ratio` keeps).

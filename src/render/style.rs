@@ -112,7 +112,8 @@ pub fn volume_bounds(style: &StyleRef, settings: &RenderSettings) -> (glam::Vec3
 pub const INSTANCE_ENTRIES_PER_COPY: usize = 4;
 /// Where the rasterized copies' own strand levels start, in copies (entries of 16 bytes).
 pub const COPY_LODS_AT: usize = 2;
-/// Where the rasterized copies' vertex light cache modes and slots start (vertex_light.rs).
+/// Where the rasterized copies' vertex light cache modes start (vertex_light.rs; x the mode's
+/// `shader_value`).
 pub const COPY_LIGHTS_AT: usize = 3;
 
 pub fn instance_buffer(ctx: &GpuContext, count: usize) -> Result<Buffer> {

@@ -15,7 +15,8 @@
 //! drawn.
 //!
 //! The cache is a texel buffer the compute rasterizer binds (shaders/strands/vertex_light.glsl);
-//! each copy's mode and slot are entries of the style's instance buffer (`COPY_LIGHTS_AT`).
+//! each copy's mode is an entry of the style's instance buffer (`style::COPY_LIGHTS_AT`), and
+//! the n-th rasterized copy's slot is the n-th.
 
 use super::uniforms::FrameUniforms;
 use crate::gpu::{Buffer, GpuContext};
@@ -29,10 +30,6 @@ pub const BYTES_PER_POINT: u64 = 4;
 /// Most bytes a style's cache takes for its copies' slots (a single copy's slot whatever its
 /// size): 16 copies of the 800,000-point curly style, 42 of the ponytail's 394,640 points.
 pub const MAX_BYTES: u64 = 64 << 20;
-
-/// Where each rasterized copy's mode and slot lie in a style's instance buffer, in copies
-/// (entries of 16 bytes: x the mode's `shader_value`, y the slot).
-pub use super::style::COPY_LIGHTS_AT;
 
 /// Slots for `copies` copies of a style of `points` strand points: as many as `max_bytes`
 /// holds and a texel buffer of `max_elements` words can index, at least one.
